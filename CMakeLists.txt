@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.25)
+project(grindforce VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Constant-force control for grinding and polishing robots")
+
+option(GRINDFORCE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRINDFORCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GRINDFORCE_BUILD_APPS "Build the grindforce command-line tool" ON)
+option(GRINDFORCE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/GrindforceWarnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+
+add_subdirectory(src)
+if(GRINDFORCE_BUILD_APPS)
+  add_subdirectory(apps/grindforce)
+endif()
+if(GRINDFORCE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRINDFORCE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# installation: headers, libraries and a package config so find_package(grindforce) works
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/grindforce TYPE INCLUDE)
+install(EXPORT grindforceTargets NAMESPACE grindforce::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)
+configure_package_config_file(cmake/grindforceConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/grindforceConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/grindforceConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/grindforceConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/grindforceConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)

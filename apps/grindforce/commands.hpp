@@ -1,0 +1,28 @@
+#pragma once
+//! \file commands.hpp
+//! \brief The grindforce subcommands: each registers its options and runs; no algorithm lives here.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::cli {
+
+//! A subcommand's body; returns the process exit code.
+using Command = std::function<int()>;
+
+//! Adds `simulate` to the app and returns its body.
+Command add_simulate(CLI::App& app);
+//! Adds `compare` to the app and returns its body.
+Command add_compare(CLI::App& app);
+
+//! Parses each `--set KEY=VALUE`; throws std::invalid_argument on a malformed one.
+std::vector<sim::Override> parse_overrides(const std::vector<std::string>& sets);
+
+//! Creates `dir` (and parents) if needed; throws std::runtime_error naming it on failure.
+void ensure_directory(const std::string& dir);
+
+}  // namespace grindforce::cli

@@ -1,0 +1,28 @@
+// grindforce: constant-force control for grinding robots, from the command line.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"grindforce: constant-force control (CIC, AVIC, DPAVIC) for grinding robots"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "grindforce 0.1.0");
+
+  // every subcommand registers itself and hands back its body
+  const auto simulate = grindforce::cli::add_simulate(app);
+  const auto compare = grindforce::cli::add_compare(app);
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (app.got_subcommand("simulate")) return simulate();
+    if (app.got_subcommand("compare")) return compare();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "grindforce: error: {}\n", e.what());
+    return 1;
+  }
+  return 1;
+}

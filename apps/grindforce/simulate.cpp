@@ -1,0 +1,73 @@
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "commands.hpp"
+#include "grindforce/sim/output.hpp"
+#include "grindforce/sim/simulation.hpp"
+
+namespace grindforce::cli {
+namespace {
+
+struct SimulateOptions {
+  std::string scenario;
+  std::string controller;
+  std::string out{"out/simulate"};
+  std::vector<std::string> sets;
+};
+
+int run_simulate(const SimulateOptions& o) {
+  // load and check everything before anything is written
+  const sim::Scenario scenario = sim::load_scenario(o.scenario, parse_overrides(o.sets));
+  const sim::ControllerSpec* controller =
+      o.controller.empty() ? &scenario.controllers.back() : scenario.find_controller(o.controller);
+  if (controller == nullptr) {
+    std::string names;
+    for (const auto& c : scenario.controllers) names += (names.empty() ? "" : ", ") + c.name;
+    throw std::invalid_argument(fmt::format("{}: no controller '{}' in this scenario (it has: {})",
+                                            scenario.source == "built-in" ? scenario.name : scenario.source,
+                                            o.controller, names));
+  }
+
+  // run into memory
+  sim::Simulation simulation(scenario, *controller);
+  sim::Trace trace;
+  simulation.run(trace);
+  const auto steps = sim::evaluate(scenario, trace);
+
+  // write trace and metrics together, or neither
+  std::string csv;
+  sim::append_trace_csv(trace, csv);
+  ensure_directory(o.out);
+  sim::OutputBatch batch;
+  batch.add(std::filesystem::path(o.out) / "trace.csv", csv);
+  batch.add(std::filesystem::path(o.out) / "metrics.json", sim::metrics_json(scenario, *controller, steps, trace.faults));
+  batch.commit();
+
+  // a short summary
+  const auto& m = steps.front();
+  fmt::print("{} / {}: {} samples, overshoot {:.2f} %, settling {}, max |error| {:.3f} N, RMS {:.3f} N{}\n",
+             scenario.name, controller->name, trace.size(), m.overshoot_pct,
+             m.settled ? fmt::format("{:.3f} s", m.settling_time) : std::string("never"), m.max_abs_error,
+             m.rms_error, trace.faults > 0 ? fmt::format(", {} faulty samples", trace.faults) : "");
+  fmt::print("wrote {}/trace.csv and {}/metrics.json\n", o.out, o.out);
+  return 0;
+}
+
+}  // namespace
+
+Command add_simulate(CLI::App& app) {
+  auto options = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Run one controller of a scenario on the 1-D contact plant");
+  cmd->add_option("scenario", options->scenario, "Built-in scenario name or a YAML file")->required();
+  cmd->add_option("--controller", options->controller,
+                  "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
+  cmd->add_option("--out", options->out, "Output directory for trace.csv and metrics.json")->capture_default_str();
+  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)");
+  cmd->footer("Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
+              "SI units, one row per sample) and DIR/metrics.json.");
+  return [options] { return run_simulate(*options); };
+}
+
+}  // namespace grindforce::cli

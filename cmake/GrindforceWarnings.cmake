@@ -1,0 +1,8 @@
+# grindforce_set_warnings(target): the project's warning set, errors when GRINDFORCE_WARNINGS_AS_ERRORS
+function(grindforce_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                         -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast)
+  if(GRINDFORCE_WARNINGS_AS_ERRORS)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()

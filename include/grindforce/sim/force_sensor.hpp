@@ -1,0 +1,62 @@
+#pragma once
+//! \file force_sensor.hpp
+//! \brief The simulated force sensor along the pressing axis: ideal, or a realistic chain.
+//!
+//! The realistic chain, in the order a strain-gauge sensor read through an analog module sees it:
+//! contact force + bias + Gaussian noise -> first-order low-pass (the analog filter) -> 16-bit
+//! quantisation over +-range, saturating at the range (the ADC) -> delay of N samples (transport).
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "grindforce/core/random.hpp"
+
+namespace grindforce::sim {
+
+//! Which sensor model measures the contact force.
+enum class SensorModelKind : std::uint8_t {
+  ideal,      //!< f_m = f_e
+  realistic,  //!< bias, noise, low-pass, quantisation, delay
+};
+
+//! Parameters of the simulated sensor (`sensor.*`).
+struct SensorParams {
+  SensorModelKind model{SensorModelKind::ideal};  //!< ideal or realistic
+  double noise_std{0.0};   //!< standard deviation of the Gaussian noise [N]; >= 0
+  double bias{0.0};        //!< constant offset (zero drift) [N]; finite
+  int bits{16};            //!< ADC resolution [bits]; 0 disables quantisation, else 4..24
+  double range{200.0};     //!< measuring range +-range [N]; > 0
+  double cutoff_hz{0.0};   //!< low-pass cutoff [Hz]; 0 disables the filter, else > 0
+  int delay_samples{0};    //!< transport delay [samples]; 0..kMaxDelay
+
+  static constexpr int kMaxDelay = 64;  //!< largest supported delay [samples]
+
+  //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
+  void validate(std::string_view prefix = "sensor") const;
+};
+
+//! The sensor; measure() is real-time safe and deterministic for a given seed.
+class ForceSensor {
+ public:
+  //! Validates and stores the parameters and precomputes the filter; throws on bad params.
+  void configure(const SensorParams& params, double ts);
+  //! Restarts the noise sequence from `seed` and fills filter and delay line with `f0` [N].
+  void reset(std::uint64_t seed, double f0 = 0.0) noexcept;
+  //! The measurement f_m(k) [N] of the contact force f_e(k) [N].
+  double measure(double f_contact) noexcept;
+
+ private:
+  double quantize(double f) const noexcept;
+
+  SensorParams params_{};
+  double alpha_{1.0};    // low-pass gain per sample, 1 = no filter
+  double quantum_{0.0};  // ADC step [N], 0 = no quantisation
+  double filtered_{0.0};
+  std::array<double, SensorParams::kMaxDelay + 1> delay_line_{};
+  int head_{0};
+  RandomEngine rng_{};
+  NormalDistribution noise_{};
+};
+
+}  // namespace grindforce::sim

@@ -1,0 +1,68 @@
+#pragma once
+//! \file output.hpp
+//! \brief What runs leave behind: trace CSV, metrics JSON, comparison tables, written atomically.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grindforce/core/metrics.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/simulation.hpp"
+
+namespace grindforce::sim {
+
+//! The exact header line of trace.csv (without the newline).
+inline constexpr std::string_view kTraceCsvHeader =
+    "t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma";
+
+//! Appends the trace as CSV (header, then one row per sample; shortest round-trip decimals) to `out`.
+void append_trace_csv(const Trace& trace, std::string& out);
+
+//! The metrics of one run as a JSON object: scenario, controller, law, the first step's
+//! overshoot_pct, settling_time_s (null if never settled), max_abs_error_N, rms_error_N,
+//! mean_error_N, faults, and a `steps` array with the metrics of every step.
+std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
+                         const std::vector<StepMetrics>& steps, std::size_t faults);
+
+//! One row of a comparison: one controller on one step of one scenario.
+struct ComparisonRow {
+  std::string scenario;    //!< scenario name
+  std::string controller;  //!< controller name; "name@Ts" for a later step at T seconds
+  StepMetrics metrics{};   //!< what we measured
+  std::size_t faults{0};   //!< faulty control samples in the run
+  std::optional<double> paper_overshoot_pct;  //!< what the paper reports [%], if it does
+  std::optional<double> paper_error_N;        //!< what the paper reports [N], if it does
+};
+
+//! Runs every controller of a scenario and returns one row per controller and step.
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario);
+
+//! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
+//! rms_error_N,paper_overshoot_pct,paper_error_N`, then the rows; empty cells where there is nothing.
+std::string comparison_csv(const std::vector<ComparisonRow>& rows);
+
+//! One Markdown table per scenario (in the order of the rows), ours beside the paper's figures.
+std::string comparison_markdown(const std::vector<ComparisonRow>& rows);
+
+//! Files written all together or not at all: each is staged beside its target, then all are
+//! renamed into place. A failure before commit() leaves no file behind.
+class OutputBatch {
+ public:
+  OutputBatch() = default;
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  //! Removes staged files that were never committed.
+  ~OutputBatch();
+  //! Stages `content` for `path`; throws std::runtime_error naming the path if it cannot be written.
+  void add(const std::filesystem::path& path, std::string_view content);
+  //! Renames every staged file into place; throws std::runtime_error naming the path on failure.
+  void commit();
+
+ private:
+  std::vector<std::pair<std::filesystem::path, std::filesystem::path>> staged_;  // temp, target
+};
+
+}  // namespace grindforce::sim

@@ -1,0 +1,99 @@
+#pragma once
+//! \file scenario.hpp
+//! \brief A simulation scenario: plant, sensor, desired force and the controllers it compares.
+//!
+//! Scenarios are YAML files (see `scenarios/`); the built-in ones are compiled into the library.
+//! Loading is strict: every key must be known, every value of the right type and range, and every
+//! error names the file, the key and the problem.
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grindforce/core/impedance_params.hpp"
+#include "grindforce/core/metrics.hpp"
+#include "grindforce/sim/environment.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/robot_model.hpp"
+
+namespace grindforce::sim {
+
+//! The desired force over time: `desired` from t = 0, then optionally `step_value` from `step_time`.
+struct ForceProfile {
+  double desired{5.0};  //!< desired force from t = 0 [N], pressing-positive
+  double step_time{std::numeric_limits<double>::infinity()};  //!< time of a second step [s]; inf = none
+  double step_value{0.0};  //!< desired force after step_time [N]
+
+  //! The desired force at time t [N].
+  double at(double t) const noexcept { return t < step_time ? desired : step_value; }
+};
+
+//! The plant: robot position loop, contact environment and the initial gap.
+struct PlantParams {
+  RobotModelParams robot{};              //!< the robot's position loop (`plant.robot.*`)
+  EnvironmentParams environment{};       //!< the contact (`plant.environment.*`)
+  double gap{0.0};  //!< free distance from the tool's start to the surface [m]; >= 0
+};
+
+//! The figures the paper reports for one controller, per step of the desired force.
+struct PaperFigures {
+  std::vector<double> overshoot_pct;  //!< overshoot per step [%]; empty if not reported
+  std::vector<double> error_N;        //!< force error per step [N]; empty if not reported
+};
+
+//! One controller a scenario runs.
+struct ControllerSpec {
+  std::string name;         //!< key under `controllers` (e.g. "cic", "dpavic", "cic_ntd")
+  ImpedanceParams params{};  //!< its law and parameters
+  PaperFigures paper{};      //!< what the paper reports for it
+};
+
+//! A complete scenario.
+struct Scenario {
+  std::string name;         //!< scenario name, e.g. "paper-6.1-flat"
+  std::string description;  //!< one paragraph: what it reproduces and the plant's reasons
+  std::string source;       //!< where it was loaded from ("built-in" or the file path)
+  double duration{10.0};    //!< simulated time [s]; > 0
+  double sample_time{0.001};  //!< control period ts [s]; > 0
+  std::uint64_t seed{1};      //!< seed of the sensor noise
+  ForceProfile force{};       //!< the desired force
+  PlantParams plant{};        //!< the plant
+  SensorParams sensor{};      //!< the sensor
+  MetricsOptions metrics{};   //!< how runs are measured
+  std::vector<ControllerSpec> controllers;  //!< the controllers compared, in file order
+
+  //! Number of samples of a run.
+  std::size_t samples() const noexcept;
+  //! The controller named `name`, or nullptr.
+  const ControllerSpec* find_controller(std::string_view name) const noexcept;
+  //! Checks the whole scenario; throws std::invalid_argument naming the key and the range.
+  void validate() const;
+};
+
+//! Names of the built-in scenarios, in their canonical order.
+std::vector<std::string> builtin_scenario_names();
+
+//! The YAML text of a built-in scenario, or std::nullopt.
+std::optional<std::string_view> builtin_scenario_text(std::string_view name);
+
+//! A `--set KEY=VALUE` override.
+struct Override {
+  std::string key;    //!< dotted key, e.g. "plant.environment.stiffness"
+  std::string value;  //!< the value as YAML text
+};
+
+//! Parses "KEY=VALUE"; throws std::invalid_argument when there is no '=' or the key is empty.
+Override parse_override(std::string_view text);
+
+//! Loads a scenario from YAML text. `source` names it in error messages. Throws
+//! std::invalid_argument with "<source>: key '<key>': <problem>" on any error.
+Scenario parse_scenario(std::string_view yaml, std::string_view source,
+                        const std::vector<Override>& overrides = {});
+
+//! Loads a built-in scenario by name, or else a YAML file by path, then applies the overrides.
+Scenario load_scenario(std::string_view name_or_path, const std::vector<Override>& overrides = {});
+
+}  // namespace grindforce::sim

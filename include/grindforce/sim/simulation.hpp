@@ -1,0 +1,65 @@
+#pragma once
+//! \file simulation.hpp
+//! \brief Runs one controller of a scenario on the 1-D plant, sample by sample, into a trace.
+//!
+//! One sample k at t = k*ts, in the spec's order: (1) the plant gives f_e(k) from x(k) and the
+//! surface; (2) the sensor turns it into f_m(k); (3) the controller takes f_d(k), f_m(k) and gives
+//! dx(k), x_c(k) = x_r + dx(k); (4) the robot moves to x(k+1) driven by x_c(k).
+//! The reference path x_r is constant along the pressing axis at the tool's start, `plant.gap`
+//! short of the surface (on the surface when there is no gap). The same scenario and seed give
+//! bit-identical traces.
+
+#include <cstddef>
+#include <vector>
+
+#include "grindforce/core/impedance_controller.hpp"
+#include "grindforce/core/metrics.hpp"
+#include "grindforce/sim/environment.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::sim {
+
+//! The samples of one run, one vector per column of trace.csv (SI units).
+struct Trace {
+  std::vector<double> t;            //!< time [s]
+  std::vector<double> f_desired;    //!< desired force f_d [N]
+  std::vector<double> f_reference;  //!< reference force f_r (NTD output) [N]
+  std::vector<double> f_measured;   //!< measured force f_m [N]
+  std::vector<double> f_contact;    //!< true contact force f_e [N]
+  std::vector<double> x_reference;  //!< reference position x_r [m]
+  std::vector<double> x_command;    //!< commanded position x_c [m]
+  std::vector<double> dx;           //!< compensation displacement delta x [m]
+  std::vector<double> gamma;        //!< adaptation state Gamma [m/s]
+  std::vector<double> delta_b;      //!< logged damping change Delta b [N*s/m] (not in trace.csv)
+  std::size_t faults{0};            //!< samples whose control step reported a fault
+
+  //! Sizes every column to n samples (allocates only when growing).
+  void resize(std::size_t n);
+  //! Number of samples.
+  std::size_t size() const noexcept { return t.size(); }
+};
+
+//! One controller of a scenario on the plant: configured once, then run any number of times.
+class Simulation {
+ public:
+  //! Configures plant, sensor and controller; throws std::invalid_argument on bad parameters.
+  Simulation(const Scenario& scenario, const ControllerSpec& controller);
+  //! Runs the whole scenario from rest into `trace` (resized to the run's length). Deterministic;
+  //! allocates nothing when `trace` already has the run's length.
+  void run(Trace& trace);
+
+ private:
+  const Scenario& scenario_;
+  ImpedanceController controller_{};
+  RobotModel robot_{};
+  Environment environment_{};
+  ForceSensor sensor_{};
+};
+
+//! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
+//! true contact force f_e.
+std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace);
+
+}  // namespace grindforce::sim

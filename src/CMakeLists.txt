@@ -1,0 +1,52 @@
+# core: control laws, tracking differentiator, metrics; Eigen only, no I/O
+add_library(grindforce_core
+  core/validation.cpp
+  core/tracking_differentiator.cpp
+  core/impedance_params.cpp
+  core/impedance_controller.cpp
+  core/metrics.cpp)
+add_library(grindforce::core ALIAS grindforce_core)
+set_target_properties(grindforce_core PROPERTIES EXPORT_NAME core OUTPUT_NAME grindforce_core)
+target_include_directories(grindforce_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(grindforce_core PUBLIC cxx_std_20)
+target_link_libraries(grindforce_core PUBLIC Eigen3::Eigen)
+grindforce_set_warnings(grindforce_core)
+
+# the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
+set(GRINDFORCE_SCENARIOS
+  paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature)
+set(scenario_files "")
+foreach(name IN LISTS GRINDFORCE_SCENARIOS)
+  list(APPEND scenario_files ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
+endforeach()
+set(builtin_cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
+add_custom_command(OUTPUT ${builtin_cpp}
+  COMMAND ${CMAKE_COMMAND} "-DSCENARIOS=${scenario_files}" -DOUTPUT=${builtin_cpp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedScenarios.cmake
+  DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedScenarios.cmake
+  COMMENT "Embedding the built-in scenarios" VERBATIM)
+
+# sim: 1-D plant, sensor, scenarios, runs, their output
+add_library(grindforce_sim
+  sim/robot_model.cpp
+  sim/environment.cpp
+  sim/force_sensor.cpp
+  sim/scenario.cpp
+  sim/simulation.cpp
+  sim/output.cpp
+  ${builtin_cpp})
+add_library(grindforce::sim ALIAS grindforce_sim)
+set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
+target_link_libraries(grindforce_sim PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
+grindforce_set_warnings(grindforce_sim)
+
+# grindforce::grindforce: everything a user links against
+add_library(grindforce INTERFACE)
+add_library(grindforce::grindforce ALIAS grindforce)
+target_link_libraries(grindforce INTERFACE grindforce_core grindforce_sim)
+
+install(TARGETS grindforce_core grindforce_sim grindforce EXPORT grindforceTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

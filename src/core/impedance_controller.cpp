@@ -1,0 +1,96 @@
+#include "grindforce/core/impedance_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace grindforce {
+namespace {
+
+constexpr bool finite(double x) noexcept { return std::isfinite(x); }
+
+// clamp to +-limit; an infinite limit leaves the value as it is
+inline double bound(double x, double limit) noexcept { return std::clamp(x, -limit, limit); }
+
+}  // namespace
+
+void ImpedanceController::configure(const ImpedanceParams& params) {
+  // validate first, so a bad parameter set leaves the controller as it was
+  params.validate();
+  if (params.use_ntd) {
+    TrackingDifferentiator ntd;
+    ntd.configure(TrackingDifferentiatorParams{params.r, params.h, params.ts});
+    ntd_ = ntd;
+  }
+  params_ = params;
+  // gains implied by the law
+  kp_ = params.law == ImpedanceLaw::dpavic ? params.kp : 1.0;
+  kd_ = params.law == ImpedanceLaw::dpavic ? params.kd : 0.0;
+  ki_ = params.law == ImpedanceLaw::dpavic ? params.ki : 0.0;
+  sigma_ = params.law == ImpedanceLaw::cic ? 0.0 : params.sigma;
+  configured_ = true;
+  reset();
+}
+
+void ImpedanceController::reset(double f_initial) noexcept {
+  state_ = ImpedanceState{};
+  state_.f_reference = f_initial;
+  if (params_.use_ntd) ntd_.reset(f_initial);
+}
+
+Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
+  const ImpedanceParams& p = params_;
+  ImpedanceState& s = state_;
+  // refuse to run unconfigured, and refuse bad samples before any state changes
+  if (!configured_) return s.last_status = Status::not_configured;
+  if (!finite(f_desired) || !finite(f_measured)) return s.last_status = Status::non_finite_input;
+  if (std::abs(f_desired) > p.force_limit || std::abs(f_measured) > p.force_limit)
+    return s.last_status = Status::input_out_of_range;
+
+  // reference force: the NTD's output, or the desired force itself
+  TrackingDifferentiator ntd = ntd_;
+  double f_ref = f_desired;
+  if (p.use_ntd) {
+    ntd.update(f_desired);
+    f_ref = ntd.reference();
+  }
+
+  // force error and its difference quotient (no derivative kick on the first sample)
+  const double eps = f_ref - f_measured;
+  const double eps_rate = s.samples == 0 ? 0.0 : (eps - s.error) / p.ts;
+
+  // damping update from the previous sample's PID of the error, then the integral
+  const double pid_prev = kp_ * s.error + kd_ * s.error_rate + ki_ * s.integral;
+  const double gamma = bound(s.gamma - sigma_ * pid_prev / p.b, p.gamma_limit);
+  const double integral = bound(s.integral + p.ts * eps, p.integral_limit);
+
+  // the adaptation term: b*Gamma (product form) or the paper's literal lambda form
+  const double adapt = p.adaptation == DampingAdaptation::product
+                           ? p.b * gamma
+                           : p.b * gamma * s.dx_rate / (s.dx_rate + p.lambda);
+
+  // impedance dynamics, integrated semi-implicitly as the spec writes them
+  const double u = kp_ * eps + kd_ * eps_rate;
+  const double accel = (u - p.b * s.dx_rate - adapt - p.k * s.dx) / p.m;
+  const double rate = s.dx_rate + p.ts * accel;
+  const double dx = s.dx + p.ts * rate;
+  const double delta_b = p.b * gamma / (std::abs(s.dx_rate) + p.lambda);
+
+  // commit only a finite result; otherwise hold the last valid command
+  if (!finite(dx) || !finite(rate) || !finite(accel) || !finite(gamma) || !finite(integral) ||
+      !finite(eps_rate) || !finite(delta_b))
+    return s.last_status = Status::non_finite_state;
+  ntd_ = ntd;
+  s.dx = dx;
+  s.dx_rate = rate;
+  s.dx_accel = accel;
+  s.gamma = gamma;
+  s.integral = integral;
+  s.error = eps;
+  s.error_rate = eps_rate;
+  s.f_reference = f_ref;
+  s.delta_b = delta_b;
+  ++s.samples;
+  return s.last_status = Status::ok;
+}
+
+}  // namespace grindforce

@@ -1,0 +1,66 @@
+#include <string>
+
+#include "grindforce/core/impedance_params.hpp"
+#include "grindforce/core/validation.hpp"
+
+namespace grindforce {
+
+void ImpedanceParams::validate(std::string_view prefix) const {
+  const std::string p = std::string(prefix) + ".";
+  namespace v = validation;
+  // the impedance and the sample time, used by every law
+  v::require_greater(p + "m", m, 0.0);
+  v::require_greater(p + "b", b, 0.0);
+  v::require_at_least(p + "k", k, 0.0);
+  v::require_greater(p + "ts", ts, 0.0);
+  v::require_greater(p + "lambda", lambda, 0.0);
+  // the adaptation rate, for the adaptive laws
+  if (law != ImpedanceLaw::cic) v::require_open_interval(p + "sigma", sigma, 0.0, 1.0);
+  // the PID gains, for DPAVIC only
+  if (law == ImpedanceLaw::dpavic) {
+    v::require_greater(p + "kp", kp, 0.0);
+    v::require_at_least(p + "kd", kd, 0.0);
+    v::require_at_least(p + "ki", ki, 0.0);
+  }
+  // the tracking differentiator, when it is used
+  if (use_ntd) {
+    v::require_greater(p + "r", r, 0.0);
+    v::require_at_least(p + "h", h, ts);
+  }
+  // the optional bounds (infinity = off)
+  v::require_positive_limit(p + "gamma_limit", gamma_limit);
+  v::require_positive_limit(p + "integral_limit", integral_limit);
+  v::require_positive_limit(p + "force_limit", force_limit);
+}
+
+ImpedanceParams ImpedanceParams::cic(double m, double b, double k) {
+  ImpedanceParams p;
+  p.law = ImpedanceLaw::cic;
+  p.m = m;
+  p.b = b;
+  p.k = k;
+  p.use_ntd = false;
+  return p;
+}
+
+ImpedanceParams ImpedanceParams::avic(double m, double b, double k, double sigma) {
+  ImpedanceParams p = cic(m, b, k);
+  p.law = ImpedanceLaw::avic;
+  p.sigma = sigma;
+  return p;
+}
+
+ImpedanceParams ImpedanceParams::dpavic(double m, double b, double k, double sigma, double kp,
+                                        double kd, double ki, double r, double h) {
+  ImpedanceParams p = avic(m, b, k, sigma);
+  p.law = ImpedanceLaw::dpavic;
+  p.kp = kp;
+  p.kd = kd;
+  p.ki = ki;
+  p.use_ntd = true;
+  p.r = r;
+  p.h = h;
+  return p;
+}
+
+}  // namespace grindforce

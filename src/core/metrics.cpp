@@ -1,0 +1,77 @@
+#include "grindforce/core/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "grindforce/core/validation.hpp"
+
+namespace grindforce {
+
+void MetricsOptions::validate() const {
+  validation::require_greater("metrics.band", band, 0.0);
+  if (!std::isnan(steady_after)) validation::require_at_least("metrics.steady_after", steady_after, 0.0);
+}
+
+StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time,
+                         double window_end, double f_initial, double f_desired,
+                         const MetricsOptions& options) noexcept {
+  StepMetrics m;
+  m.step_time = step_time;
+  m.window_end = window_end;
+  m.f_initial = f_initial;
+  m.f_desired = f_desired;
+  const std::size_t n = std::min(t.size(), f.size());
+
+  // the step's window [first, last)
+  std::size_t first = 0;
+  while (first < n && t[first] < step_time) ++first;
+  std::size_t last = first;
+  while (last < n && t[last] < window_end) ++last;
+  if (first == last) return m;
+
+  // peak in the step's direction, and the overshoot relative to the desired force
+  const double dir = f_desired >= f_initial ? 1.0 : -1.0;
+  double peak = f[first];
+  for (std::size_t i = first; i < last; ++i) peak = dir > 0 ? std::max(peak, f[i]) : std::min(peak, f[i]);
+  m.peak = peak;
+  const double span = f_desired - f_initial;
+  m.overshoot_pct = span != 0.0 ? std::max(0.0, (peak - f_desired) / span) * 100.0 : 0.0;
+
+  // settling: the sample after the last one outside the band
+  std::size_t settle = first;
+  for (std::size_t i = last; i-- > first;) {
+    if (std::abs(f[i] - f_desired) > options.band) {
+      settle = i + 1;
+      break;
+    }
+  }
+  m.settled = settle < last;
+  if (m.settled) m.settling_time = t[settle] - step_time;
+
+  // the steady window: stated, or from settling, or (never settled) the whole window
+  std::size_t steady = first;
+  if (!std::isnan(options.steady_after)) {
+    while (steady < last && t[steady] < step_time + options.steady_after) ++steady;
+  } else if (m.settled) {
+    steady = settle;
+  }
+  if (steady == last) steady = first;
+  m.steady_start = t[steady];
+
+  // error statistics over the steady window
+  double max_abs = 0.0, sum = 0.0, sum_sq = 0.0;
+  for (std::size_t i = steady; i < last; ++i) {
+    const double e = f[i] - f_desired;
+    max_abs = std::max(max_abs, std::abs(e));
+    sum += e;
+    sum_sq += e * e;
+  }
+  const double count = static_cast<double>(last - steady);
+  m.steady_samples = last - steady;
+  m.max_abs_error = max_abs;
+  m.mean_error = sum / count;
+  m.rms_error = std::sqrt(sum_sq / count);
+  return m;
+}
+
+}  // namespace grindforce

@@ -1,0 +1,91 @@
+#include "grindforce/sim/environment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "grindforce/core/validation.hpp"
+
+namespace grindforce::sim {
+
+namespace v = grindforce::validation;
+
+void SurfaceParams::validate(std::string_view prefix) const {
+  const std::string p = std::string(prefix) + ".";
+  v::require_at_least(p + "feed_speed", feed_speed, 0.0);
+  v::require_closed_interval(p + "angle_deg", angle_deg, -80.0, 80.0);
+  v::require_greater(p + "radius", radius, 0.0);
+  v::require_finite(p + "center", center);
+  v::require_finite(p + "amplitude", amplitude);
+  v::require_greater(p + "wavelength", wavelength, 0.0);
+}
+
+double SurfaceParams::position(double s) const noexcept {
+  switch (profile) {
+    case SurfaceProfile::flat: return 0.0;
+    case SurfaceProfile::slope: return s * std::tan(angle_deg * std::numbers::pi / 180.0);
+    case SurfaceProfile::arc: {
+      // height of the arc above its start; beyond the arc's ends the surface stays at the end height
+      const double u = std::min(std::abs(s - center), radius);
+      const double height = std::sqrt(radius * radius - u * u) -
+                            std::sqrt(std::max(0.0, radius * radius - center * center));
+      return convex ? -height : height;
+    }
+    case SurfaceProfile::sinusoid:
+      return amplitude * std::sin(2.0 * std::numbers::pi * s / wavelength);
+  }
+  return 0.0;
+}
+
+void EnvironmentParams::validate(std::string_view prefix) const {
+  const std::string p = std::string(prefix) + ".";
+  v::require_greater(p + "stiffness", stiffness, 0.0);
+  v::require_at_least(p + "damping", damping, 0.0);
+  surface.validate(p + "surface");
+  const std::string d = p + "disturbance.";
+  v::require_at_least(d + "start", disturbance.start, 0.0);
+  v::require_finite(d + "delta", disturbance.delta);
+  v::require_finite(d + "amplitude", disturbance.amplitude);
+  v::require_greater(d + "frequency_hz", disturbance.frequency_hz, 0.0);
+  // the disturbed stiffness must stay positive
+  if (disturbance.kind == DisturbanceKind::step)
+    v::require_greater(d + "delta", disturbance.delta, -stiffness);
+  if (disturbance.kind == DisturbanceKind::sinusoid)
+    v::require_open_interval(d + "amplitude", disturbance.amplitude, -stiffness, stiffness);
+}
+
+double EnvironmentParams::stiffness_at(double t) const noexcept {
+  if (disturbance.kind == DisturbanceKind::none || t < disturbance.start) return stiffness;
+  if (disturbance.kind == DisturbanceKind::step) return stiffness + disturbance.delta;
+  return stiffness + disturbance.amplitude * std::sin(2.0 * std::numbers::pi *
+                                                      disturbance.frequency_hz * (t - disturbance.start));
+}
+
+void Environment::configure(const EnvironmentParams& params, double ts) {
+  params.validate();
+  v::require_greater("sample_time", ts, 0.0);
+  params_ = params;
+  ts_ = ts;
+  reset(0.0);
+}
+
+void Environment::reset(double x0) noexcept {
+  penetration_prev_ = std::max(0.0, x0 - surface_position(0.0));
+}
+
+double Environment::surface_position(double t) const noexcept {
+  return params_.surface.position(params_.surface.feed_speed * t);
+}
+
+double Environment::contact_force(double x, double t) noexcept {
+  // unilateral contact: no force while the tool is off the surface
+  const double penetration = x - surface_position(t);
+  const double rate = (std::max(0.0, penetration) - penetration_prev_) / ts_;
+  penetration_prev_ = std::max(0.0, penetration);
+  if (penetration <= 0.0) return 0.0;
+  // spring-damper that can push but never pull
+  return std::max(0.0, params_.stiffness_at(t) * penetration + params_.damping * rate);
+}
+
+}  // namespace grindforce::sim

@@ -1,0 +1,168 @@
+#include "grindforce/sim/output.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iterator>
+#include <map>
+#include <stdexcept>
+#include <system_error>
+
+namespace grindforce::sim {
+namespace {
+
+// a JSON number, or null for NaN and infinities
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
+
+// a JSON string with the characters JSON requires escaped
+std::string json_string(std::string_view s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      out += fmt::format("\\u{:04x}", c);
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+
+std::string step_json(const StepMetrics& m, std::string_view indent) {
+  return fmt::format(
+      "{0}\"step_time_s\": {1},\n{0}\"f_initial_N\": {2},\n{0}\"f_desired_N\": {3},\n"
+      "{0}\"peak_N\": {4},\n{0}\"overshoot_pct\": {5},\n{0}\"settled\": {6},\n"
+      "{0}\"settling_time_s\": {7},\n{0}\"steady_window_start_s\": {8},\n"
+      "{0}\"max_abs_error_N\": {9},\n{0}\"rms_error_N\": {10},\n{0}\"mean_error_N\": {11}",
+      indent, json_number(m.step_time), json_number(m.f_initial), json_number(m.f_desired),
+      json_number(m.peak), json_number(m.overshoot_pct), m.settled ? "true" : "false",
+      json_number(m.settling_time), json_number(m.steady_start), json_number(m.max_abs_error),
+      json_number(m.rms_error), json_number(m.mean_error));
+}
+
+// a table cell: fixed decimals, or "-" for nothing
+std::string cell(double v, int decimals) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-";
+}
+std::string cell(const std::optional<double>& v, int decimals) { return v ? cell(*v, decimals) : ""; }
+
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : ""; }
+std::string csv_number(const std::optional<double>& v) { return v ? csv_number(*v) : ""; }
+
+}  // namespace
+
+void append_trace_csv(const Trace& tr, std::string& out) {
+  fmt::memory_buffer buf;
+  buf.append(kTraceCsvHeader);
+  buf.push_back('\n');
+  for (std::size_t k = 0; k < tr.size(); ++k)
+    fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{},{},{}\n", tr.t[k], tr.f_desired[k],
+                   tr.f_reference[k], tr.f_measured[k], tr.f_contact[k], tr.x_reference[k],
+                   tr.x_command[k], tr.dx[k], tr.gamma[k]);
+  out.append(buf.data(), buf.size());
+}
+
+std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
+                         const std::vector<StepMetrics>& steps, std::size_t faults) {
+  std::string out = "{\n";
+  out += fmt::format("  \"scenario\": {},\n  \"controller\": {},\n  \"law\": {},\n",
+                     json_string(scenario.name), json_string(controller.name),
+                     json_string(to_string(controller.params.law)));
+  const StepMetrics first = steps.empty() ? StepMetrics{} : steps.front();
+  out += fmt::format(
+      "  \"overshoot_pct\": {},\n  \"settling_time_s\": {},\n  \"max_abs_error_N\": {},\n"
+      "  \"rms_error_N\": {},\n  \"mean_error_N\": {},\n  \"band_N\": {},\n  \"faults\": {},\n",
+      json_number(first.overshoot_pct), json_number(first.settling_time), json_number(first.max_abs_error),
+      json_number(first.rms_error), json_number(first.mean_error), json_number(scenario.metrics.band), faults);
+  out += "  \"steps\": [";
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    out += fmt::format("{}\n    {{\n{}\n    }}", i == 0 ? "" : ",", step_json(steps[i], "      "));
+  out += "\n  ]\n}\n";
+  return out;
+}
+
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario) {
+  std::vector<ComparisonRow> rows;
+  Trace trace;
+  for (const auto& c : scenario.controllers) {
+    Simulation sim(scenario, c);
+    sim.run(trace);
+    const auto steps = evaluate(scenario, trace);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      ComparisonRow row;
+      row.scenario = scenario.name;
+      row.controller = i == 0 ? c.name : fmt::format("{}@{}s", c.name, steps[i].step_time);
+      row.metrics = steps[i];
+      row.faults = trace.faults;
+      if (i < c.paper.overshoot_pct.size()) row.paper_overshoot_pct = c.paper.overshoot_pct[i];
+      if (i < c.paper.error_N.size()) row.paper_error_N = c.paper.error_N[i];
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
+  std::string out =
+      "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,"
+      "paper_overshoot_pct,paper_error_N\n";
+  for (const auto& r : rows)
+    out += fmt::format("{},{},{},{},{},{},{},{}\n", r.scenario, r.controller,
+                       csv_number(r.metrics.overshoot_pct), csv_number(r.metrics.settling_time),
+                       csv_number(r.metrics.max_abs_error), csv_number(r.metrics.rms_error),
+                       csv_number(r.paper_overshoot_pct), csv_number(r.paper_error_N));
+  return out;
+}
+
+std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
+  std::string out;
+  std::string current;
+  for (const auto& r : rows) {
+    // a heading and a table header at each new scenario
+    if (r.scenario != current) {
+      current = r.scenario;
+      out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
+      out += "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |\n";
+      out += "|---|---:|---:|---:|---:|---:|---:|\n";
+    }
+    const std::string settling = r.metrics.settled ? cell(r.metrics.settling_time, 3) : "never";
+    out += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} |\n", r.controller,
+                       r.faults > 0 ? fmt::format(" ({} faults)", r.faults) : "",
+                       cell(r.metrics.overshoot_pct, 2), settling, cell(r.metrics.max_abs_error, 3),
+                       cell(r.metrics.rms_error, 3), cell(r.paper_overshoot_pct, 2), cell(r.paper_error_N, 3));
+  }
+  return out;
+}
+
+OutputBatch::~OutputBatch() {
+  std::error_code ec;
+  for (const auto& [temp, target] : staged_) std::filesystem::remove(temp, ec);
+}
+
+void OutputBatch::add(const std::filesystem::path& path, std::string_view content) {
+  // stage beside the target, so the final rename stays on one file system
+  const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(temp.c_str(), "wb");
+  if (f == nullptr) throw std::runtime_error(path.string() + ": cannot create the file");
+  staged_.emplace_back(temp, path);
+  const bool written = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !flushed || !closed) throw std::runtime_error(path.string() + ": write failed");
+}
+
+void OutputBatch::commit() {
+  for (const auto& [temp, target] : staged_) {
+    std::error_code ec;
+    std::filesystem::rename(temp, target, ec);
+    if (ec) throw std::runtime_error(target.string() + ": cannot move into place: " + ec.message());
+  }
+  staged_.clear();
+}
+
+}  // namespace grindforce::sim

@@ -1,0 +1,70 @@
+#include "grindforce/sim/robot_model.hpp"
+
+#include <Eigen/Core>
+#include <cmath>
+#include <numbers>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "grindforce/core/validation.hpp"
+
+namespace grindforce::sim {
+
+void RobotModelParams::validate(std::string_view prefix) const {
+  const std::string p = std::string(prefix) + ".";
+  if (model == RobotModelKind::second_order) {
+    validation::require_greater(p + "natural_frequency_hz", natural_frequency_hz, 0.0);
+    validation::require_greater(p + "damping_ratio", damping_ratio, 0.0);
+  }
+  validation::require_closed_interval(p + "delay_samples", delay_samples, 0.0, kMaxDelay);
+}
+
+void RobotModel::configure(const RobotModelParams& params, double ts) {
+  params.validate();
+  validation::require_greater("sample_time", ts, 0.0);
+  params_ = params;
+  if (params.model == RobotModelKind::second_order) {
+    // exact discretisation: exp of the augmented matrix [[A, B], [0, 0]] * ts
+    const double wn = 2.0 * std::numbers::pi * params.natural_frequency_hz;
+    Eigen::Matrix3d aug = Eigen::Matrix3d::Zero();
+    aug << 0.0, 1.0, 0.0, -wn * wn, -2.0 * params.damping_ratio * wn, wn * wn, 0.0, 0.0, 0.0;
+    const Eigen::Matrix3d e = (aug * ts).exp();
+    phi_[0][0] = e(0, 0);
+    phi_[0][1] = e(0, 1);
+    phi_[1][0] = e(1, 0);
+    phi_[1][1] = e(1, 1);
+    gam_[0] = e(0, 2);
+    gam_[1] = e(1, 2);
+  }
+  reset(0.0);
+}
+
+void RobotModel::reset(double x0) noexcept {
+  delay_line_.fill(x0);
+  head_ = 0;
+  x_ = x0;
+  v_ = 0.0;
+}
+
+double RobotModel::step(double x_command) noexcept {
+  // the delay line: write the new command, read the one N samples old
+  const int n = params_.delay_samples;
+  constexpr int size = RobotModelParams::kMaxDelay + 1;
+  delay_line_[static_cast<std::size_t>(head_)] = x_command;
+  const int read = (head_ - n + size) % size;
+  const double u = delay_line_[static_cast<std::size_t>(read)];
+  head_ = (head_ + 1) % size;
+  // the position loop
+  if (params_.model == RobotModelKind::ideal) {
+    v_ = 0.0;
+    x_ = u;
+  } else {
+    const double x = phi_[0][0] * x_ + phi_[0][1] * v_ + gam_[0] * u;
+    const double v = phi_[1][0] * x_ + phi_[1][1] * v_ + gam_[1] * u;
+    x_ = x;
+    v_ = v;
+  }
+  return x_;
+}
+
+}  // namespace grindforce::sim

@@ -1,0 +1,377 @@
+#include "grindforce/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "grindforce/core/validation.hpp"
+
+namespace grindforce::sim {
+namespace {
+
+// one leaf of the YAML tree: a scalar, a sequence or a null, with where it came from
+struct Leaf {
+  YAML::Node node;
+  int line{0};        // 1-based line in the file; 0 for an override
+  bool from_override{false};
+};
+
+std::string quoted(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+// reads typed values out of a flattened YAML tree and remembers which keys it asked for, so that
+// every key nobody asked for can be reported as unknown
+class Reader {
+ public:
+  Reader(std::string source, const YAML::Node& root) : source_(std::move(source)) {
+    if (!root.IsMap()) throw std::invalid_argument(source_ + ": the scenario must be a YAML mapping");
+    flatten(root, "");
+  }
+
+  void apply(const Override& o) {
+    if (o.key.empty()) throw std::invalid_argument(source_ + ": --set with an empty key");
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      throw std::invalid_argument(source_ + ": --set " + o.key + "=" + o.value + ": " + e.msg);
+    }
+    overrides_[o.key] = Leaf{value, 0, true};
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    std::string where = source_;
+    if (const auto it = overrides_.find(key); it != overrides_.end()) {
+      where += ": --set " + key;
+    } else if (const auto f = file_.find(key); f != file_.end()) {
+      where += ":" + std::to_string(f->second.line) + ": key '" + key + "'";
+    } else {
+      where += ": key '" + key + "'";
+    }
+    throw std::invalid_argument(where + ": " + problem);
+  }
+
+  const Leaf* find(const std::string& key) {
+    asked_.insert(key);
+    if (const auto it = overrides_.find(key); it != overrides_.end()) return &it->second;
+    if (const auto it = file_.find(key); it != file_.end()) return &it->second;
+    return nullptr;
+  }
+
+  bool has(const std::string& key) {
+    const Leaf* leaf = find(key);
+    return leaf != nullptr && !leaf->node.IsNull();
+  }
+
+  const Leaf& required(const std::string& key) {
+    const Leaf* leaf = find(key);
+    if (leaf == nullptr || leaf->node.IsNull()) fail(key, "missing (required)");
+    return *leaf;
+  }
+
+  double number_of(const std::string& key, const Leaf& leaf) const {
+    if (!leaf.node.IsScalar()) fail(key, "expected a number, got " + quoted(leaf.node));
+    try {
+      return leaf.node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number, got " + quoted(leaf.node));
+    }
+  }
+
+  double number(const std::string& key) { return number_of(key, required(key)); }
+  double number(const std::string& key, double fallback) {
+    return has(key) ? number_of(key, *find(key)) : fallback;
+  }
+
+  long long integer(const std::string& key, long long fallback) {
+    if (!has(key)) return fallback;
+    const Leaf& leaf = *find(key);
+    if (leaf.node.IsScalar()) {
+      try {
+        return leaf.node.as<long long>();
+      } catch (const YAML::Exception&) {
+      }
+    }
+    fail(key, "expected an integer, got " + quoted(leaf.node));
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    if (!has(key)) return fallback;
+    const Leaf& leaf = *find(key);
+    if (leaf.node.IsScalar()) {
+      try {
+        return leaf.node.as<bool>();
+      } catch (const YAML::Exception&) {
+      }
+    }
+    fail(key, "expected true or false, got " + quoted(leaf.node));
+  }
+
+  std::string text(const std::string& key, const std::string& fallback) {
+    if (!has(key)) return fallback;
+    const Leaf& leaf = *find(key);
+    if (!leaf.node.IsScalar()) fail(key, "expected text, got " + quoted(leaf.node));
+    return leaf.node.Scalar();
+  }
+
+  // one of a fixed set of names, returned as its index
+  std::size_t choice(const std::string& key, const std::vector<std::string>& names, std::size_t fallback) {
+    if (!has(key)) return fallback;
+    const std::string value = text(key, "");
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == value) return i;
+    std::string allowed;
+    for (const auto& n : names) allowed += (allowed.empty() ? "" : " | ") + n;
+    fail(key, "'" + value + "' is not one of " + allowed);
+  }
+
+  // a number or a list of numbers
+  std::vector<double> numbers(const std::string& key) {
+    std::vector<double> out;
+    if (!has(key)) return out;
+    const Leaf& leaf = *find(key);
+    if (leaf.node.IsScalar()) return {number_of(key, leaf)};
+    if (!leaf.node.IsSequence()) fail(key, "expected a number or a list of numbers");
+    for (const auto& item : leaf.node) out.push_back(number_of(key, Leaf{item, leaf.line, leaf.from_override}));
+    return out;
+  }
+
+  // names directly below a prefix in the file, in file order ("controllers" -> cic, avic, ...)
+  std::vector<std::string> children(const std::string& prefix) const {
+    std::vector<std::string> out;
+    const std::string p = prefix + ".";
+    for (const auto& key : order_) {
+      if (key.rfind(p, 0) != 0) continue;
+      const std::string rest = key.substr(p.size());
+      const std::string name = rest.substr(0, rest.find('.'));
+      if (out.empty() || out.back() != name) out.push_back(name);
+    }
+    return out;
+  }
+
+  // every key of the file and every override must have been asked for
+  void finish() const {
+    for (const auto& key : order_)
+      if (!asked_.contains(key)) fail(key, "unknown key");
+    for (const auto& [key, leaf] : overrides_)
+      if (!asked_.contains(key)) fail(key, "no such key in this scenario");
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  void flatten(const YAML::Node& node, const std::string& prefix) {
+    for (const auto& kv : node) {
+      const std::string key = prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar();
+      if (kv.second.IsMap() && kv.second.size() > 0) {
+        flatten(kv.second, key);
+      } else {
+        if (file_.contains(key)) fail(key, "given twice");
+        file_[key] = Leaf{kv.second, kv.first.Mark().line + 1, false};
+        order_.push_back(key);
+      }
+    }
+  }
+
+  std::string source_;
+  std::map<std::string, Leaf> file_;
+  std::vector<std::string> order_;
+  std::map<std::string, Leaf> overrides_;
+  std::set<std::string> asked_;
+};
+
+ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
+  const std::string p = "controllers." + name + ".";
+  ControllerSpec c;
+  c.name = name;
+  // the law: named by the key itself, or by an explicit `law`
+  const std::vector<std::string> laws{"cic", "avic", "dpavic"};
+  std::size_t fallback = laws.size();
+  for (std::size_t i = 0; i < laws.size(); ++i)
+    if (laws[i] == name) fallback = i;
+  const std::size_t law = in.choice(p + "law", laws, fallback);
+  if (law == laws.size()) in.fail(p + "law", "missing: '" + name + "' is not a law name, so give law: cic | avic | dpavic");
+  ImpedanceParams& q = c.params;
+  q.law = static_cast<ImpedanceLaw>(law);
+  q.ts = ts;
+  // the impedance, for every law
+  q.m = in.number(p + "m");
+  q.b = in.number(p + "b");
+  q.k = in.number(p + "k", 0.0);
+  // the adaptation, for AVIC and DPAVIC
+  if (q.law != ImpedanceLaw::cic) {
+    q.sigma = in.number(p + "sigma");
+    q.adaptation = static_cast<DampingAdaptation>(in.choice(p + "adaptation", {"product", "literal_lambda"}, 0));
+    q.gamma_limit = in.number(p + "gamma_limit", q.gamma_limit);
+  }
+  // the PID gains, for DPAVIC
+  if (q.law == ImpedanceLaw::dpavic) {
+    q.kp = in.number(p + "kp");
+    q.kd = in.number(p + "kd");
+    q.ki = in.number(p + "ki");
+    q.integral_limit = in.number(p + "integral_limit", q.integral_limit);
+  }
+  // the tracking differentiator: on by default for DPAVIC only
+  q.use_ntd = in.boolean(p + "ntd", q.law == ImpedanceLaw::dpavic);
+  q.r = q.use_ntd ? in.number(p + "r") : in.number(p + "r", q.r);
+  q.h = q.use_ntd ? in.number(p + "h") : in.number(p + "h", q.h);
+  q.lambda = in.number(p + "lambda", q.lambda);
+  q.force_limit = in.number(p + "force_limit", q.force_limit);
+  // what the paper reports for it
+  c.paper.overshoot_pct = in.numbers(p + "paper.overshoot_pct");
+  c.paper.error_N = in.numbers(p + "paper.error_N");
+  return c;
+}
+
+}  // namespace
+
+std::size_t Scenario::samples() const noexcept {
+  return static_cast<std::size_t>(std::llround(duration / sample_time));
+}
+
+const ControllerSpec* Scenario::find_controller(std::string_view wanted) const noexcept {
+  for (const auto& c : controllers)
+    if (c.name == wanted) return &c;
+  return nullptr;
+}
+
+void Scenario::validate() const {
+  namespace v = grindforce::validation;
+  v::require_greater("sample_time", sample_time, 0.0);
+  v::require_open_interval("duration", duration, 0.0, 1e5 * 3600.0);
+  v::require_closed_interval("duration / sample_time", duration / sample_time, 1.0, 1e8);
+  v::require_finite("force.desired", force.desired);
+  if (!std::isinf(force.step_time)) v::require_greater("force.step_time", force.step_time, 0.0);
+  v::require_finite("force.step_value", force.step_value);
+  v::require_at_least("plant.gap", plant.gap, 0.0);
+  plant.robot.validate("plant.robot");
+  plant.environment.validate("plant.environment");
+  sensor.validate("sensor");
+  metrics.validate();
+  if (controllers.empty()) throw std::invalid_argument("controllers: at least one controller is required");
+  for (const auto& c : controllers) c.params.validate("controllers." + c.name);
+}
+
+Override parse_override(std::string_view text) {
+  const auto eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0)
+    throw std::invalid_argument("--set " + std::string(text) + ": expected KEY=VALUE");
+  return Override{std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
+}
+
+Scenario parse_scenario(std::string_view yaml, std::string_view source,
+                        const std::vector<Override>& overrides) {
+  const std::string src(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml));
+  } catch (const YAML::ParserException& e) {
+    throw std::invalid_argument(src + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  Reader in(src, root);
+  for (const auto& o : overrides) in.apply(o);
+
+  Scenario s;
+  s.source = src;
+  // identity and timing
+  s.name = in.text("name", std::filesystem::path(src).stem().string());
+  s.description = in.text("description", "");
+  s.duration = in.number("duration");
+  s.sample_time = in.number("sample_time");
+  const long long seed = in.integer("seed", 1);
+  if (seed < 0) in.fail("seed", "must be a non-negative integer");
+  s.seed = static_cast<std::uint64_t>(seed);
+
+  // the desired force
+  s.force.desired = in.number("force.desired");
+  s.force.step_time = in.number("force.step_time", s.force.step_time);
+  s.force.step_value = in.number("force.step_value", s.force.desired);
+
+  // the robot
+  RobotModelParams& robot = s.plant.robot;
+  robot.model = static_cast<RobotModelKind>(in.choice("plant.robot.model", {"ideal", "second_order"}, 0));
+  robot.natural_frequency_hz = in.number("plant.robot.natural_frequency_hz", robot.natural_frequency_hz);
+  robot.damping_ratio = in.number("plant.robot.damping_ratio", robot.damping_ratio);
+  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0));
+
+  // the environment and its surface
+  EnvironmentParams& env = s.plant.environment;
+  env.stiffness = in.number("plant.environment.stiffness");
+  env.damping = in.number("plant.environment.damping", 0.0);
+  SurfaceParams& surf = env.surface;
+  surf.profile = static_cast<SurfaceProfile>(
+      in.choice("plant.environment.surface.profile", {"flat", "slope", "arc", "sinusoid"}, 0));
+  surf.feed_speed = in.number("plant.environment.surface.feed_speed", surf.feed_speed);
+  surf.angle_deg = in.number("plant.environment.surface.angle_deg", surf.angle_deg);
+  surf.radius = in.number("plant.environment.surface.radius", surf.radius);
+  surf.center = in.number("plant.environment.surface.center", surf.center);
+  surf.convex = in.boolean("plant.environment.surface.convex", surf.convex);
+  surf.amplitude = in.number("plant.environment.surface.amplitude", surf.amplitude);
+  surf.wavelength = in.number("plant.environment.surface.wavelength", surf.wavelength);
+  StiffnessDisturbance& dist = env.disturbance;
+  dist.kind = static_cast<DisturbanceKind>(
+      in.choice("plant.environment.disturbance.kind", {"none", "step", "sinusoid"}, 0));
+  dist.start = in.number("plant.environment.disturbance.start", dist.start);
+  dist.delta = in.number("plant.environment.disturbance.delta", dist.delta);
+  dist.amplitude = in.number("plant.environment.disturbance.amplitude", dist.amplitude);
+  dist.frequency_hz = in.number("plant.environment.disturbance.frequency_hz", dist.frequency_hz);
+  s.plant.gap = in.number("plant.gap", 0.0);
+
+  // the sensor
+  SensorParams& sensor = s.sensor;
+  sensor.model = static_cast<SensorModelKind>(in.choice("sensor.model", {"ideal", "realistic"}, 0));
+  sensor.noise_std = in.number("sensor.noise_std", sensor.noise_std);
+  sensor.bias = in.number("sensor.bias", sensor.bias);
+  sensor.bits = static_cast<int>(in.integer("sensor.bits", sensor.bits));
+  sensor.range = in.number("sensor.range", sensor.range);
+  sensor.cutoff_hz = in.number("sensor.cutoff_hz", sensor.cutoff_hz);
+  sensor.delay_samples = static_cast<int>(in.integer("sensor.delay_samples", 0));
+
+  // how runs are measured
+  s.metrics.band = in.number("metrics.band", s.metrics.band);
+  s.metrics.steady_after = in.number("metrics.steady_after", s.metrics.steady_after);
+
+  // the controllers, in file order
+  for (const auto& name : in.children("controllers")) s.controllers.push_back(read_controller(in, name, s.sample_time));
+  if (s.controllers.empty()) in.fail("controllers", "missing (at least one controller is required)");
+
+  // nothing left over, then every range
+  in.finish();
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(src + ": " + e.what());
+  }
+  return s;
+}
+
+Scenario load_scenario(std::string_view name_or_path, const std::vector<Override>& overrides) {
+  if (const auto text = builtin_scenario_text(name_or_path)) {
+    Scenario s = parse_scenario(*text, std::string(name_or_path) + " (built-in)", overrides);
+    s.source = "built-in";
+    return s;
+  }
+  const std::string path(name_or_path);
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    std::string names;
+    for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
+    throw std::invalid_argument(path + ": cannot read the file, and it is not a built-in scenario (" + names + ")");
+  }
+  std::ostringstream text;
+  text << file.rdbuf();
+  if (file.bad()) throw std::invalid_argument(path + ": read error");
+  return parse_scenario(text.str(), path, overrides);
+}
+
+}  // namespace grindforce::sim

@@ -1,0 +1,77 @@
+#include "grindforce/sim/simulation.hpp"
+
+#include <span>
+
+namespace grindforce::sim {
+
+void Trace::resize(std::size_t n) {
+  for (auto* column : {&t, &f_desired, &f_reference, &f_measured, &f_contact, &x_reference, &x_command,
+                       &dx, &gamma, &delta_b})
+    column->resize(n);
+}
+
+Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controller) : scenario_(scenario) {
+  ImpedanceParams params = controller.params;
+  params.ts = scenario.sample_time;
+  controller_.configure(params);
+  robot_.configure(scenario.plant.robot, scenario.sample_time);
+  environment_.configure(scenario.plant.environment, scenario.sample_time);
+  sensor_.configure(scenario.sensor, scenario.sample_time);
+}
+
+void Simulation::run(Trace& trace) {
+  const Scenario& s = scenario_;
+  const std::size_t n = s.samples();
+  if (trace.size() != n) trace.resize(n);
+  trace.faults = 0;
+
+  // start at rest, the path at the tool, the surface `gap` beyond it
+  const double x_reference = -s.plant.gap;
+  robot_.reset(x_reference);
+  environment_.reset(x_reference);
+  sensor_.reset(s.seed, 0.0);
+  controller_.reset(0.0);
+  double x = x_reference;
+
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * s.sample_time;
+    // 1. contact force from the tool's position and the surface
+    const double f_contact = environment_.contact_force(x, t);
+    // 2. the sensor's measurement
+    const double f_measured = sensor_.measure(f_contact);
+    // 3. the control step (a fault holds the last command)
+    const double f_desired = s.force.at(t);
+    if (controller_.step(f_desired, f_measured) != Status::ok) ++trace.faults;
+    const ImpedanceState& c = controller_.state();
+    const double x_command = x_reference + c.dx;
+    // record the sample
+    trace.t[k] = t;
+    trace.f_desired[k] = f_desired;
+    trace.f_reference[k] = c.f_reference;
+    trace.f_measured[k] = f_measured;
+    trace.f_contact[k] = f_contact;
+    trace.x_reference[k] = x_reference;
+    trace.x_command[k] = x_command;
+    trace.dx[k] = c.dx;
+    trace.gamma[k] = c.gamma;
+    trace.delta_b[k] = c.delta_b;
+    // 4. the robot moves
+    x = robot_.step(x_command);
+  }
+}
+
+std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace) {
+  std::vector<StepMetrics> steps;
+  const std::span<const double> t(trace.t), f(trace.f_contact);
+  const double end = scenario.duration;
+  const ForceProfile& force = scenario.force;
+  const bool two_steps = force.step_time < end;
+  steps.push_back(measure_step(t, f, 0.0, two_steps ? force.step_time : end, 0.0, force.desired,
+                               scenario.metrics));
+  if (two_steps)
+    steps.push_back(measure_step(t, f, force.step_time, end, force.desired, force.step_value,
+                                 scenario.metrics));
+  return steps;
+}
+
+}  // namespace grindforce::sim

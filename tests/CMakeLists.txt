@@ -1,0 +1,32 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# grindforce_add_test(name sources...): one GoogleTest program, its tests registered with ctest
+function(grindforce_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE grindforce::grindforce GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  grindforce_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>;GRINDFORCE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+grindforce_add_test(test_core
+  core/test_tracking_differentiator.cpp
+  core/test_impedance_controller.cpp
+  core/test_metrics.cpp
+  core/test_random.cpp)
+
+# the allocation counter replaces global operator new, so it gets a program of its own
+grindforce_add_test(test_realtime core/test_realtime.cpp)
+
+grindforce_add_test(test_sim
+  sim/test_plant.cpp
+  sim/test_simulation.cpp
+  sim/test_scenario.cpp
+  sim/test_output.cpp)
+
+if(TARGET grindforce_cli)
+  grindforce_add_test(test_cli cli/test_cli.cpp)
+  add_dependencies(test_cli grindforce_cli)
+endif()
