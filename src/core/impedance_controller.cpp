@@ -27,6 +27,10 @@ void ImpedanceController::configure(const ImpedanceParams& params) {
   kd_ = params.law == ImpedanceLaw::dpavic ? params.kd : 0.0;
   ki_ = params.law == ImpedanceLaw::dpavic ? params.ki : 0.0;
   sigma_ = params.law == ImpedanceLaw::cic ? 0.0 : params.sigma;
+  // reciprocals, so the step multiplies instead of dividing
+  inv_ts_ = 1.0 / params.ts;
+  inv_m_ = 1.0 / params.m;
+  sigma_over_b_ = sigma_ / params.b;
   configured_ = true;
   reset();
 }
@@ -56,11 +60,11 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
 
   // force error and its difference quotient (no derivative kick on the first sample)
   const double eps = f_ref - f_measured;
-  const double eps_rate = s.samples == 0 ? 0.0 : (eps - s.error) / p.ts;
+  const double eps_rate = s.samples == 0 ? 0.0 : (eps - s.error) * inv_ts_;
 
   // damping update from the previous sample's PID of the error, then the integral
   const double pid_prev = kp_ * s.error + kd_ * s.error_rate + ki_ * s.integral;
-  const double gamma = bound(s.gamma - sigma_ * pid_prev / p.b, p.gamma_limit);
+  const double gamma = bound(s.gamma - sigma_over_b_ * pid_prev, p.gamma_limit);
   const double integral = bound(s.integral + p.ts * eps, p.integral_limit);
 
   // the adaptation term: b*Gamma (product form) or the paper's literal lambda form
@@ -70,14 +74,15 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
 
   // impedance dynamics, integrated semi-implicitly as the spec writes them
   const double u = kp_ * eps + kd_ * eps_rate;
-  const double accel = (u - p.b * s.dx_rate - adapt - p.k * s.dx) / p.m;
+  const double accel = (u - p.b * s.dx_rate - adapt - p.k * s.dx) * inv_m_;
   const double rate = s.dx_rate + p.ts * accel;
   const double dx = s.dx + p.ts * rate;
   const double delta_b = p.b * gamma / (std::abs(s.dx_rate) + p.lambda);
 
   // commit only a finite result; otherwise hold the last valid command
-  if (!finite(dx) || !finite(rate) || !finite(accel) || !finite(gamma) || !finite(integral) ||
-      !finite(eps_rate) || !finite(delta_b))
+  // (non-short-circuit &, so the seven checks compile to one branch)
+  if (!(finite(dx) & finite(rate) & finite(accel) & finite(gamma) & finite(integral) & finite(eps_rate) &
+        finite(delta_b)))
     return s.last_status = Status::non_finite_state;
   ntd_ = ntd;
   s.dx = dx;

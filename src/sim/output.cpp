@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
@@ -57,14 +59,26 @@ std::string csv_number(const std::optional<double>& v) { return v ? csv_number(*
 }  // namespace
 
 void append_trace_csv(const Trace& tr, std::string& out) {
-  fmt::memory_buffer buf;
-  buf.append(kTraceCsvHeader);
-  buf.push_back('\n');
-  for (std::size_t k = 0; k < tr.size(); ++k)
-    fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{},{},{}\n", tr.t[k], tr.f_desired[k],
-                   tr.f_reference[k], tr.f_measured[k], tr.f_contact[k], tr.x_reference[k],
-                   tr.x_command[k], tr.dx[k], tr.gamma[k]);
-  out.append(buf.data(), buf.size());
+  // std::to_chars gives the shortest round-trip decimal of each double, without locale or format
+  // parsing; a row of nine values fits in 9 * 25 characters
+  constexpr std::size_t kMaxRow = 9 * 25;
+  const std::size_t start = out.size();
+  out.resize(start + kTraceCsvHeader.size() + 1 + tr.size() * kMaxRow);
+  char* p = out.data() + start;
+  p = std::copy(kTraceCsvHeader.begin(), kTraceCsvHeader.end(), p);
+  *p++ = '\n';
+  char* const end = out.data() + out.size();
+  const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired,   &tr.f_reference,
+                                          &tr.f_measured,  &tr.f_contact,   &tr.x_reference,
+                                          &tr.x_command,   &tr.dx,          &tr.gamma};
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    for (const auto* column : columns) {
+      p = std::to_chars(p, end, (*column)[k]).ptr;
+      *p++ = ',';
+    }
+    p[-1] = '\n';
+  }
+  out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
 std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,

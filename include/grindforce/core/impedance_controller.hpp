@@ -64,6 +64,8 @@ class ImpedanceController {
   ImpedanceParams params_{};
   // gains implied by the law (CIC: kp = 1, kd = ki = sigma = 0; AVIC: kp = 1, kd = ki = 0)
   double kp_{1.0}, kd_{0.0}, ki_{0.0}, sigma_{0.0};
+  // 1/ts, 1/m and sigma/b, precomputed at configure
+  double inv_ts_{1000.0}, inv_m_{1.0}, sigma_over_b_{0.0};
   TrackingDifferentiator ntd_{};
   ImpedanceState state_{};
   bool configured_{false};

@@ -1,0 +1,80 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "grindforce/core/metrics.hpp"
+
+namespace grindforce {
+namespace {
+
+// a response built by hand: 0 until 0.1 s, a peak of 6 N, then 5.1 N from 0.5 s on
+TEST(Metrics, OvershootSettlingAndSteadyErrorsOfAHandBuiltResponse) {
+  std::vector<double> t, f;
+  for (int k = 0; k < 1000; ++k) {
+    const double time = k * 0.001;
+    t.push_back(time);
+    f.push_back(time < 0.1 ? 0.0 : (time < 0.3 ? 6.0 : (time < 0.5 ? 4.5 : 5.1)));
+  }
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0);
+  EXPECT_DOUBLE_EQ(m.peak, 6.0);
+  EXPECT_NEAR(m.overshoot_pct, 20.0, 1e-12);
+  EXPECT_TRUE(m.settled);
+  EXPECT_NEAR(m.settling_time, 0.5, 1e-12);
+  EXPECT_NEAR(m.max_abs_error, 0.1, 1e-12);
+  EXPECT_NEAR(m.rms_error, 0.1, 1e-12);
+  EXPECT_NEAR(m.mean_error, 0.1, 1e-12);
+  EXPECT_EQ(m.steady_samples, 500u);
+}
+
+// overshoot is relative to the step size from f_0, for steps up and down
+TEST(Metrics, OvershootIsRelativeToTheStepFromTheInitialForce) {
+  const std::vector<double> t{0.0, 0.1, 0.2, 0.3};
+  const std::vector<double> up{3.0, 5.4, 5.0, 5.0};
+  EXPECT_NEAR(measure_step(t, up, 0.0, 1.0, 3.0, 5.0).overshoot_pct, 20.0, 1e-12);
+  const std::vector<double> down{5.0, 2.4, 3.0, 3.0};
+  EXPECT_NEAR(measure_step(t, down, 0.0, 1.0, 5.0, 3.0).overshoot_pct, 30.0, 1e-12);
+  const std::vector<double> under{0.0, 4.0, 4.9, 4.95};
+  EXPECT_EQ(measure_step(t, under, 0.0, 1.0, 0.0, 5.0).overshoot_pct, 0.0);
+}
+
+TEST(Metrics, NeverSettledUsesTheWholeWindowAndReportsNaN) {
+  const std::vector<double> t{0.0, 0.1, 0.2, 0.3};
+  const std::vector<double> f{0.0, 4.0, 6.0, 4.0};
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0);
+  EXPECT_FALSE(m.settled);
+  EXPECT_TRUE(std::isnan(m.settling_time));
+  EXPECT_EQ(m.steady_samples, 4u);
+  EXPECT_DOUBLE_EQ(m.max_abs_error, 5.0);
+}
+
+TEST(Metrics, StatedSteadyWindowAndBand) {
+  std::vector<double> t, f;
+  for (int k = 0; k < 100; ++k) {
+    t.push_back(k * 0.01);
+    f.push_back(k < 50 ? 5.5 : 5.25);
+  }
+  MetricsOptions narrow;
+  narrow.band = 0.2;
+  EXPECT_FALSE(measure_step(t, f, 0.0, 1.0, 0.0, 5.0, narrow).settled);
+  MetricsOptions wide;
+  wide.band = 0.3;
+  wide.steady_after = 0.5;
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0, wide);
+  EXPECT_TRUE(m.settled);
+  EXPECT_NEAR(m.settling_time, 0.5, 1e-12);
+  EXPECT_NEAR(m.max_abs_error, 0.25, 1e-12);
+  EXPECT_EQ(m.steady_samples, 50u);
+}
+
+TEST(Metrics, OptionsAreValidated) {
+  MetricsOptions o;
+  o.band = 0.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.band = 0.2;
+  o.steady_after = -1.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace grindforce

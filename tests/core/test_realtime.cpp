@@ -1,0 +1,109 @@
+// Real-time rules: the per-sample code allocates nothing. Global operator new is replaced here to
+// count every heap allocation made while `counting` is set.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "grindforce/core/impedance_controller.hpp"
+#include "grindforce/core/random.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/simulation.hpp"
+
+namespace {
+std::atomic<long> allocations{0};
+std::atomic<bool> counting{false};
+
+void* counted_alloc(std::size_t size) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+
+// counts the allocations made by `body`
+template <class F>
+long allocations_in(F&& body) {
+  allocations = 0;
+  counting = true;
+  body();
+  counting = false;
+  return allocations.load();
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace grindforce {
+namespace {
+
+// the counter itself works: a vector allocates
+TEST(Realtime, CounterSeesAnAllocation) {
+  const long n = allocations_in([] {
+    std::vector<double> v(100);
+    v[5] = 1.0;
+    EXPECT_EQ(v[5], 1.0);
+  });
+  EXPECT_GE(n, 1);
+}
+
+// 10^5 DPAVIC steps with the NTD, including faulty samples, allocate nothing
+TEST(Realtime, DpavicStepAllocatesNothing) {
+  ImpedanceController c;
+  ImpedanceParams p = ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01);
+  p.force_limit = 200.0;
+  c.configure(p);
+  RandomEngine rng(5);
+  NormalDistribution noise(0.0, 0.05);
+  double sum = 0.0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 100000; ++k) {
+      double fm = 5.0 + noise(rng);
+      if (k % 1000 == 7) fm = std::nan("");
+      if (k % 1000 == 9) fm = 1e6;
+      c.step(5.0, fm);
+      sum += c.command_offset();
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+// every law and the literal lambda form
+TEST(Realtime, EveryLawStepAllocatesNothing) {
+  for (ImpedanceParams p : {ImpedanceParams::cic(1, 10, 0), ImpedanceParams::avic(1, 8, 0, 0.003)}) {
+    p.adaptation = DampingAdaptation::literal_lambda;
+    ImpedanceController c;
+    c.configure(p);
+    EXPECT_EQ(allocations_in([&] {
+                for (int k = 0; k < 100000; ++k) c.step(5.0, 0.001 * (k % 5000));
+              }),
+              0);
+  }
+}
+
+// a whole simulated run into a trace of the right size allocates nothing per sample
+TEST(Realtime, SimulationRunIntoASizedTraceAllocatesNothing) {
+  const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
+  sim::Simulation simulation(scenario, scenario.controllers.back());
+  sim::Trace trace;
+  simulation.run(trace);
+  EXPECT_EQ(allocations_in([&] { simulation.run(trace); }), 0);
+  EXPECT_EQ(trace.size(), 10000u);
+}
+
+}  // namespace
+}  // namespace grindforce

@@ -1,0 +1,175 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "grindforce/sim/environment.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/robot_model.hpp"
+
+namespace grindforce::sim {
+namespace {
+
+constexpr double kTs = 0.001;
+
+// ideal robot: x(k+1) = x_c(k - N)
+TEST(RobotModel, IdealFollowsTheCommandAfterTheDelay) {
+  RobotModel robot;
+  robot.configure(RobotModelParams{RobotModelKind::ideal, 30.0, 0.8, 3}, kTs);
+  robot.reset(0.0);
+  std::vector<double> x;
+  for (int k = 0; k < 8; ++k) x.push_back(robot.step(k >= 2 ? 1.0 : 0.0));
+  // the command changes at k = 2, so x(k+1) changes at k = 2 + 3
+  EXPECT_EQ(x[4], 0.0);
+  EXPECT_EQ(x[5], 1.0);
+}
+
+// second-order lag: at the samples, the exact continuous step response
+TEST(RobotModel, SecondOrderMatchesTheContinuousStepResponse) {
+  const double fn = 20.0, zeta = 0.6;
+  RobotModel robot;
+  robot.configure(RobotModelParams{RobotModelKind::second_order, fn, zeta, 0}, kTs);
+  robot.reset(0.0);
+  const double wn = 2.0 * std::numbers::pi * fn, wd = wn * std::sqrt(1.0 - zeta * zeta);
+  for (int k = 0; k < 200; ++k) {
+    const double x = robot.step(1.0);
+    const double t = (k + 1) * kTs;
+    const double exact =
+        1.0 - std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
+    ASSERT_NEAR(x, exact, 1e-12) << "k=" << k;
+  }
+}
+
+TEST(RobotModel, ValidationNamesTheField) {
+  RobotModelParams p{RobotModelKind::second_order, -1.0, 0.8, 0};
+  try {
+    p.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.robot.natural_frequency_hz = -1"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((RobotModelParams{RobotModelKind::ideal, 30.0, 0.8, 65}.validate()), std::invalid_argument);
+}
+
+// unilateral spring-damper: nothing off the surface, never pulls
+TEST(Environment, UnilateralSpringDamper) {
+  EnvironmentParams p;
+  p.stiffness = 2000.0;
+  p.damping = 10.0;
+  Environment env;
+  env.configure(p, kTs);
+  env.reset(-0.001);
+  EXPECT_EQ(env.contact_force(-0.001, 0.0), 0.0);
+  EXPECT_EQ(env.contact_force(0.0, 0.001), 0.0);
+  // 1 mm in within one sample: spring 2 N and damping 10 * 1 m/s
+  EXPECT_NEAR(env.contact_force(0.001, 0.002), 2.0 + 10.0, 1e-12);
+  // holding still: the spring alone
+  EXPECT_NEAR(env.contact_force(0.001, 0.003), 2.0, 1e-12);
+  // retracting fast: the damper would pull, the contact does not
+  EXPECT_EQ(env.contact_force(0.0001, 0.004), 0.0);
+}
+
+TEST(Environment, SurfaceProfilesAlongTheFeed) {
+  SurfaceParams s;
+  s.profile = SurfaceProfile::slope;
+  s.angle_deg = 10.0;
+  EXPECT_NEAR(s.position(0.3), 0.3 * std::tan(10.0 * std::numbers::pi / 180.0), 1e-15);
+  s.profile = SurfaceProfile::arc;
+  s.radius = 0.25;
+  s.center = 0.15;
+  s.convex = true;
+  EXPECT_NEAR(s.position(0.0), 0.0, 1e-15);
+  EXPECT_NEAR(s.position(0.15), -(0.25 - 0.2), 1e-15);  // the apex, 50 mm towards the tool
+  EXPECT_NEAR(s.position(0.3), 0.0, 1e-15);
+  s.profile = SurfaceProfile::sinusoid;
+  s.amplitude = 0.005;
+  s.wavelength = 0.2;
+  EXPECT_NEAR(s.position(0.05), 0.005, 1e-15);
+  s.profile = SurfaceProfile::flat;
+  EXPECT_EQ(s.position(0.05), 0.0);
+}
+
+TEST(Environment, StiffnessDisturbanceStepAndSinusoid) {
+  EnvironmentParams p;
+  p.stiffness = 2000.0;
+  p.disturbance = {DisturbanceKind::step, 1.0, 500.0, 0.0, 1.0};
+  EXPECT_EQ(p.stiffness_at(0.5), 2000.0);
+  EXPECT_EQ(p.stiffness_at(1.5), 2500.0);
+  p.disturbance = {DisturbanceKind::sinusoid, 1.0, 0.0, 300.0, 2.0};
+  EXPECT_NEAR(p.stiffness_at(1.125), 2300.0, 1e-9);
+  p.disturbance.amplitude = 2500.0;  // would make the stiffness negative
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+SensorParams realistic() {
+  SensorParams p;
+  p.model = SensorModelKind::realistic;
+  return p;
+}
+
+TEST(ForceSensor, IdealPassesTheForceThrough) {
+  ForceSensor s;
+  s.configure(SensorParams{}, kTs);
+  EXPECT_EQ(s.measure(3.14159), 3.14159);
+}
+
+// 16 bits over +-200 N: a step of 400/65536 N, saturating at the range
+TEST(ForceSensor, QuantisesAndSaturatesLikeA16BitAdc) {
+  ForceSensor s;
+  s.configure(realistic(), kTs);
+  s.reset(1);
+  const double q = 400.0 / 65536.0;
+  const double m = s.measure(5.0);
+  EXPECT_NEAR(m, std::round(5.0 / q) * q, 1e-12);
+  EXPECT_NEAR(std::remainder(m, q), 0.0, 1e-12);
+  EXPECT_EQ(s.measure(1000.0), 200.0);
+  EXPECT_EQ(s.measure(-1000.0), -200.0);
+}
+
+TEST(ForceSensor, BiasNoiseAndSeed) {
+  SensorParams p = realistic();
+  p.bits = 0;
+  p.bias = 0.3;
+  p.noise_std = 0.05;
+  ForceSensor a, b;
+  a.configure(p, kTs);
+  b.configure(p, kTs);
+  a.reset(42);
+  b.reset(42);
+  double sum = 0.0, sum_sq = 0.0;
+  const int n = 50000;
+  for (int k = 0; k < n; ++k) {
+    const double x = a.measure(5.0);
+    ASSERT_EQ(x, b.measure(5.0));
+    sum += x;
+    sum_sq += (x - 5.3) * (x - 5.3);
+  }
+  EXPECT_NEAR(sum / n, 5.3, 0.002);
+  EXPECT_NEAR(std::sqrt(sum_sq / n), 0.05, 0.002);
+  b.reset(43);
+  a.reset(42);
+  EXPECT_NE(a.measure(5.0), b.measure(5.0));
+}
+
+TEST(ForceSensor, LowPassAndDelay) {
+  SensorParams p = realistic();
+  p.bits = 0;
+  p.cutoff_hz = 50.0;
+  p.delay_samples = 2;
+  ForceSensor s;
+  s.configure(p, kTs);
+  s.reset(1);
+  std::vector<double> m;
+  for (int k = 0; k < 30; ++k) m.push_back(s.measure(1.0));
+  // nothing for two samples, then 1 - exp(-2 pi fc ts (k - 1))
+  EXPECT_EQ(m[0], 0.0);
+  EXPECT_EQ(m[1], 0.0);
+  const double alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * 50.0 * kTs);
+  for (int k = 2; k < 30; ++k) EXPECT_NEAR(m[k], 1.0 - std::pow(1.0 - alpha, k - 1), 1e-12) << k;
+  p.cutoff_hz = 600.0;  // above Nyquist at 1 kHz
+  EXPECT_THROW(s.configure(p, kTs), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace grindforce::sim
