@@ -1,6 +1,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(grindforce_cli main.cpp simulate.cpp compare.cpp common.cpp)
-set_target_properties(grindforce_cli PROPERTIES OUTPUT_NAME grindforce)
+set_target_properties(grindforce_cli PROPERTIES OUTPUT_NAME grindforce
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(grindforce_cli PRIVATE grindforce::grindforce CLI11::CLI11 fmt::fmt)
 grindforce_set_warnings(grindforce_cli)
 install(TARGETS grindforce_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -48,7 +48,7 @@ Command add_compare(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("compare", "Compare the controllers of scenarios (default: all built-in ones)");
   cmd->add_option("scenarios", options->scenarios, "Built-in scenario names or YAML files");
   cmd->add_option("--out", options->out, "Output directory for compare.csv and compare.md")->capture_default_str();
-  cmd->add_option("--set", options->sets, "Override a value in every scenario, KEY=VALUE (repeatable)");
+  cmd->add_option("--set", options->sets, "Override a value in every scenario, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
   cmd->footer("Prints one table per scenario: controller, overshoot %, settling time, max |error|, RMS error,\n"
               "and the paper's reported figures beside ours. Metrics are taken on the true contact force.");
   return [options] { return run_compare(*options); };

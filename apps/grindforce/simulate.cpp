@@ -64,7 +64,7 @@ Command add_simulate(CLI::App& app) {
   cmd->add_option("--controller", options->controller,
                   "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
   cmd->add_option("--out", options->out, "Output directory for trace.csv and metrics.json")->capture_default_str();
-  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)");
+  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
   cmd->footer("Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
               "SI units, one row per sample) and DIR/metrics.json.");
   return [options] { return run_simulate(*options); };

@@ -44,14 +44,15 @@ struct Trace {
 //! One controller of a scenario on the plant: configured once, then run any number of times.
 class Simulation {
  public:
-  //! Configures plant, sensor and controller; throws std::invalid_argument on bad parameters.
+  //! Copies the scenario and configures plant, sensor and controller; throws std::invalid_argument
+  //! on bad parameters.
   Simulation(const Scenario& scenario, const ControllerSpec& controller);
   //! Runs the whole scenario from rest into `trace` (resized to the run's length). Deterministic;
   //! allocates nothing when `trace` already has the run's length.
   void run(Trace& trace);
 
  private:
-  const Scenario& scenario_;
+  Scenario scenario_;  // a copy, so a Simulation never outlives what it runs
   ImpedanceController controller_{};
   RobotModel robot_{};
   Environment environment_{};
