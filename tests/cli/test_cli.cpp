@@ -1,0 +1,403 @@
+// the grindforce command line, run as a real process: help, simulate, compare, and every kind of bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grindforce/sim/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// the exact header lines of trace.csv and compare.csv
+constexpr std::string_view kTraceHeader = "t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma";
+constexpr std::string_view kCompareHeader =
+    "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,paper_overshoot_pct,paper_error_N";
+
+// the path of the grindforce binary, from ctest's environment
+std::string exe() {
+  const char* path = std::getenv("GRINDFORCE_EXE");
+  if (path == nullptr || *path == '\0') throw std::runtime_error("GRINDFORCE_EXE is not set (ctest sets it)");
+  return path;
+}
+
+// a word for /bin/sh, single-quoted
+std::string quote(std::string_view word) {
+  std::string out = "'";
+  for (const char c : word) {
+    if (c == '\'') {
+      out.append("'\\''");
+    } else {
+      out.push_back(c);
+    }
+  }
+  out.push_back('\'');
+  return out;
+}
+
+// a file's bytes, exactly
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// a file with exactly these bytes
+void write_bytes(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+// the lines of a text, without their newlines
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// the comma-separated cells of one line, empty ones included
+std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const auto comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) return cells;
+    start = comma + 1;
+  }
+}
+
+// how many times `needle` occurs in `text`
+std::size_t count_of(const std::string& text, std::string_view needle) {
+  std::size_t n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
+  return n;
+}
+
+// the text with its one occurrence of `from` replaced by `to`; throws unless it occurs exactly once
+std::string replaced(std::string text, std::string_view from, std::string_view to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
+    throw std::logic_error("expected exactly one '" + std::string(from) + "' in the scenario text");
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+// the 1-based line of the one occurrence of `needle` in `text`
+int line_of(const std::string& text, std::string_view needle) {
+  const auto at = text.find(needle);
+  if (at == std::string::npos) throw std::logic_error("'" + std::string(needle) + "' not in the text");
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
+// the flat-surface scenario the error cases modify
+std::string flat_text() { return std::string(*grindforce::sim::builtin_scenario_text("paper-6.1-flat")); }
+
+// a text holds every expected part
+::testing::AssertionResult has_all(const std::string& text, std::initializer_list<std::string_view> parts) {
+  for (const auto part : parts)
+    if (text.find(part) == std::string::npos)
+      return ::testing::AssertionFailure() << "'" << part << "' is not in: " << text;
+  return ::testing::AssertionSuccess();
+}
+
+// a directory is absent, or present and empty
+::testing::AssertionResult absent_or_empty(const fs::path& dir) {
+  if (!fs::exists(dir)) return ::testing::AssertionSuccess();
+  std::string names;
+  for (const auto& e : fs::directory_iterator(dir)) names.append(" ").append(e.path().filename().string());
+  if (names.empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << dir << " holds:" << names;
+}
+
+// what one run of the binary gave back
+struct Outcome {
+  int code{-1};
+  std::string out;
+  std::string err;
+};
+
+// a fresh working directory per test under the system temp directory, removed afterwards
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static int counter = 0;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("grindforce-cli-" + std::string(info->name()) + "-" + std::to_string(++counter) + "-" +
+            std::to_string(std::hash<std::string>{}(fs::current_path().string())));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "work");
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // the working directory the binary runs in
+  fs::path work() const { return dir_ / "work"; }
+  // a path inside the working directory
+  fs::path at(std::string_view name) const { return work() / name; }
+
+  // runs `grindforce ARGS` in the working directory; stdout and stderr go to files outside it
+  Outcome run(const std::vector<std::string>& args) const {
+    std::string cmd = "cd " + quote(work().string()) + " && " + quote(exe());
+    for (const auto& a : args) cmd.append(" ").append(quote(a));
+    const fs::path out = dir_ / "stdout.txt";
+    const fs::path err = dir_ / "stderr.txt";
+    cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    Outcome r;
+    r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_bytes(out);
+    r.err = read_bytes(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+
+ private:
+  fs::path dir_;
+};
+
+// one suite name per area, all with the same fresh directory
+using CliHelp = CliTest;
+using CliSimulate = CliTest;
+using CliCompare = CliTest;
+using CliErrors = CliTest;
+
+// the app's help names both subcommands
+TEST_F(CliHelp, AppHelpPrintsUsage) {
+  const Outcome r = run({"--help"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has_all(r.out, {"Usage:", "simulate", "compare", "--help"}));
+}
+
+// simulate's help names its positional and options
+TEST_F(CliHelp, SimulateHelpPrintsUsage) {
+  const Outcome r = run({"simulate", "--help"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has_all(r.out, {"Usage:", "simulate", "scenario", "--controller", "--out", "--set", "trace.csv"}));
+}
+
+// compare's help names its positionals and options
+TEST_F(CliHelp, CompareHelpPrintsUsage) {
+  const Outcome r = run({"compare", "--help"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has_all(r.out, {"Usage:", "compare", "scenarios", "--out", "--set"}));
+}
+
+// no subcommand, or an unknown one, is an error
+TEST_F(CliHelp, MissingOrUnknownSubcommandFails) {
+  const Outcome none = run({});
+  EXPECT_NE(none.code, 0);
+  EXPECT_FALSE(none.err.empty());
+  const Outcome unknown = run({"grind"});
+  EXPECT_NE(unknown.code, 0);
+  EXPECT_FALSE(unknown.err.empty());
+  EXPECT_TRUE(absent_or_empty(work()));
+}
+
+// simulate writes the full trace and the metrics
+TEST_F(CliSimulate, WritesTraceAndMetrics) {
+  const fs::path out = at("run");
+  const Outcome r = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has_all(r.out, {"paper-6.1-flat / dpavic", "10000 samples", "trace.csv", "metrics.json"}));
+
+  const auto lines = lines_of(read_bytes(out / "trace.csv"));
+  ASSERT_EQ(lines.size(), 10001u);
+  EXPECT_EQ(lines.front(), kTraceHeader);
+  EXPECT_EQ(cells_of(lines[1]).size(), 9u);
+  EXPECT_EQ(cells_of(lines[1])[0], "0");
+  EXPECT_EQ(cells_of(lines.back()).size(), 9u);
+  EXPECT_DOUBLE_EQ(std::stod(cells_of(lines.back())[0]), 9.999);
+  EXPECT_EQ(cells_of(lines.back())[1], "5");
+
+  const std::string json = read_bytes(out / "metrics.json");
+  EXPECT_TRUE(has_all(json, {"\"scenario\": \"paper-6.1-flat\"", "\"controller\": \"dpavic\"", "\"overshoot_pct\":",
+                             "\"settling_time_s\":", "\"max_abs_error_N\":", "\"rms_error_N\":", "\"steps\":"}));
+  EXPECT_EQ(json.find("nan"), std::string::npos);
+
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(out)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"metrics.json", "trace.csv"}));
+}
+
+// the same run twice gives byte-identical files
+TEST_F(CliSimulate, SameRunTwiceIsByteIdentical) {
+  const Outcome a = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", at("a").string()});
+  const Outcome b = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", at("b").string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const std::string trace = read_bytes(at("a") / "trace.csv");
+  EXPECT_GT(trace.size(), 100000u);
+  EXPECT_TRUE(trace == read_bytes(at("b") / "trace.csv"));
+  EXPECT_EQ(read_bytes(at("a") / "metrics.json"), read_bytes(at("b") / "metrics.json"));
+}
+
+// a --set reaches the run: another seed gives another noisy measurement, same shape
+TEST_F(CliSimulate, SetChangesTheRun) {
+  const Outcome a = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", at("a").string()});
+  const Outcome b = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--set", "seed=7", "--out",
+                     at("b").string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  const auto la = lines_of(read_bytes(at("a") / "trace.csv"));
+  const auto lb = lines_of(read_bytes(at("b") / "trace.csv"));
+  ASSERT_EQ(la.size(), lb.size());
+  EXPECT_EQ(la.front(), lb.front());
+  std::size_t differing = 0;
+  for (std::size_t i = 1; i < la.size(); ++i)
+    if (cells_of(la[i])[3] != cells_of(lb[i])[3]) ++differing;
+  EXPECT_GT(differing, la.size() / 2);
+}
+
+// without --controller the scenario's last controller runs, and a file gives what its built-in gives
+TEST_F(CliSimulate, DefaultControllerAndScenarioFromFile) {
+  const fs::path file = at("flat.yaml");
+  write_bytes(file, flat_text());
+  const Outcome a = run({"simulate", "paper-6.1-flat", "--out", at("a").string()});
+  const Outcome b = run({"simulate", file.string(), "--out", at("b").string()});
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_TRUE(has_all(read_bytes(at("a") / "metrics.json"), {"\"controller\": \"dpavic\""}));
+  EXPECT_TRUE(read_bytes(at("a") / "trace.csv") == read_bytes(at("b") / "trace.csv"));
+}
+
+// compare writes compare.csv and compare.md and prints one table per scenario
+TEST_F(CliCompare, WritesCsvAndMarkdown) {
+  const fs::path out = at("cmp");
+  const Outcome r = run({"compare", "paper-2-ntd", "paper-6.2-slope", "--out", out.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  const auto lines = lines_of(read_bytes(out / "compare.csv"));
+  ASSERT_EQ(lines.size(), 1u + 4u + 3u);
+  EXPECT_EQ(lines[0], kCompareHeader);
+  const std::vector<std::pair<std::string, std::string>> expected{
+      {"paper-2-ntd", "cic"},     {"paper-2-ntd", "cic@2s"},     {"paper-2-ntd", "cic_ntd"},
+      {"paper-2-ntd", "cic_ntd@2s"}, {"paper-6.2-slope", "cic"}, {"paper-6.2-slope", "avic"},
+      {"paper-6.2-slope", "dpavic"}};
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    SCOPED_TRACE(lines[i + 1]);
+    const auto cells = cells_of(lines[i + 1]);
+    ASSERT_EQ(cells.size(), 8u);
+    EXPECT_EQ(cells[0], expected[i].first);
+    EXPECT_EQ(cells[1], expected[i].second);
+    EXPECT_FALSE(cells[2].empty());
+    EXPECT_FALSE(cells[5].empty());
+  }
+  EXPECT_EQ(cells_of(lines[1])[6], "18.57");
+  EXPECT_EQ(cells_of(lines[1])[7], "");
+  EXPECT_EQ(cells_of(lines[7])[6], "1.02");
+  EXPECT_EQ(cells_of(lines[7])[7], "0.2");
+
+  const std::string md = read_bytes(out / "compare.md");
+  EXPECT_TRUE(has_all(md, {"## paper-2-ntd", "## paper-6.2-slope", "| cic_ntd@2s |", "| dpavic |"}));
+  EXPECT_EQ(count_of(r.out, "| controller |"), 2u);
+  EXPECT_TRUE(has_all(r.out, {"## paper-2-ntd", "## paper-6.2-slope", "| cic@2s |", "| avic |", "compare.csv"}));
+  EXPECT_LT(r.out.find("## paper-2-ntd"), r.out.find("## paper-6.2-slope"));
+}
+
+// one bad scenario among good ones stops compare before any output
+TEST_F(CliCompare, BadScenarioAmongGoodOnesWritesNothing) {
+  const fs::path bad = at("bad.yaml");
+  write_bytes(bad, replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: -5\n"));
+  const fs::path out = at("cmp");
+  const Outcome r = run({"compare", "paper-2-ntd", bad.string(), "--out", out.string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {bad.string(), "plant.environment.stiffness", "out of range"}));
+  EXPECT_TRUE(absent_or_empty(out));
+  EXPECT_EQ(r.out.find("## paper-2-ntd"), std::string::npos);
+}
+
+// every kind of bad input fails, names the file, the key and the problem, and writes nothing
+TEST_F(CliErrors, BadScenarioFailsWithoutOutput) {
+  struct Case {
+    std::string what;
+    std::optional<std::string> yaml;  // the file's text; none for a file that is not there
+    std::vector<std::string> extra;
+    std::vector<std::string> parts;
+  };
+  const std::string syntax = replaced(flat_text(), "duration: 10.0\n", "duration: 10.0: 3\n");
+  const std::string syntax_line = ":" + std::to_string(line_of(syntax, "duration: 10.0: 3")) + ": YAML syntax error";
+  const std::vector<Case> cases{
+      {"unreadable file", std::nullopt, {}, {"cannot read"}},
+      {"syntax error", syntax, {}, {syntax_line}},
+      {"missing key", replaced(flat_text(), "duration: 10.0\n", ""), {}, {"'duration'", "missing"}},
+      {"wrong type", replaced(flat_text(), "duration: 10.0\n", "duration: ten\n"), {},
+       {"'duration'", "expected a number, got 'ten'"}},
+      {"out of range", replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: -5\n"), {},
+       {"plant.environment.stiffness", "-5", "out of range"}},
+      {"non-finite", replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: .nan\n"), {},
+       {"plant.environment.stiffness", "nan", "out of range"}},
+      {"unknown key", replaced(flat_text(), "    kp: 0.4\n", "    kp: 0.4\n    integral_limt: 5\n"), {},
+       {"'controllers.dpavic.integral_limt'", "unknown key"}},
+      {"--set to no such key", flat_text(), {"--set", "plant.environment.stifness=3"},
+       {"plant.environment.stifness", "no such key"}},
+      {"--set with a bad value", flat_text(), {"--set", "controllers.dpavic.sigma=high"},
+       {"controllers.dpavic.sigma", "expected a number"}},
+      {"unknown --controller", flat_text(), {"--controller", "pid"}, {"'pid'", "no controller", "dpavic"}},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    SCOPED_TRACE(c.what);
+    const fs::path file = at("scenario-" + std::to_string(i) + ".yaml");
+    if (c.yaml) write_bytes(file, *c.yaml);
+    const fs::path out = at("out-" + std::to_string(i));
+    std::vector<std::string> args{"simulate", file.string(), "--out", out.string()};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    const Outcome r = run(args);
+    EXPECT_NE(r.code, 0);
+    EXPECT_TRUE(has_all(r.err, {"error", file.string()}));
+    for (const auto& part : c.parts) EXPECT_TRUE(has_all(r.err, {part}));
+    EXPECT_TRUE(absent_or_empty(out));
+    EXPECT_EQ(r.out.find("wrote"), std::string::npos) << r.out;
+  }
+}
+
+// a failing run leaves an existing, empty --out directory empty
+TEST_F(CliErrors, ExistingOutDirectoryStaysEmpty) {
+  const fs::path out = at("out");
+  fs::create_directories(out);
+  const Outcome r = run({"simulate", "paper-6.1-flat", "--set", "controllers.dpavic.sigma=1.5", "--out", out.string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {"paper-6.1-flat", "controllers.dpavic.sigma", "out of range"}));
+  ASSERT_TRUE(fs::is_directory(out));
+  EXPECT_TRUE(absent_or_empty(out));
+}
+
+// a --set without '=' is refused before anything runs
+TEST_F(CliErrors, MalformedSetIsRefused) {
+  const Outcome r = run({"compare", "paper-2-ntd", "--set", "seed", "--out", at("cmp").string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {"--set seed", "KEY=VALUE"}));
+  EXPECT_TRUE(absent_or_empty(at("cmp")));
+}
+
+// an unknown built-in name is read as a path and named as one
+TEST_F(CliErrors, UnknownBuiltinIsNamed) {
+  const Outcome r = run({"simulate", "paper-9-nothing", "--out", at("run").string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {"paper-9-nothing", "cannot read", "paper-6.1-flat"}));
+  EXPECT_TRUE(absent_or_empty(at("run")));
+}
+
+}  // namespace

@@ -1,0 +1,681 @@
+// the strict YAML scenario loader: the built-in scenarios, every kind of error, and --set overrides.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "grindforce/sim/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using grindforce::DampingAdaptation;
+using grindforce::ImpedanceLaw;
+using grindforce::sim::ControllerSpec;
+using grindforce::sim::Override;
+using grindforce::sim::Scenario;
+using grindforce::sim::builtin_scenario_names;
+using grindforce::sim::builtin_scenario_text;
+using grindforce::sim::load_scenario;
+using grindforce::sim::parse_override;
+using grindforce::sim::parse_scenario;
+
+// the source name the error tests give their modified scenario text
+constexpr std::string_view kSource = "scenarios/bad-plant.yaml";
+
+// the YAML text of a built-in scenario; throws if there is none
+std::string builtin_text(std::string_view name) {
+  const auto text = builtin_scenario_text(name);
+  if (!text) throw std::logic_error("no built-in scenario " + std::string(name));
+  return std::string(*text);
+}
+
+// the text with its one occurrence of `from` replaced by `to`; throws unless it occurs exactly once
+std::string replaced(std::string text, std::string_view from, std::string_view to) {
+  const auto at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
+    throw std::logic_error("expected exactly one '" + std::string(from) + "' in the scenario text");
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+// the 1-based line of the one occurrence of `needle` in `text`
+int line_of(const std::string& text, std::string_view needle) {
+  const auto at = text.find(needle);
+  if (at == std::string::npos) throw std::logic_error("'" + std::string(needle) + "' not in the text");
+  int line = 1;
+  for (std::size_t i = 0; i < at; ++i)
+    if (text[i] == '\n') ++line;
+  return line;
+}
+
+// the flat-surface scenario every error test modifies
+std::string flat_text() { return builtin_text("paper-6.1-flat"); }
+
+// the message of the std::invalid_argument that parsing throws; a failure when it throws nothing
+::testing::AssertionResult parse_fails(const std::string& yaml, std::string& message,
+                                       const std::vector<Override>& overrides = {}) {
+  try {
+    (void)parse_scenario(yaml, kSource, overrides);
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+    return ::testing::AssertionSuccess();
+  }
+  return ::testing::AssertionFailure() << "parse_scenario accepted the scenario";
+}
+
+// a message holds every expected part
+::testing::AssertionResult has_all(const std::string& message, std::initializer_list<std::string_view> parts) {
+  for (const auto part : parts)
+    if (message.find(part) == std::string::npos)
+      return ::testing::AssertionFailure() << "'" << part << "' is not in the message: " << message;
+  return ::testing::AssertionSuccess();
+}
+
+// the message of an invalid_argument from load_scenario, or "" when it loads
+std::string load_error(std::string_view name_or_path, const std::vector<Override>& overrides = {}) {
+  try {
+    (void)load_scenario(name_or_path, overrides);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// the scenario's controller of that name; throws if there is none
+const ControllerSpec& controller(const Scenario& s, std::string_view name) {
+  const ControllerSpec* c = s.find_controller(name);
+  if (c == nullptr) throw std::logic_error("no controller " + std::string(name));
+  return *c;
+}
+
+// the names of the scenario's controllers, in order
+std::vector<std::string> controller_names(const Scenario& s) {
+  std::vector<std::string> names;
+  for (const auto& c : s.controllers) names.push_back(c.name);
+  return names;
+}
+
+// a file's bytes, exactly
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// a directory of its own under the system temp directory, removed with everything in it
+class TempDir {
+ public:
+  TempDir() {
+    static int counter = 0;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = fs::temp_directory_path() /
+            ("grindforce-scenario-" + std::string(info->name()) + "-" + std::to_string(++counter) + "-" +
+             std::to_string(std::hash<std::string>{}(fs::current_path().string())));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// the built-in scenarios are the paper's six, in canonical order
+TEST(ScenarioBuiltins, NamesAreThePapersSixInOrder) {
+  const std::vector<std::string> expected{"paper-2-ntd",    "paper-5-curved",  "paper-5-stiffness",
+                                          "paper-6.1-flat", "paper-6.2-slope", "paper-6.3-curvature"};
+  EXPECT_EQ(builtin_scenario_names(), expected);
+  EXPECT_FALSE(builtin_scenario_text("paper-7-none").has_value());
+  EXPECT_FALSE(builtin_scenario_text("").has_value());
+}
+
+// every built-in loads by name, validates, and parses the same from its text
+TEST(ScenarioBuiltins, EveryBuiltinLoadsAndValidates) {
+  for (const auto& name : builtin_scenario_names()) {
+    SCOPED_TRACE(name);
+    Scenario s;
+    ASSERT_NO_THROW(s = load_scenario(name));
+    EXPECT_NO_THROW(s.validate());
+    EXPECT_EQ(s.name, name);
+    EXPECT_EQ(s.source, "built-in");
+    EXPECT_FALSE(s.description.empty());
+    EXPECT_FALSE(s.controllers.empty());
+    EXPECT_EQ(s.samples(), static_cast<std::size_t>(std::llround(s.duration / s.sample_time)));
+    for (const auto& c : s.controllers) EXPECT_NO_THROW(c.params.validate(c.name));
+    const Scenario again = parse_scenario(builtin_text(name), name + ".yaml");
+    EXPECT_EQ(again.source, name + ".yaml");
+    EXPECT_EQ(controller_names(again), controller_names(s));
+    EXPECT_EQ(again.seed, s.seed);
+    EXPECT_EQ(again.duration, s.duration);
+  }
+}
+
+// paper-6.1-flat carries the paper's Section 6.1 parameter sets and reported figures
+TEST(ScenarioBuiltins, FlatHasThePapersParameters) {
+  const Scenario s = load_scenario("paper-6.1-flat");
+  EXPECT_EQ(s.duration, 10.0);
+  EXPECT_EQ(s.sample_time, 0.001);
+  EXPECT_EQ(s.samples(), 10000u);
+  EXPECT_EQ(s.seed, 61u);
+  EXPECT_EQ(s.force.desired, 5.0);
+  EXPECT_TRUE(std::isinf(s.force.step_time));
+  EXPECT_EQ(s.plant.environment.stiffness, 300.0);
+  EXPECT_EQ(s.plant.environment.damping, 5.0);
+  EXPECT_EQ(s.plant.gap, 0.002);
+  EXPECT_EQ(s.plant.robot.model, grindforce::sim::RobotModelKind::second_order);
+  EXPECT_EQ(s.plant.robot.natural_frequency_hz, 50.0);
+  EXPECT_EQ(s.plant.robot.delay_samples, 1);
+  EXPECT_EQ(s.sensor.model, grindforce::sim::SensorModelKind::realistic);
+  EXPECT_EQ(s.sensor.noise_std, 0.03);
+  EXPECT_EQ(s.sensor.bits, 16);
+  EXPECT_EQ(s.metrics.band, 0.2);
+  EXPECT_EQ(s.metrics.steady_after, 3.0);
+  EXPECT_EQ(controller_names(s), (std::vector<std::string>{"cic", "avic", "dpavic"}));
+
+  const auto& cic = controller(s, "cic").params;
+  EXPECT_EQ(cic.law, ImpedanceLaw::cic);
+  EXPECT_EQ(cic.m, 1.0);
+  EXPECT_EQ(cic.b, 10.0);
+  EXPECT_EQ(cic.k, 0.0);
+  EXPECT_FALSE(cic.use_ntd);
+  EXPECT_EQ(controller(s, "cic").paper.overshoot_pct, std::vector<double>{34.31});
+  EXPECT_EQ(controller(s, "cic").paper.error_N, std::vector<double>{0.409});
+
+  const auto& avic = controller(s, "avic").params;
+  EXPECT_EQ(avic.law, ImpedanceLaw::avic);
+  EXPECT_EQ(avic.b, 8.0);
+  EXPECT_EQ(avic.sigma, 0.003);
+  EXPECT_EQ(avic.adaptation, DampingAdaptation::product);
+  EXPECT_FALSE(avic.use_ntd);
+
+  const auto& dp = controller(s, "dpavic").params;
+  EXPECT_EQ(dp.law, ImpedanceLaw::dpavic);
+  EXPECT_EQ(dp.m, 1.0);
+  EXPECT_EQ(dp.b, 5.0);
+  EXPECT_EQ(dp.k, 0.0);
+  EXPECT_EQ(dp.sigma, 0.003);
+  EXPECT_EQ(dp.kp, 0.4);
+  EXPECT_EQ(dp.kd, 0.1);
+  EXPECT_EQ(dp.ki, 0.001);
+  EXPECT_TRUE(dp.use_ntd);
+  EXPECT_EQ(dp.r, 100.0);
+  EXPECT_EQ(dp.h, 0.01);
+  EXPECT_EQ(dp.ts, 0.001);
+  EXPECT_EQ(controller(s, "dpavic").paper.overshoot_pct, std::vector<double>{1.35});
+  EXPECT_EQ(controller(s, "dpavic").paper.error_N, std::vector<double>{0.2});
+}
+
+// paper-2-ntd compares CIC with and without the NTD across the 3 N -> 5 N step at 2 s
+TEST(ScenarioBuiltins, NtdHasTheStepAndBothControllers) {
+  const Scenario s = load_scenario("paper-2-ntd");
+  EXPECT_EQ(s.duration, 4.0);
+  EXPECT_EQ(s.force.desired, 3.0);
+  EXPECT_EQ(s.force.step_time, 2.0);
+  EXPECT_EQ(s.force.step_value, 5.0);
+  EXPECT_EQ(s.force.at(0.0), 3.0);
+  EXPECT_EQ(s.force.at(1.999), 3.0);
+  EXPECT_EQ(s.force.at(2.0), 5.0);
+  EXPECT_EQ(s.force.at(3.5), 5.0);
+  EXPECT_EQ(s.plant.environment.stiffness, 2000.0);
+  EXPECT_EQ(s.plant.robot.model, grindforce::sim::RobotModelKind::ideal);
+  EXPECT_EQ(s.sensor.model, grindforce::sim::SensorModelKind::ideal);
+  EXPECT_EQ(controller_names(s), (std::vector<std::string>{"cic", "cic_ntd"}));
+
+  const auto& cic = controller(s, "cic");
+  EXPECT_EQ(cic.params.law, ImpedanceLaw::cic);
+  EXPECT_EQ(cic.params.m, 1.0);
+  EXPECT_EQ(cic.params.b, 50.0);
+  EXPECT_EQ(cic.params.k, 50.0);
+  EXPECT_FALSE(cic.params.use_ntd);
+  EXPECT_EQ(cic.paper.overshoot_pct, (std::vector<double>{18.57, 5.0}));
+  EXPECT_TRUE(cic.paper.error_N.empty());
+
+  const auto& ntd = controller(s, "cic_ntd");
+  EXPECT_EQ(ntd.params.law, ImpedanceLaw::cic);
+  EXPECT_EQ(ntd.params.k, 50.0);
+  EXPECT_EQ(ntd.params.b, 50.0);
+  EXPECT_TRUE(ntd.params.use_ntd);
+  EXPECT_EQ(ntd.params.r, 500.0);
+  EXPECT_EQ(ntd.params.h, 0.01);
+  EXPECT_EQ(ntd.paper.overshoot_pct, (std::vector<double>{0.25, 0.2}));
+}
+
+// the other four carry their surfaces, disturbance and DPAVIC gains
+TEST(ScenarioBuiltins, SurfacesAndDisturbanceHaveTheirValues) {
+  using grindforce::sim::DisturbanceKind;
+  using grindforce::sim::SurfaceProfile;
+
+  const Scenario slope = load_scenario("paper-6.2-slope");
+  EXPECT_EQ(slope.plant.environment.surface.profile, SurfaceProfile::slope);
+  EXPECT_EQ(slope.plant.environment.surface.angle_deg, 10.0);
+  EXPECT_EQ(slope.plant.environment.surface.feed_speed, 0.03);
+  EXPECT_EQ(controller(slope, "cic").params.b, 8.0);
+  EXPECT_EQ(controller(slope, "dpavic").params.sigma, 0.005);
+  EXPECT_EQ(controller(slope, "dpavic").params.kd, 0.05);
+
+  const Scenario arc = load_scenario("paper-6.3-curvature");
+  EXPECT_EQ(arc.plant.environment.surface.profile, SurfaceProfile::arc);
+  EXPECT_EQ(arc.plant.environment.surface.radius, 0.25);
+  EXPECT_EQ(arc.plant.environment.surface.center, 0.15);
+  EXPECT_TRUE(arc.plant.environment.surface.convex);
+  EXPECT_EQ(controller(arc, "dpavic").params.kp, 0.2);
+  EXPECT_EQ(controller(arc, "dpavic").params.sigma, 0.01);
+
+  const Scenario curved = load_scenario("paper-5-curved");
+  EXPECT_EQ(curved.plant.environment.surface.profile, SurfaceProfile::sinusoid);
+  EXPECT_EQ(curved.plant.environment.surface.amplitude, 0.005);
+  EXPECT_EQ(curved.plant.environment.surface.wavelength, 0.2);
+  const auto& dp = controller(curved, "dpavic").params;
+  EXPECT_EQ(dp.b, 50.0);
+  EXPECT_EQ(dp.kp, 0.6);
+  EXPECT_EQ(dp.kd, 0.4);
+  EXPECT_EQ(dp.ki, 0.01);
+  EXPECT_EQ(dp.r, 500.0);
+  EXPECT_EQ(controller(curved, "cic").paper.overshoot_pct, std::vector<double>{52.34});
+
+  const Scenario stiff = load_scenario("paper-5-stiffness");
+  EXPECT_EQ(stiff.plant.environment.disturbance.kind, DisturbanceKind::sinusoid);
+  EXPECT_EQ(stiff.plant.environment.disturbance.start, 3.0);
+  EXPECT_EQ(stiff.plant.environment.disturbance.amplitude, 1000.0);
+  EXPECT_EQ(stiff.plant.environment.disturbance.frequency_hz, 0.5);
+  EXPECT_EQ(stiff.plant.environment.stiffness_at(2.0), 2000.0);
+}
+
+// the project's source directory: GRINDFORCE_SOURCE_DIR, else two levels above this file
+fs::path source_dir() {
+  if (const char* root = std::getenv("GRINDFORCE_SOURCE_DIR"); root != nullptr && *root != '\0') return root;
+  return fs::path(__FILE__).parent_path().parent_path().parent_path();
+}
+
+// scenarios/*.yaml are byte-identical to the compiled-in text, and every file there is built in
+TEST(ScenarioBuiltins, FilesMatchTheCompiledInText) {
+  const fs::path dir = source_dir() / "scenarios";
+  ASSERT_TRUE(fs::is_directory(dir)) << dir << " is not a directory; set GRINDFORCE_SOURCE_DIR";
+  const auto names = builtin_scenario_names();
+  for (const auto& name : names) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(read_bytes(dir / (name + ".yaml")), builtin_text(name));
+  }
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++files;
+    EXPECT_TRUE(builtin_scenario_text(entry.path().stem().string()).has_value())
+        << entry.path() << " is not a built-in scenario";
+  }
+  EXPECT_EQ(files, names.size());
+}
+
+// a YAML syntax error names the source and the line
+TEST(ScenarioErrors, SyntaxErrorNamesTheLine) {
+  const std::string text = replaced(flat_text(), "duration: 10.0\n", "duration: 10.0: 3\n");
+  std::string message;
+  ASSERT_TRUE(parse_fails(text, message));
+  const std::string line = std::to_string(line_of(text, "duration: 10.0: 3"));
+  EXPECT_TRUE(has_all(message, {std::string(kSource) + ":" + line + ":", "YAML syntax error"}));
+}
+
+// a document that is not a mapping is refused
+TEST(ScenarioErrors, NonMappingDocumentIsRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails("- 1\n- 2\n", message));
+  EXPECT_TRUE(has_all(message, {kSource, "mapping"}));
+  ASSERT_TRUE(parse_fails("", message));
+  EXPECT_TRUE(has_all(message, {kSource, "mapping"}));
+}
+
+// each required key, when missing, is named
+TEST(ScenarioErrors, MissingRequiredKeyIsNamed) {
+  struct Case {
+    std::string_view remove;
+    std::string_view key;
+  };
+  const Case cases[] = {
+      {"duration: 10.0\n", "'duration'"},
+      {"sample_time: 0.001\n", "'sample_time'"},
+      {"  desired: 5.0\n", "'force.desired'"},
+      {"    stiffness: 300.0\n", "'plant.environment.stiffness'"},
+      {"    kp: 0.4\n", "'controllers.dpavic.kp'"},
+      {"    r: 100.0\n", "'controllers.dpavic.r'"},
+      {"    b: 10.0\n", "'controllers.cic.b'"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.key);
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.remove, ""), message));
+    EXPECT_TRUE(has_all(message, {kSource, c.key, "missing"}));
+  }
+}
+
+// a required key given as null counts as missing
+TEST(ScenarioErrors, NullValueCountsAsMissing) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "duration: 10.0\n", "duration: ~\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "'duration'", "missing"}));
+}
+
+// a value of the wrong type names the key, its line and what it got
+TEST(ScenarioErrors, WrongTypeIsNamedWithLine) {
+  struct Case {
+    std::string_view from;
+    std::string_view to;
+    std::string_view key;
+    std::string_view problem;
+  };
+  const Case cases[] = {
+      {"duration: 10.0\n", "duration: ten\n", "'duration'", "expected a number, got 'ten'"},
+      {"    stiffness: 300.0\n", "    stiffness: [300.0, 400.0]\n", "'plant.environment.stiffness'",
+       "expected a number, got a list"},
+      {"    kp: 0.4\n", "    kp: high\n", "'controllers.dpavic.kp'", "expected a number, got 'high'"},
+      {"seed: 61\n", "seed: 1.5\n", "'seed'", "expected an integer, got '1.5'"},
+      {"  bits: 16\n", "  bits: sixteen\n", "'sensor.bits'", "expected an integer"},
+      {"duration: 10.0\n", "duration: {}\n", "'duration'", "expected a number, got a mapping"},
+      {"    damping: 5.0\n", "    damping: {value: 5.0}\n", "'plant.environment.damping.value'", "unknown key"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.key);
+    const std::string text = replaced(flat_text(), c.from, c.to);
+    std::string message;
+    ASSERT_TRUE(parse_fails(text, message));
+    EXPECT_TRUE(has_all(message, {kSource, c.key, c.problem}));
+  }
+  const std::string text = replaced(flat_text(), "duration: 10.0\n", "duration: ten\n");
+  std::string message;
+  ASSERT_TRUE(parse_fails(text, message));
+  EXPECT_TRUE(has_all(message, {std::string(kSource) + ":" + std::to_string(line_of(text, "duration: ten")) + ":"}));
+}
+
+// a text where true/false is expected names the key
+TEST(ScenarioErrors, WrongBooleanIsNamed) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "    h: 0.01\n", "    h: 0.01\n    ntd: maybe\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "'controllers.dpavic.ntd'", "expected true or false", "'maybe'"}));
+}
+
+// an out-of-range value names the key, the value and the allowed range
+TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
+  struct Case {
+    std::string_view from;
+    std::string_view to;
+    std::vector<std::string_view> parts;
+  };
+  const Case cases[] = {
+      {"    stiffness: 300.0\n", "    stiffness: -5\n",
+       {"plant.environment.stiffness = -5", "out of range", "stiffness > 0"}},
+      {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 1.5\n    kp: 0.4\n",
+       {"controllers.dpavic.sigma = 1.5", "out of range", "0 < sigma < 1"}},
+      {"    h: 0.01\n", "    h: 0.0005\n", {"controllers.dpavic.h = 0.0005", "out of range", "h >= 0.001"}},
+      {"    m: 1.0\n    b: 5.0\n", "    m: 0\n    b: 5.0\n", {"controllers.dpavic.m = 0", "out of range", "m > 0"}},
+      {"sample_time: 0.001\n", "sample_time: 0\n", {"sample_time = 0", "out of range"}},
+      {"duration: 10.0\n", "duration: -1\n", {"duration = -1", "out of range"}},
+      {"  gap: 0.002\n", "  gap: -0.001\n", {"plant.gap = -0.001", "out of range"}},
+      {"  noise_std: 0.03\n", "  noise_std: -0.1\n", {"sensor.noise_std = -0.1", "out of range"}},
+      {"  bits: 16\n", "  bits: 2\n", {"sensor.bits = 2", "out of range"}},
+      {"    delay_samples: 1\n", "    delay_samples: 65\n", {"plant.robot.delay_samples = 65", "out of range"}},
+      {"  band: 0.2\n", "  band: 0\n", {"metrics.band = 0", "out of range"}},
+      {"seed: 61\n", "seed: -3\n", {"'seed'", "non-negative"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
+    EXPECT_TRUE(has_all(message, {kSource})) << message;
+    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
+  }
+}
+
+// NaN and infinities are refused where a finite number is required
+TEST(ScenarioErrors, NonFiniteValueIsRefused) {
+  struct Case {
+    std::string_view from;
+    std::string_view to;
+    std::string_view part;
+  };
+  const Case cases[] = {
+      {"    stiffness: 300.0\n", "    stiffness: .nan\n", "plant.environment.stiffness = nan"},
+      {"    stiffness: 300.0\n", "    stiffness: .inf\n", "plant.environment.stiffness = inf"},
+      {"duration: 10.0\n", "duration: .inf\n", "duration = inf"},
+      {"  desired: 5.0\n", "  desired: -.inf\n", "force.desired = -inf"},
+      {"    kp: 0.4\n", "    kp: .nan\n", "controllers.dpavic.kp = nan"},
+      {"  bias: 0.0\n", "  bias: .inf\n", "sensor.bias = inf"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
+    EXPECT_TRUE(has_all(message, {kSource, c.part, "out of range"}));
+  }
+}
+
+// a key nobody reads is reported with its line, at the top level and inside a controller
+TEST(ScenarioErrors, UnknownKeyIsNamedWithLine) {
+  {
+    const std::string text = replaced(flat_text(), "duration: 10.0\n", "duration: 10.0\ndurration: 3\n");
+    std::string message;
+    ASSERT_TRUE(parse_fails(text, message));
+    const std::string line = std::to_string(line_of(text, "durration"));
+    EXPECT_TRUE(has_all(message, {std::string(kSource) + ":" + line + ":", "'durration'", "unknown key"}));
+  }
+  {
+    const std::string text = replaced(flat_text(), "    kp: 0.4\n", "    kp: 0.4\n    integral_limt: 5.0\n");
+    std::string message;
+    ASSERT_TRUE(parse_fails(text, message));
+    const std::string line = std::to_string(line_of(text, "integral_limt"));
+    EXPECT_TRUE(has_all(message, {std::string(kSource) + ":" + line + ":",
+                                  "'controllers.dpavic.integral_limt'", "unknown key"}));
+  }
+  {
+    const std::string text = replaced(flat_text(), "  cutoff_hz: 100.0\n", "  cutoff_hz: 100.0\n  cutof_hz: 50\n");
+    std::string message;
+    ASSERT_TRUE(parse_fails(text, message));
+    EXPECT_TRUE(has_all(message, {kSource, "'sensor.cutof_hz'", "unknown key"}));
+  }
+}
+
+// a misspelt required key inside controllers.dpavic stops the load and names that key
+TEST(ScenarioErrors, MisspeltRequiredKeyIsReported) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "    kp: 0.4\n", "    kpp: 0.4\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "controllers.dpavic.kp"}));
+}
+
+// a key given twice is refused
+TEST(ScenarioErrors, DuplicateKeyIsRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "seed: 61\n", "seed: 61\nseed: 62\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "'seed'", "given twice"}));
+}
+
+// an unknown enum value names the allowed choices
+TEST(ScenarioErrors, UnknownEnumValueNamesTheChoices) {
+  struct Case {
+    std::string_view from;
+    std::string_view to;
+    std::vector<std::string_view> parts;
+  };
+  const Case cases[] = {
+      {"    model: second_order\n", "    model: banana\n",
+       {"'plant.robot.model'", "'banana'", "ideal", "second_order"}},
+      {"  model: realistic\n", "  model: perfect\n", {"'sensor.model'", "'perfect'", "ideal", "realistic"}},
+      {"      profile: flat\n", "      profile: wavy\n",
+       {"'plant.environment.surface.profile'", "'wavy'", "flat", "slope", "arc", "sinusoid"}},
+      {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 0.003\n    adaptation: fancy\n    kp: 0.4\n",
+       {"'controllers.dpavic.adaptation'", "'fancy'", "product", "literal_lambda"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
+    EXPECT_TRUE(has_all(message, {kSource})) << message;
+    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
+  }
+}
+
+// a controller whose name is not a law must say which law it runs
+TEST(ScenarioErrors, ControllerWithoutLawIsRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "  cic:\n", "  baseline:\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "controllers.baseline.law", "missing"}));
+  const Scenario s = parse_scenario(replaced(flat_text(), "  cic:\n", "  baseline:\n    law: cic\n"), kSource);
+  EXPECT_EQ(controller_names(s), (std::vector<std::string>{"baseline", "avic", "dpavic"}));
+  EXPECT_EQ(controller(s, "baseline").params.law, ImpedanceLaw::cic);
+  EXPECT_EQ(controller(s, "baseline").params.b, 10.0);
+}
+
+// without a name key the scenario is named after its file
+TEST(ScenarioLoad, NameDefaultsToTheFileStem) {
+  const Scenario s = parse_scenario(replaced(flat_text(), "name: paper-6.1-flat\n", ""), "dir/my-plant.yaml");
+  EXPECT_EQ(s.name, "my-plant");
+  EXPECT_EQ(s.source, "dir/my-plant.yaml");
+}
+
+// a missing file names its path and the built-in names
+TEST(ScenarioLoad, MissingFileNamesThePath) {
+  const TempDir dir;
+  const std::string path = (dir.path() / "no-such-scenario.yaml").string();
+  const std::string message = load_error(path);
+  EXPECT_TRUE(has_all(message, {path, "cannot read", "paper-6.1-flat"}));
+}
+
+// a file loads with its path as the source, and its errors name the path
+TEST(ScenarioLoad, FileLoadsAndItsErrorsNameThePath) {
+  const TempDir dir;
+  const fs::path good = dir.path() / "softer.yaml";
+  std::ofstream(good, std::ios::binary) << replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: 150.0\n");
+  const Scenario s = load_scenario(good.string());
+  EXPECT_EQ(s.source, good.string());
+  EXPECT_EQ(s.plant.environment.stiffness, 150.0);
+
+  const fs::path bad = dir.path() / "broken.yaml";
+  std::ofstream(bad, std::ios::binary) << replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: -5\n");
+  EXPECT_TRUE(has_all(load_error(bad.string()), {bad.string(), "plant.environment.stiffness = -5", "out of range"}));
+}
+
+// a built-in's errors name the built-in
+TEST(ScenarioLoad, BuiltinErrorsNameTheBuiltin) {
+  const std::string message = load_error("paper-6.1-flat", {{"plant.environment.stiffness", "-5"}});
+  EXPECT_TRUE(has_all(message, {"paper-6.1-flat", "plant.environment.stiffness = -5", "out of range"}));
+}
+
+// parse_override splits at the first '=' and refuses what has no key
+TEST(ScenarioOverrides, ParseOverrideSplitsKeyAndValue) {
+  const Override a = parse_override("plant.environment.stiffness=1234");
+  EXPECT_EQ(a.key, "plant.environment.stiffness");
+  EXPECT_EQ(a.value, "1234");
+  const Override b = parse_override("description=a=b");
+  EXPECT_EQ(b.key, "description");
+  EXPECT_EQ(b.value, "a=b");
+  const Override c = parse_override("seed=");
+  EXPECT_EQ(c.key, "seed");
+  EXPECT_EQ(c.value, "");
+  for (const std::string_view bad : {"stiffness", "=5", ""}) {
+    SCOPED_TRACE(bad);
+    try {
+      (void)parse_override(bad);
+      ADD_FAILURE() << "parse_override accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_TRUE(has_all(e.what(), {"--set", bad, "KEY=VALUE"}));
+    }
+  }
+}
+
+// a --set changes exactly the value it names
+TEST(ScenarioOverrides, SetChangesTheValue) {
+  const Scenario base = load_scenario("paper-6.1-flat");
+  const Scenario s = load_scenario("paper-6.1-flat", {parse_override("plant.environment.stiffness=1234"),
+                                                      parse_override("controllers.dpavic.sigma=0.004"),
+                                                      parse_override("sensor.model=ideal"),
+                                                      parse_override("seed=7")});
+  EXPECT_EQ(base.plant.environment.stiffness, 300.0);
+  EXPECT_EQ(s.plant.environment.stiffness, 1234.0);
+  EXPECT_EQ(s.plant.environment.damping, base.plant.environment.damping);
+  EXPECT_EQ(base.controllers.back().params.sigma, 0.003);
+  EXPECT_EQ(controller(s, "dpavic").params.sigma, 0.004);
+  EXPECT_EQ(controller(s, "avic").params.sigma, 0.003);
+  EXPECT_EQ(base.sensor.model, grindforce::sim::SensorModelKind::realistic);
+  EXPECT_EQ(s.sensor.model, grindforce::sim::SensorModelKind::ideal);
+  EXPECT_EQ(base.seed, 61u);
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration, base.duration);
+}
+
+// a --set may give a known key the file leaves out, and the last --set of a key wins
+TEST(ScenarioOverrides, SetFillsAKnownKeyAndLastWins) {
+  const Scenario s = parse_scenario(flat_text(), kSource,
+                                    {{"force.step_time", "4"},
+                                     {"force.step_value", "7.5"},
+                                     {"controllers.dpavic.gamma_limit", "0.5"},
+                                     {"plant.environment.stiffness", "1000"},
+                                     {"plant.environment.stiffness", "2000"}});
+  EXPECT_EQ(s.force.at(3.999), 5.0);
+  EXPECT_EQ(s.force.at(4.0), 7.5);
+  EXPECT_EQ(controller(s, "dpavic").params.gamma_limit, 0.5);
+  EXPECT_TRUE(std::isinf(controller(s, "avic").params.gamma_limit));
+  EXPECT_EQ(s.plant.environment.stiffness, 2000.0);
+}
+
+// a --set to a key that does not exist names it
+TEST(ScenarioOverrides, SetToUnknownKeyIsRefused) {
+  for (const std::string_view key : {"plant.environment.stifness", "controllers.pid.kp", "plant.environment"}) {
+    SCOPED_TRACE(key);
+    std::string message;
+    ASSERT_TRUE(parse_fails(flat_text(), message, {{std::string(key), "3"}}));
+    EXPECT_TRUE(has_all(message, {kSource, "--set " + std::string(key), "no such key"}));
+  }
+  EXPECT_TRUE(has_all(load_error("paper-6.1-flat", {{"plant.environment.stifness", "3"}}),
+                      {"paper-6.1-flat", "plant.environment.stifness", "no such key"}));
+}
+
+// a --set with a bad value names the key and the problem
+TEST(ScenarioOverrides, SetWithBadValueIsRefused) {
+  struct Case {
+    Override set;
+    std::vector<std::string_view> parts;
+  };
+  const Case cases[] = {
+      {{"plant.environment.stiffness", "abc"},
+       {"--set plant.environment.stiffness", "expected a number, got 'abc'"}},
+      {{"plant.environment.stiffness", "[1, 2]"}, {"--set plant.environment.stiffness", "expected a number"}},
+      {{"plant.environment.stiffness", "[1"}, {"--set plant.environment.stiffness=[1"}},
+      {{"plant.environment.stiffness", "-5"}, {"plant.environment.stiffness = -5", "out of range"}},
+      {{"controllers.dpavic.sigma", "1.5"}, {"controllers.dpavic.sigma = 1.5", "out of range"}},
+      {{"sensor.model", "banana"}, {"--set sensor.model", "'banana'", "ideal", "realistic"}},
+      {{"seed", "-1"}, {"--set seed", "non-negative"}},
+      {{"seed", "seven"}, {"--set seed", "expected an integer"}},
+      {{"duration", ""}, {"--set duration", "missing"}},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.set.key + "=" + c.set.value);
+    std::string message;
+    ASSERT_TRUE(parse_fails(flat_text(), message, {c.set}));
+    EXPECT_TRUE(has_all(message, {kSource})) << message;
+    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
+  }
+}
+
+// overrides leave the text they are applied to unchanged for the next load
+TEST(ScenarioOverrides, OverridesDoNotLeakIntoTheNextLoad) {
+  (void)load_scenario("paper-6.1-flat", {{"plant.environment.stiffness", "1234"}});
+  EXPECT_EQ(load_scenario("paper-6.1-flat").plant.environment.stiffness, 300.0);
+  EXPECT_EQ(builtin_text("paper-6.1-flat").find("1234"), std::string::npos);
+}
+
+}  // namespace
