@@ -10,9 +10,13 @@
 # - Contact damping 5 N s/m: the foam's losses.
 # - Robot: a position loop of 50 Hz natural frequency and damping ratio 0.9 (a stiff
 #   joint-position-controlled arm seen along one Cartesian axis) behind one sample of command delay.
-# - Sensor: 0.03 N noise, 16 bits over +-200 N (as the paper's analog chain), a 100 Hz analog
-#   low-pass, one sample of transport delay (UDP to the control PC).
+# - Sensor: 0.03 N of transducer noise before a 100 Hz analog low-pass (0.017 N after it), 16 bits
+#   over +-200 N (as the paper's analog chain), one sample of transport delay (UDP to the PC).
 # - Gap: the tool starts 2 mm above the plate and approaches through free space.
+# What this plant does not reproduce: the paper has AVIC overshooting less than CIC (13.54 % against
+# 34.31 %). Here AVIC, with the paper's lower damping (b = 8 against 10) and its integral adaptation
+# running from the first sample, overshoots more than CIC; DPAVIC, whose NTD ramps the reference,
+# overshoots least, as in the paper.
 name: paper-6.1-flat
 description: >-
   Section 6.1, flat surface: 5 N for 10 s while feeding 0.3 m along x; the paper's CIC, AVIC and

@@ -3,7 +3,9 @@
 # The plant and sensor are those of paper-6.1-flat (see its header for the reasons). The surface:
 # a convex circular arc of radius 0.25 m with its apex in the middle of the 0.3 m path, fed at
 # 30 mm/s. Along the pressing axis the surface first approaches the tool at up to 22.5 mm/s, stops
-# at the apex and then recedes, with a curvature acceleration of v^2/R = 3.6 mm/s^2 throughout.
+# at the apex and then recedes; its acceleration along the axis is v^2 R^2/(R^2 - u^2)^(3/2) at a
+# distance u from the apex: 3.6 mm/s^2 at the apex, 7.0 mm/s^2 at the path's ends. The 1-D plant
+# keeps the pressing axis vertical; the arm issue tilts it along the normal (up to 37 deg here).
 name: paper-6.3-curvature
 description: >-
   Section 6.3, large curvature: 5 N for 10 s over a convex arc of radius 0.25 m fed at 30 mm/s; the paper's CIC, AVIC and DPAVIC sets.

@@ -4,7 +4,9 @@ add_library(grindforce_core
   core/tracking_differentiator.cpp
   core/impedance_params.cpp
   core/impedance_controller.cpp
-  core/metrics.cpp)
+  core/metrics.cpp
+  core/second_order_lag.cpp
+  core/stability.cpp)
 add_library(grindforce::core ALIAS grindforce_core)
 set_target_properties(grindforce_core PROPERTIES EXPORT_NAME core OUTPUT_NAME grindforce_core)
 target_include_directories(grindforce_core PUBLIC

@@ -67,10 +67,10 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   const double gamma = bound(s.gamma - sigma_over_b_ * pid_prev, p.gamma_limit);
   const double integral = bound(s.integral + p.ts * eps, p.integral_limit);
 
-  // the adaptation term: b*Gamma (product form) or the paper's literal lambda form
+  // the adaptation term: b*Gamma (product form) or the paper's literal lambda form in project signs
   const double adapt = p.adaptation == DampingAdaptation::product
                            ? p.b * gamma
-                           : p.b * gamma * s.dx_rate / (s.dx_rate + p.lambda);
+                           : p.b * gamma * s.dx_rate / (s.dx_rate - p.lambda);
 
   // impedance dynamics, integrated semi-implicitly as the spec writes them
   const double u = kp_ * eps + kd_ * eps_rate;
@@ -84,6 +84,7 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   if (!(finite(dx) & finite(rate) & finite(accel) & finite(gamma) & finite(integral) & finite(eps_rate) &
         finite(delta_b)))
     return s.last_status = Status::non_finite_state;
+  if (std::abs(dx) > p.displacement_limit) return s.last_status = Status::output_out_of_range;
   ntd_ = ntd;
   s.dx = dx;
   s.dx_rate = rate;

@@ -31,6 +31,7 @@ void ImpedanceParams::validate(std::string_view prefix) const {
   v::require_positive_limit(p + "gamma_limit", gamma_limit);
   v::require_positive_limit(p + "integral_limit", integral_limit);
   v::require_positive_limit(p + "force_limit", force_limit);
+  v::require_positive_limit(p + "displacement_limit", displacement_limit);
 }
 
 ImpedanceParams ImpedanceParams::cic(double m, double b, double k) {

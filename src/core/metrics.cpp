@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "grindforce/core/validation.hpp"
 
@@ -37,10 +38,10 @@ StepMetrics measure_step(std::span<const double> t, std::span<const double> f, d
   const double span = f_desired - f_initial;
   m.overshoot_pct = span != 0.0 ? std::max(0.0, (peak - f_desired) / span) * 100.0 : 0.0;
 
-  // settling: the sample after the last one outside the band
+  // settling: the sample after the last one outside the band (a non-finite sample is outside)
   std::size_t settle = first;
   for (std::size_t i = last; i-- > first;) {
-    if (std::abs(f[i] - f_desired) > options.band) {
+    if (!(std::abs(f[i] - f_desired) <= options.band)) {
       settle = i + 1;
       break;
     }
@@ -55,14 +56,20 @@ StepMetrics measure_step(std::span<const double> t, std::span<const double> f, d
   } else if (m.settled) {
     steady = settle;
   }
-  if (steady == last) steady = first;
+  // a stated window that starts after the step's window has no samples: no error figures
+  if (steady == last) {
+    m.steady_start = step_time + options.steady_after;
+    m.max_abs_error = m.rms_error = m.mean_error = std::numeric_limits<double>::quiet_NaN();
+    return m;
+  }
   m.steady_start = t[steady];
 
   // error statistics over the steady window
+  // (a non-finite sample makes every figure NaN rather than vanish from the maximum)
   double max_abs = 0.0, sum = 0.0, sum_sq = 0.0;
   for (std::size_t i = steady; i < last; ++i) {
     const double e = f[i] - f_desired;
-    max_abs = std::max(max_abs, std::abs(e));
+    max_abs = std::isfinite(e) ? std::max(max_abs, std::abs(e)) : std::numeric_limits<double>::quiet_NaN();
     sum += e;
     sum_sq += e * e;
   }

@@ -14,7 +14,6 @@ void TrackingDifferentiator::configure(const TrackingDifferentiatorParams& param
   params.validate();
   params_ = params;
   d_ = params.r * params.h * params.h;
-  r_over_d_ = params.r / d_;
   reset();
 }
 

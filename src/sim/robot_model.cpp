@@ -1,10 +1,6 @@
 #include "grindforce/sim/robot_model.hpp"
 
-#include <Eigen/Core>
-#include <cmath>
-#include <numbers>
 #include <string>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "grindforce/core/validation.hpp"
 
@@ -24,17 +20,7 @@ void RobotModel::configure(const RobotModelParams& params, double ts) {
   validation::require_greater("sample_time", ts, 0.0);
   params_ = params;
   if (params.model == RobotModelKind::second_order) {
-    // exact discretisation: exp of the augmented matrix [[A, B], [0, 0]] * ts
-    const double wn = 2.0 * std::numbers::pi * params.natural_frequency_hz;
-    Eigen::Matrix3d aug = Eigen::Matrix3d::Zero();
-    aug << 0.0, 1.0, 0.0, -wn * wn, -2.0 * params.damping_ratio * wn, wn * wn, 0.0, 0.0, 0.0;
-    const Eigen::Matrix3d e = (aug * ts).exp();
-    phi_[0][0] = e(0, 0);
-    phi_[0][1] = e(0, 1);
-    phi_[1][0] = e(1, 0);
-    phi_[1][1] = e(1, 1);
-    gam_[0] = e(0, 2);
-    gam_[1] = e(1, 2);
+    lag_ = discretize_second_order_lag(params.natural_frequency_hz, params.damping_ratio, ts);
   }
   reset(0.0);
 }
@@ -59,8 +45,8 @@ double RobotModel::step(double x_command) noexcept {
     v_ = 0.0;
     x_ = u;
   } else {
-    const double x = phi_[0][0] * x_ + phi_[0][1] * v_ + gam_[0] * u;
-    const double v = phi_[1][0] * x_ + phi_[1][1] * v_ + gam_[1] * u;
+    const double x = lag_.phi[0][0] * x_ + lag_.phi[0][1] * v_ + lag_.gamma[0] * u;
+    const double v = lag_.phi[1][0] * x_ + lag_.phi[1][1] * v_ + lag_.gamma[1] * u;
     x_ = x;
     v_ = v;
   }

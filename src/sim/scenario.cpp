@@ -2,8 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <set>
@@ -93,16 +95,25 @@ class Reader {
     return has(key) ? number_of(key, *find(key)) : fallback;
   }
 
-  long long integer(const std::string& key, long long fallback) {
+  // an integer within [lo, hi], checked before it is narrowed
+  long long integer(const std::string& key, long long fallback, long long lo, long long hi) {
     if (!has(key)) return fallback;
     const Leaf& leaf = *find(key);
-    if (leaf.node.IsScalar()) {
-      try {
-        return leaf.node.as<long long>();
-      } catch (const YAML::Exception&) {
-      }
+    long long value = 0;
+    try {
+      if (!leaf.node.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+      value = leaf.node.as<long long>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected an integer, got " + quoted(leaf.node));
     }
-    fail(key, "expected an integer, got " + quoted(leaf.node));
+    if (value < lo || value > hi) {
+      const std::string name = key.substr(key.rfind('.') + 1);
+      const std::string rule = hi == std::numeric_limits<long long>::max()
+                                   ? "be a non-negative integer"
+                                   : "satisfy " + std::to_string(lo) + " <= " + name + " <= " + std::to_string(hi);
+      fail(key, key + " = " + std::to_string(value) + " is out of range: must " + rule);
+    }
+    return value;
   }
 
   bool boolean(const std::string& key, bool fallback) {
@@ -257,6 +268,12 @@ void Scenario::validate() const {
   plant.robot.validate("plant.robot");
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
+  // an arc must span the whole path: |s - center| < radius from s = 0 to the path's end
+  const SurfaceParams& surf = plant.environment.surface;
+  if (surf.profile == SurfaceProfile::arc) {
+    const double reach = std::max(std::abs(surf.center), std::abs(surf.feed_speed * duration - surf.center));
+    v::require_greater("plant.environment.surface.radius", surf.radius, reach);
+  }
   metrics.validate();
   if (controllers.empty()) throw std::invalid_argument("controllers: at least one controller is required");
   for (const auto& c : controllers) c.params.validate("controllers." + c.name);
@@ -288,9 +305,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   s.description = in.text("description", "");
   s.duration = in.number("duration");
   s.sample_time = in.number("sample_time");
-  const long long seed = in.integer("seed", 1);
-  if (seed < 0) in.fail("seed", "must be a non-negative integer");
-  s.seed = static_cast<std::uint64_t>(seed);
+  s.seed = static_cast<std::uint64_t>(in.integer("seed", 1, 0, std::numeric_limits<long long>::max()));
 
   // the desired force
   s.force.desired = in.number("force.desired");
@@ -302,7 +317,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   robot.model = static_cast<RobotModelKind>(in.choice("plant.robot.model", {"ideal", "second_order"}, 0));
   robot.natural_frequency_hz = in.number("plant.robot.natural_frequency_hz", robot.natural_frequency_hz);
   robot.damping_ratio = in.number("plant.robot.damping_ratio", robot.damping_ratio);
-  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0));
+  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0, 0, RobotModelParams::kMaxDelay));
 
   // the environment and its surface
   EnvironmentParams& env = s.plant.environment;
@@ -332,10 +347,10 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   sensor.model = static_cast<SensorModelKind>(in.choice("sensor.model", {"ideal", "realistic"}, 0));
   sensor.noise_std = in.number("sensor.noise_std", sensor.noise_std);
   sensor.bias = in.number("sensor.bias", sensor.bias);
-  sensor.bits = static_cast<int>(in.integer("sensor.bits", sensor.bits));
+  sensor.bits = static_cast<int>(in.integer("sensor.bits", sensor.bits, 0, 24));
   sensor.range = in.number("sensor.range", sensor.range);
   sensor.cutoff_hz = in.number("sensor.cutoff_hz", sensor.cutoff_hz);
-  sensor.delay_samples = static_cast<int>(in.integer("sensor.delay_samples", 0));
+  sensor.delay_samples = static_cast<int>(in.integer("sensor.delay_samples", 0, 0, SensorParams::kMaxDelay));
 
   // how runs are measured
   s.metrics.band = in.number("metrics.band", s.metrics.band);

@@ -26,7 +26,7 @@ void Simulation::run(Trace& trace) {
   trace.faults = 0;
 
   // start at rest, the path at the tool, the surface `gap` beyond it
-  const double x_reference = -s.plant.gap;
+  const double x_reference = 0.0 - s.plant.gap;  // +0.0, not -0.0, without a gap
   robot_.reset(x_reference);
   environment_.reset(x_reference);
   sensor_.reset(s.seed, 0.0);

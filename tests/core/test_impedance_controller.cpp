@@ -160,6 +160,39 @@ TEST(ImpedanceController, LoggedDeltaBAndTheLiteralLambdaForm) {
   EXPECT_NE(product.command_offset(), literal.command_offset());
 }
 
+// the literal form in project signs is singular at dxdot = +lambda: pressed on by a large force
+// deficit, the tool cannot approach faster than lambda, while with the product form it does
+TEST(ImpedanceController, LiteralLambdaFormBarsApproachFasterThanLambda) {
+  ImpedanceParams p = ImpedanceParams::avic(1.0, 5.0, 0.0, 0.5);
+  p.lambda = 0.1;
+  double fastest[2] = {0.0, 0.0};
+  for (const auto form : {DampingAdaptation::product, DampingAdaptation::literal_lambda}) {
+    p.adaptation = form;
+    ImpedanceController c = make(p);
+    for (int k = 0; k < 2000; ++k) {
+      c.step(100.0, 0.0);
+      fastest[form == DampingAdaptation::literal_lambda] =
+          std::max(fastest[form == DampingAdaptation::literal_lambda], c.state().dx_rate);
+    }
+  }
+  EXPECT_GT(fastest[0], 0.5);
+  EXPECT_GT(fastest[1], 0.05);
+  EXPECT_LE(fastest[1], 0.1);
+}
+
+// the displacement limit refuses a runaway command and holds the last one inside it
+TEST(ImpedanceController, DisplacementLimitHoldsTheCommand) {
+  ImpedanceParams p = ImpedanceParams::cic(1.0, 5.0, 0.0);
+  p.displacement_limit = 0.01;
+  ImpedanceController c = make(p);
+  Status last = Status::ok;
+  for (int k = 0; k < 5000 && last == Status::ok; ++k) last = c.step(5.0, 0.0);
+  EXPECT_EQ(last, Status::output_out_of_range);
+  EXPECT_LE(std::abs(c.command_offset()), 0.01);
+  EXPECT_GT(c.command_offset(), 0.009);
+  EXPECT_EQ(c.step(5.0, 0.0), Status::output_out_of_range);
+}
+
 // every validation rule names the field, the value and the range
 TEST(ImpedanceController, ValidationRejectsEveryOutOfRangeField) {
   const ImpedanceParams good = ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01);
@@ -187,6 +220,7 @@ TEST(ImpedanceController, ValidationRejectsEveryOutOfRangeField) {
       {"gamma_limit", [](auto& p) { p.gamma_limit = 0.0; }, "0"},
       {"integral_limit", [](auto& p) { p.integral_limit = kNaN; }, "nan"},
       {"force_limit", [](auto& p) { p.force_limit = -1.0; }, "-1"},
+      {"displacement_limit", [](auto& p) { p.displacement_limit = 0.0; }, "0"},
   };
   for (const auto& rule : rules) {
     ImpedanceParams p = good;

@@ -67,6 +67,31 @@ TEST(Metrics, StatedSteadyWindowAndBand) {
   EXPECT_EQ(m.steady_samples, 50u);
 }
 
+// a stated steady window past the step's window has no samples and no error figures
+TEST(Metrics, SteadyWindowPastTheEndGivesNoFigures) {
+  const std::vector<double> t{0.0, 0.1, 0.2, 0.3};
+  const std::vector<double> f{0.0, 6.0, 5.0, 5.0};
+  MetricsOptions o;
+  o.steady_after = 5.0;
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0, o);
+  EXPECT_EQ(m.steady_samples, 0u);
+  EXPECT_TRUE(std::isnan(m.max_abs_error));
+  EXPECT_TRUE(std::isnan(m.rms_error));
+  EXPECT_NEAR(m.overshoot_pct, 20.0, 1e-12);
+}
+
+// a non-finite sample is outside the band and poisons the error figures instead of vanishing
+TEST(Metrics, NonFiniteSampleIsNeverInsideTheBand) {
+  const std::vector<double> t{0.0, 0.1, 0.2, 0.3};
+  const std::vector<double> f{5.0, 5.0, std::nan(""), 5.0};
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0);
+  EXPECT_NEAR(m.settling_time, 0.3, 1e-12);
+  const std::vector<double> g{5.0, std::nan(""), 5.0, 5.1};
+  MetricsOptions whole;
+  whole.steady_after = 0.0;
+  EXPECT_TRUE(std::isnan(measure_step(t, g, 0.0, 1.0, 0.0, 5.0, whole).max_abs_error));
+}
+
 TEST(Metrics, OptionsAreValidated) {
   MetricsOptions o;
   o.band = 0.0;

@@ -24,9 +24,11 @@ enum class DampingAdaptation : std::uint8_t {
   //! The project's default: the adaptation adds b*Gamma(k), an integral of the force error. This is
   //! the form the paper's own stability analysis (Eq. 21-26) assumes.
   product,
-  //! The paper's Eq. 17/19/20 taken literally, for comparison only: the damping term becomes
-  //! b*Gamma*dxdot/(dxdot + lambda). It stops integrating when |dxdot| << lambda, its effect flips
-  //! sign with the direction of motion and it is singular at dxdot = -lambda (reported as a fault).
+  //! The paper's Eq. 17/19/20 taken literally, for comparison only. The paper's damping term
+  //! Delta b * edot = b*Gamma_p*edot/(edot + lambda), with its edot = -dxdot and Gamma_p = -Gamma,
+  //! becomes b*Gamma*dxdot/(dxdot - lambda) in the project's signs. It stops integrating when
+  //! |dxdot| << lambda, its effect flips sign with the direction of motion and it is singular when
+  //! the tool approaches at dxdot = +lambda (reported as Status::non_finite_state, or a huge term).
   literal_lambda,
 };
 
@@ -60,6 +62,9 @@ struct ImpedanceParams {
   double gamma_limit{std::numeric_limits<double>::infinity()};
   //! Anti-windup bound on |I|, the integral of the force error [N*s]; infinity (default) means off.
   double integral_limit{std::numeric_limits<double>::infinity()};
+  //! A compensation displacement |dx| above this is refused: the step returns
+  //! Status::output_out_of_range and holds the last valid command [m]; infinity (default) = off.
+  double displacement_limit{std::numeric_limits<double>::infinity()};
   //! A desired or measured force with a magnitude above this is rejected as out of range [N];
   //! infinity (the default) disables the check. Set it to the sensor's measuring range.
   double force_limit{std::numeric_limits<double>::infinity()};

@@ -5,7 +5,7 @@
 //! The engine's output sequence is fixed by the C++ standard; the standard library's
 //! distributions are not, so they differ between implementations. These are specified here, so a
 //! seed gives the same numbers on every platform with IEEE-754 doubles and a correctly rounded libm
-//! for log, sqrt and cos.
+//! for log, sqrt, sin and cos.
 
 #include <cmath>
 #include <cstdint>

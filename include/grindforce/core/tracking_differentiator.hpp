@@ -31,8 +31,8 @@ constexpr double sign(double x) noexcept {
 constexpr double fsg(double x, double d) noexcept { return 0.5 * (sign(x + d) - sign(x - d)); }
 
 namespace detail {
-//! fhan with its constants precomputed: d = r*h^2 and r_over_d = r/d. The per-sample form.
-inline double fhan(double x1, double x2, double r, double h, double d, double r_over_d) noexcept {
+//! fhan with d = r*h^2 precomputed; the per-sample form.
+inline double fhan(double x1, double x2, double r, double h, double d) noexcept {
   // the predicted error one step ahead
   const double a0 = h * x2;
   const double y = x1 + a0;
@@ -47,7 +47,7 @@ inline double fhan(double x1, double x2, double r, double h, double d, double r_
   }
   // linear feedback inside the layer |a| < d, bang-bang outside it
   const double fa = fsg(a, d);
-  return -r_over_d * a * fa - r * sign(a) * (1.0 - fa);
+  return -r * (a / d) * fa - r * sign(a) * (1.0 - fa);
 }
 }  // namespace detail
 
@@ -58,7 +58,7 @@ inline double fhan(double x1, double x2, double r, double h, double d, double r_
 //! \param h filter factor [s]
 inline double fhan(double x1, double x2, double r, double h) noexcept {
   const double d = r * h * h;
-  return detail::fhan(x1, x2, r, h, d, r / d);
+  return detail::fhan(x1, x2, r, h, d);
 }
 
 //! State of the tracking differentiator: the reference and its derivative.
@@ -81,7 +81,7 @@ class TrackingDifferentiator {
     // reject a non-finite input before touching the state
     if (!std::isfinite(v0)) return Status::non_finite_input;
     // the spec's order: fh from the old state, x1 from the old x2, then x2
-    const double fh = detail::fhan(state_.x1 - v0, state_.x2, params_.r, params_.h, d_, r_over_d_);
+    const double fh = detail::fhan(state_.x1 - v0, state_.x2, params_.r, params_.h, d_);
     state_.x1 += params_.ts * state_.x2;
     state_.x2 += params_.ts * fh;
     state_.fh = fh;
@@ -100,8 +100,7 @@ class TrackingDifferentiator {
  private:
   TrackingDifferentiatorParams params_{};
   TrackingDifferentiatorState state_{};
-  double d_{1e-2};        // r*h^2, the boundary layer [N]
-  double r_over_d_{1e4};  // r/d [1/s^2]
+  double d_{1e-2};  // r*h^2, the boundary layer [N]
 };
 
 }  // namespace grindforce

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "grindforce/core/second_order_lag.hpp"
+
 namespace grindforce::sim {
 
 //! Which position-loop model the robot follows.
@@ -41,9 +43,7 @@ class RobotModel {
 
  private:
   RobotModelParams params_{};
-  // zero-order-hold transition of (x, v): [x; v] <- phi [x; v] + gam u
-  double phi_[2][2]{{1.0, 0.0}, {0.0, 1.0}};
-  double gam_[2]{0.0, 0.0};
+  SecondOrderLagStep lag_{};  // zero-order-hold step of (x, v)
   std::array<double, RobotModelParams::kMaxDelay + 1> delay_line_{};
   int head_{0};
   double x_{0.0};

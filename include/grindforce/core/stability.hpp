@@ -1,0 +1,97 @@
+#pragma once
+//! \file stability.hpp
+//! \brief Exact stability of the discrete force-control loop, the paper's Routh approximation, and
+//! the stiffness margin.
+//!
+//! The loop: the impedance law as it runs (impedance_controller.hpp), a spring-damper contact
+//! f_e = k_e x + c_e (x(k) - x(k-1))/ts held in contact, the robot's position loop (ideal, or a
+//! second-order lag, after N samples of command delay) and the sensor's first-order low-pass and
+//! delay, all sampled in the simulator's order. Around any equilibrium this is a linear
+//! time-invariant discrete system s(k+1) = A s(k); it is stable exactly when every eigenvalue of A
+//! lies inside the unit circle. The NTD is a prefilter outside the loop and does not enter A.
+//! States that feed nothing but themselves (CIC's Gamma, AVIC's integral, a zero-gain derivative
+//! memory) are not part of the loop and are removed before the eigenvalues are taken.
+//! The literal-lambda option is analysed as its linearisation at rest (dx' = 0, Gamma = 0), where
+//! the adaptation has no first-order effect.
+
+#include <complex>
+#include <optional>
+
+#include "grindforce/core/impedance_params.hpp"
+
+namespace grindforce {
+
+//! The loop around the controller, as the stability analysis sees it (`plant.*`, `sensor.*`).
+struct LoopModel {
+  double ts{0.001};            //!< sample time [s]; > 0
+  double stiffness{2000.0};    //!< contact stiffness k_e [N/m]; > 0
+  double damping{0.0};         //!< contact damping c_e [N*s/m]; >= 0
+  bool robot_second_order{false};     //!< robot: ideal (false) or second-order lag (true)
+  double robot_natural_frequency_hz{30.0};  //!< lag natural frequency [Hz]; > 0 (second order)
+  double robot_damping_ratio{0.8};   //!< lag damping ratio [-]; > 0 (second order)
+  int robot_delay_samples{0};        //!< command delay [samples]; >= 0
+  double sensor_cutoff_hz{0.0};      //!< sensor low-pass cutoff [Hz]; 0 = none
+  int sensor_delay_samples{0};       //!< sensor delay [samples]; >= 0
+
+  //! Largest loop the analysis handles [states]; delays cost one state per sample.
+  static constexpr int kMaxStates = 40;
+
+  //! Throws std::invalid_argument naming the field, the value and the allowed range.
+  void validate() const;
+};
+
+//! The exact discrete verdict on one configuration.
+struct StabilityVerdict {
+  bool stable{false};           //!< spectral radius < 1
+  double spectral_radius{0.0};  //!< largest |eigenvalue| of the loop [-]
+  int states{0};                //!< size of the loop's state after removing non-feeding states
+  std::complex<double> dominant_pole{};  //!< the eigenvalue of largest magnitude (Im >= 0)
+  //! equivalent continuous damping ratio of the dominant oscillatory pole, -Re(s)/|s| with
+  //! s = ln(z)/ts [-]; NaN when every pole is real
+  double dominant_damping_ratio{0.0};
+  //! equivalent continuous natural frequency |s|/(2 pi) of that pole [Hz]; NaN when all are real
+  double dominant_frequency_hz{0.0};
+  //! time constant -ts/ln|z| of the slowest mode [s]; infinite on or outside the unit circle
+  double slowest_time_constant_s{0.0};
+};
+
+//! The exact verdict. Real-time safe (fixed-size storage, no allocation, no exceptions); the
+//! inputs must have been validated. A loop larger than kMaxStates gives spectral_radius = NaN.
+StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopModel& loop) noexcept;
+
+//! The paper's approximation (Eq. 27-31), re-derived for the law as it runs: the adaptation's sum of
+//! delayed errors replaced by 1/(ts s), giving, with an ideal position loop and no contact damping,
+//! `ts m s^4 + ts (b + kd k_e) s^3 + (ts kp k_e + sigma kd k_e + ts k) s^2 + (sigma kp k_e) s +
+//! sigma ki k_e` (CIC: `m s^2 + b s + k + k_e`; AVIC: the cubic with kp = 1, kd = ki = 0), judged by
+//! Routh's criterion. It ignores the robot's lag, every delay and the sensor.
+struct RouthVerdict {
+  bool stable{false};            //!< all coefficients and the first Routh column positive
+  int degree{0};                 //!< degree of the characteristic polynomial
+  double coefficients[5]{};      //!< a_n ... a_0, highest power first
+  double first_column[5]{};      //!< the Routh array's first column
+};
+
+//! The paper's Routh verdict for the parameters on contact stiffness k_e [N/m].
+RouthVerdict paper_routh_verdict(const ImpedanceParams& params, double stiffness) noexcept;
+
+//! A closed interval of contact stiffness [N/m].
+struct StiffnessInterval {
+  double lo{0.0};  //!< lower end [N/m]
+  double hi{0.0};  //!< upper end [N/m]
+};
+
+//! The interval of k_e within [lo, hi] over which the loop is stable: the one containing the model's
+//! own stiffness when that is stable, else the widest found; std::nullopt when none is. Searched on
+//! a logarithmic grid of `grid` points, its ends refined by bisection to 1e-6 relative.
+std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopModel& loop,
+                                                  double lo, double hi, int grid = 200);
+
+//! The largest update rate sigma in (0, params.sigma] for which the loop is stable (AVIC, DPAVIC),
+//! found by bisection to 1e-6 relative; std::nullopt when even the smallest tried is unstable.
+std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopModel& loop);
+
+//! The smallest damping b >= params.b (up to 1000 times it) for which the loop is stable;
+//! std::nullopt when none is.
+std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopModel& loop);
+
+}  // namespace grindforce
