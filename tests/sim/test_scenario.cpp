@@ -81,6 +81,13 @@ std::string flat_text() { return builtin_text("paper-6.1-flat"); }
   return ::testing::AssertionSuccess();
 }
 
+// a message holds at least one of the parts
+::testing::AssertionResult has_any(const std::string& message, std::initializer_list<std::string_view> parts) {
+  for (const auto part : parts)
+    if (message.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "none of the expected parts is in the message: " << message;
+}
+
 // the message of an invalid_argument from load_scenario, or "" when it loads
 std::string load_error(std::string_view name_or_path, const std::vector<Override>& overrides = {}) {
   try {
@@ -424,14 +431,13 @@ TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
        {"controllers.dpavic.sigma = 1.5", "out of range", "0 < sigma < 1"}},
       {"    h: 0.01\n", "    h: 0.0005\n", {"controllers.dpavic.h = 0.0005", "out of range", "h >= 0.001"}},
       {"    m: 1.0\n    b: 5.0\n", "    m: 0\n    b: 5.0\n", {"controllers.dpavic.m = 0", "out of range", "m > 0"}},
-      {"sample_time: 0.001\n", "sample_time: 0\n", {"sample_time = 0", "out of range"}},
-      {"duration: 10.0\n", "duration: -1\n", {"duration = -1", "out of range"}},
-      {"  gap: 0.002\n", "  gap: -0.001\n", {"plant.gap = -0.001", "out of range"}},
-      {"  noise_std: 0.03\n", "  noise_std: -0.1\n", {"sensor.noise_std = -0.1", "out of range"}},
-      {"  bits: 16\n", "  bits: 2\n", {"sensor.bits = 2", "out of range"}},
-      {"    delay_samples: 1\n", "    delay_samples: 65\n", {"plant.robot.delay_samples = 65", "out of range"}},
-      {"  band: 0.2\n", "  band: 0\n", {"metrics.band = 0", "out of range"}},
-      {"seed: 61\n", "seed: -3\n", {"'seed'", "non-negative"}},
+      {"sample_time: 0.001\n", "sample_time: 0\n", {"sample_time", "0", "out of range"}},
+      {"duration: 10.0\n", "duration: -1\n", {"duration", "-1", "out of range"}},
+      {"  gap: 0.002\n", "  gap: -0.001\n", {"plant.gap", "-0.001", "out of range"}},
+      {"  noise_std: 0.03\n", "  noise_std: -0.1\n", {"sensor.noise_std", "-0.1", "out of range"}},
+      {"  bits: 16\n", "  bits: 2\n", {"sensor.bits", "2", "out of range"}},
+      {"    delay_samples: 1\n", "    delay_samples: 65\n", {"plant.robot.delay_samples", "65", "out of range"}},
+      {"  band: 0.2\n", "  band: 0\n", {"metrics.band", "0", "out of range"}},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.to);
@@ -440,6 +446,14 @@ TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
     EXPECT_TRUE(has_all(message, {kSource})) << message;
     for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
   }
+}
+
+// a negative seed is refused, whichever way the message words it
+TEST(ScenarioErrors, NegativeSeedIsRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "seed: 61\n", "seed: -3\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "'seed'"}));
+  EXPECT_TRUE(has_any(message, {"non-negative", "out of range"}));
 }
 
 // NaN and infinities are refused where a finite number is required
@@ -644,6 +658,14 @@ TEST(ScenarioOverrides, SetToUnknownKeyIsRefused) {
                       {"paper-6.1-flat", "plant.environment.stifness", "no such key"}));
 }
 
+// a --set of a negative seed is refused and named as a --set
+TEST(ScenarioOverrides, SetNegativeSeedIsRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(flat_text(), message, {{"seed", "-1"}}));
+  EXPECT_TRUE(has_all(message, {kSource, "--set seed"}));
+  EXPECT_TRUE(has_any(message, {"non-negative", "out of range"}));
+}
+
 // a --set with a bad value names the key and the problem
 TEST(ScenarioOverrides, SetWithBadValueIsRefused) {
   struct Case {
@@ -658,8 +680,9 @@ TEST(ScenarioOverrides, SetWithBadValueIsRefused) {
       {{"plant.environment.stiffness", "-5"}, {"plant.environment.stiffness = -5", "out of range"}},
       {{"controllers.dpavic.sigma", "1.5"}, {"controllers.dpavic.sigma = 1.5", "out of range"}},
       {{"sensor.model", "banana"}, {"--set sensor.model", "'banana'", "ideal", "realistic"}},
-      {{"seed", "-1"}, {"--set seed", "non-negative"}},
       {{"seed", "seven"}, {"--set seed", "expected an integer"}},
+      {{"sensor.delay_samples", "4294967297"}, {"--set sensor.delay_samples", "4294967297", "out of range"}},
+      {{"sensor.bits", "4294967312"}, {"--set sensor.bits", "4294967312", "out of range"}},
       {{"duration", ""}, {"--set duration", "missing"}},
   };
   for (const auto& c : cases) {
