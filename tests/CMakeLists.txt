@@ -8,7 +8,8 @@ function(grindforce_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   grindforce_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>;GRINDFORCE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>")
+  target_compile_definitions(${name} PRIVATE GRINDFORCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
 grindforce_add_test(test_core

@@ -171,6 +171,10 @@ void OutputBatch::add(const std::filesystem::path& path, std::string_view conten
 }
 
 void OutputBatch::commit() {
+  // refuse before the first rename what would make a later one fail
+  for (const auto& [temp, target] : staged_)
+    if (std::filesystem::is_directory(target))
+      throw std::runtime_error(target.string() + ": is a directory; nothing was written");
   for (const auto& [temp, target] : staged_) {
     std::error_code ec;
     std::filesystem::rename(temp, target, ec);

@@ -77,8 +77,44 @@ class Reader {
 
   const Leaf& required(const std::string& key) {
     const Leaf* leaf = find(key);
-    if (leaf == nullptr || leaf->node.IsNull()) fail(key, "missing (required)");
+    if (leaf == nullptr || leaf->node.IsNull()) {
+      // a mapping where a value belongs, or a near-miss spelling, says more than "missing"
+      const std::string below = key + ".";
+      for (const auto& k : order_)
+        if (k.rfind(below, 0) == 0) fail(key, "expected a value, got a mapping");
+      fail(key, "missing (required)" + near_miss(key));
+    }
     return *leaf;
+  }
+
+  // "; the file has 'x.kpp'": the closest file key under the same parent that nothing asked for,
+  // within one edit of a short name or two of a longer one
+  std::string near_miss(const std::string& key) const {
+    const std::string parent = key.substr(0, key.rfind('.') + 1);
+    const std::string name = key.substr(parent.size());
+    std::string best;
+    std::size_t best_distance = (name.size() <= 4 ? 1 : 2) + 1;  // the first closest one wins
+    for (const auto& k : order_) {
+      if (k.rfind(parent, 0) != 0 || k.find('.', parent.size()) != std::string::npos || asked_.contains(k)) continue;
+      const std::size_t d = edit_distance(k.substr(parent.size()), name);
+      if (d < best_distance) best = k, best_distance = d;
+    }
+    return best.empty() ? "" : "; the file has '" + best + "' (a misspelling?)";
+  }
+
+  static std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
   }
 
   double number_of(const std::string& key, const Leaf& leaf) const {
@@ -262,12 +298,15 @@ void Scenario::validate() const {
   v::require_open_interval("duration", duration, 0.0, 1e5 * 3600.0);
   v::require_closed_interval("duration / sample_time", duration / sample_time, 1.0, 1e8);
   v::require_finite("force.desired", force.desired);
-  if (!std::isinf(force.step_time)) v::require_greater("force.step_time", force.step_time, 0.0);
+  if (force.step_time != std::numeric_limits<double>::infinity())
+    v::require_greater("force.step_time", force.step_time, 0.0);
   v::require_finite("force.step_value", force.step_value);
   v::require_at_least("plant.gap", plant.gap, 0.0);
   plant.robot.validate("plant.robot");
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
+  if (sensor.model == SensorModelKind::realistic && sensor.cutoff_hz > 0.0)
+    v::require_open_interval("sensor.cutoff_hz", sensor.cutoff_hz, 0.0, 0.5 / sample_time);
   // an arc must span the whole path: |s - center| < radius from s = 0 to the path's end
   const SurfaceParams& surf = plant.environment.surface;
   if (surf.profile == SurfaceProfile::arc) {
@@ -377,6 +416,8 @@ Scenario load_scenario(std::string_view name_or_path, const std::vector<Override
     return s;
   }
   const std::string path(name_or_path);
+  if (std::filesystem::is_directory(path))
+    throw std::invalid_argument(path + ": is a directory, not a scenario file");
   std::ifstream file(path, std::ios::binary);
   if (!file) {
     std::string names;

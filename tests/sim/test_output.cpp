@@ -520,4 +520,18 @@ TEST(OutputBatchFiles, FailureAfterAGoodAddLeavesNothing) {
   EXPECT_TRUE(entries_of(dir.path()).empty());
 }
 
+// a target that is a directory is refused before any file is renamed into place
+TEST(OutputBatchFiles, DirectoryTargetIsRefusedBeforeAnyRename) {
+  const TempDir dir;
+  fs::create_directories(dir.path() / "b.md" / "inside");
+  {
+    OutputBatch batch;
+    batch.add(dir.path() / "a.csv", "a\n");
+    batch.add(dir.path() / "b.md", "# b\n");
+    EXPECT_THROW(batch.commit(), std::runtime_error);
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "a.csv"));
+  EXPECT_EQ(entries_of(dir.path()).size(), 1u);
+}
+
 }  // namespace

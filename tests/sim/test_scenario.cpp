@@ -306,16 +306,13 @@ TEST(ScenarioBuiltins, SurfacesAndDisturbanceHaveTheirValues) {
   EXPECT_EQ(stiff.plant.environment.stiffness_at(2.0), 2000.0);
 }
 
-// the project's source directory: GRINDFORCE_SOURCE_DIR, else two levels above this file
-fs::path source_dir() {
-  if (const char* root = std::getenv("GRINDFORCE_SOURCE_DIR"); root != nullptr && *root != '\0') return root;
-  return fs::path(__FILE__).parent_path().parent_path().parent_path();
-}
+// the project's source directory, compiled in by tests/CMakeLists.txt
+fs::path source_dir() { return GRINDFORCE_SOURCE_DIR; }
 
 // scenarios/*.yaml are byte-identical to the compiled-in text, and every file there is built in
 TEST(ScenarioBuiltins, FilesMatchTheCompiledInText) {
   const fs::path dir = source_dir() / "scenarios";
-  ASSERT_TRUE(fs::is_directory(dir)) << dir << " is not a directory; set GRINDFORCE_SOURCE_DIR";
+  ASSERT_TRUE(fs::is_directory(dir)) << dir << " is not a directory";
   const auto names = builtin_scenario_names();
   for (const auto& name : names) {
     SCOPED_TRACE(name);
@@ -504,11 +501,11 @@ TEST(ScenarioErrors, UnknownKeyIsNamedWithLine) {
   }
 }
 
-// a misspelt required key inside controllers.dpavic stops the load and names that key
+// a misspelt required key inside controllers.dpavic stops the load and names that key and its near miss
 TEST(ScenarioErrors, MisspeltRequiredKeyIsReported) {
   std::string message;
   ASSERT_TRUE(parse_fails(replaced(flat_text(), "    kp: 0.4\n", "    kpp: 0.4\n"), message));
-  EXPECT_TRUE(has_all(message, {kSource, "controllers.dpavic.kp"}));
+  EXPECT_TRUE(has_all(message, {kSource, "'controllers.dpavic.kp'", "missing", "controllers.dpavic.kpp"}));
 }
 
 // a key given twice is refused
@@ -699,6 +696,37 @@ TEST(ScenarioOverrides, OverridesDoNotLeakIntoTheNextLoad) {
   (void)load_scenario("paper-6.1-flat", {{"plant.environment.stiffness", "1234"}});
   EXPECT_EQ(load_scenario("paper-6.1-flat").plant.environment.stiffness, 300.0);
   EXPECT_EQ(builtin_text("paper-6.1-flat").find("1234"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// a mapping where a value belongs says so
+TEST(ScenarioErrors, MappingWhereAValueBelongsIsExplained) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "duration: 10.0\n", "duration: {a: 1}\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "'duration'", "got a mapping"}));
+}
+
+// checks that need the sample time or the sign of infinity
+TEST(ScenarioErrors, CutoffAboveNyquistAndNegativeInfiniteStepAreRefused) {
+  std::string message;
+  ASSERT_TRUE(parse_fails(flat_text(), message, {{"sensor.cutoff_hz", "1000"}}));
+  EXPECT_TRUE(has_all(message, {kSource, "sensor.cutoff_hz = 1000", "500"}));
+  ASSERT_TRUE(parse_fails(flat_text(), message, {{"force.step_time", "-.inf"}}));
+  EXPECT_TRUE(has_all(message, {kSource, "force.step_time = -inf"}));
+  EXPECT_NO_THROW(parse_scenario(flat_text(), kSource, {{"force.step_time", ".inf"}}));
+}
+
+TEST(ScenarioLoad, DirectoryIsNotAScenario) {
+  const std::string dir = fs::temp_directory_path().string();
+  try {
+    (void)load_scenario(dir);
+    FAIL() << "a directory loaded";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(has_all(e.what(), {dir, "is a directory"}));
+  }
 }
 
 }  // namespace
