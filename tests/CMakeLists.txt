@@ -16,7 +16,8 @@ grindforce_add_test(test_core
   core/test_tracking_differentiator.cpp
   core/test_impedance_controller.cpp
   core/test_metrics.cpp
-  core/test_random.cpp)
+  core/test_random.cpp
+  core/test_stability.cpp)
 
 # the allocation counter replaces global operator new, so it gets a program of its own
 grindforce_add_test(test_realtime core/test_realtime.cpp)
@@ -25,7 +26,8 @@ grindforce_add_test(test_sim
   sim/test_plant.cpp
   sim/test_simulation.cpp
   sim/test_scenario.cpp
-  sim/test_output.cpp)
+  sim/test_output.cpp
+  sim/test_stability_agreement.cpp)
 
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli cli/test_cli.cpp)

@@ -18,6 +18,14 @@ using Command = std::function<int()>;
 Command add_simulate(CLI::App& app);
 //! Adds `compare` to the app and returns its body.
 Command add_compare(CLI::App& app);
+//! Adds `stability` to the app and returns its body.
+Command add_stability(CLI::App& app);
+
+//! The controller named `name` of the scenario; throws std::invalid_argument listing the ones it has.
+const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name);
+
+//! Throws std::invalid_argument with the refusal when a controller's nominal loop is unstable.
+void refuse_unstable(const sim::Scenario& scenario, const sim::ControllerSpec& controller);
 
 //! Parses each `--set KEY=VALUE`; throws std::invalid_argument on a malformed one.
 std::vector<sim::Override> parse_overrides(const std::vector<std::string>& sets);

@@ -3,6 +3,7 @@
 #include <system_error>
 
 #include "commands.hpp"
+#include "grindforce/sim/stability_report.hpp"
 
 namespace grindforce::cli {
 
@@ -10,6 +11,18 @@ std::vector<sim::Override> parse_overrides(const std::vector<std::string>& sets)
   std::vector<sim::Override> out;
   for (const auto& s : sets) out.push_back(sim::parse_override(s));
   return out;
+}
+
+const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name) {
+  if (const auto* c = scenario.find_controller(name)) return *c;
+  std::string names;
+  for (const auto& c : scenario.controllers) names += (names.empty() ? "" : ", ") + c.name;
+  throw std::invalid_argument((scenario.source == "built-in" ? scenario.name : scenario.source) +
+                              ": no controller '" + name + "' in this scenario (it has: " + names + ")");
+}
+
+void refuse_unstable(const sim::Scenario& scenario, const sim::ControllerSpec& controller) {
+  if (const auto refusal = sim::stability_refusal(scenario, controller)) throw std::invalid_argument(*refusal);
 }
 
 void ensure_directory(const std::string& dir) {

@@ -14,6 +14,7 @@ struct CompareOptions {
   std::vector<std::string> scenarios;
   std::string out{"out/compare"};
   std::vector<std::string> sets;
+  bool allow_unstable{false};
 };
 
 int run_compare(const CompareOptions& o) {
@@ -22,6 +23,9 @@ int run_compare(const CompareOptions& o) {
   const auto overrides = parse_overrides(o.sets);
   std::vector<sim::Scenario> scenarios;
   for (const auto& name : names) scenarios.push_back(sim::load_scenario(name, overrides));
+  if (!o.allow_unstable)
+    for (const auto& s : scenarios)
+      for (const auto& c : s.controllers) refuse_unstable(s, c);
 
   // run every controller of every scenario
   std::vector<sim::ComparisonRow> rows;
@@ -49,6 +53,7 @@ Command add_compare(CLI::App& app) {
   cmd->add_option("scenarios", options->scenarios, "Built-in scenario names or YAML files");
   cmd->add_option("--out", options->out, "Output directory for compare.csv and compare.md")->capture_default_str();
   cmd->add_option("--set", options->sets, "Override a value in every scenario, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
+  cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if a loop's exact stability test fails");
   cmd->footer("Prints one table per scenario: controller, overshoot %, settling time, max |error|, RMS error,\n"
               "and the paper's reported figures beside ours. Metrics are taken on the true contact force.");
   return [options] { return run_compare(*options); };

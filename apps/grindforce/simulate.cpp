@@ -15,20 +15,15 @@ struct SimulateOptions {
   std::string controller;
   std::string out{"out/simulate"};
   std::vector<std::string> sets;
+  bool allow_unstable{false};
 };
 
 int run_simulate(const SimulateOptions& o) {
   // load and check everything before anything is written
   const sim::Scenario scenario = sim::load_scenario(o.scenario, parse_overrides(o.sets));
   const sim::ControllerSpec* controller =
-      o.controller.empty() ? &scenario.controllers.back() : scenario.find_controller(o.controller);
-  if (controller == nullptr) {
-    std::string names;
-    for (const auto& c : scenario.controllers) names += (names.empty() ? "" : ", ") + c.name;
-    throw std::invalid_argument(fmt::format("{}: no controller '{}' in this scenario (it has: {})",
-                                            scenario.source == "built-in" ? scenario.name : scenario.source,
-                                            o.controller, names));
-  }
+      o.controller.empty() ? &scenario.controllers.back() : &require_controller(scenario, o.controller);
+  if (!o.allow_unstable) refuse_unstable(scenario, *controller);
 
   // run into memory
   sim::Simulation simulation(scenario, *controller);
@@ -65,6 +60,7 @@ Command add_simulate(CLI::App& app) {
                   "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
   cmd->add_option("--out", options->out, "Output directory for trace.csv and metrics.json")->capture_default_str();
   cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
+  cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if the loop's exact stability test fails");
   cmd->footer("Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
               "SI units, one row per sample) and DIR/metrics.json.");
   return [options] { return run_simulate(*options); };

@@ -202,27 +202,31 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopMode
     return out;
   }
   const auto& z = solver.eigenvalues();
-  // the slowest mode, and the slowest oscillatory one
-  double radius = 0.0, radius_osc = -1.0;
-  std::complex<double> dominant{}, dominant_osc{};
+  // the slowest mode, and the least damped oscillatory one
+  const auto equivalent = [&](std::complex<double> zi, double& zeta, double& freq_hz) {
+    const std::complex<double> si = std::log(zi) / loop.ts;
+    freq_hz = std::abs(si) / (2.0 * std::numbers::pi);
+    zeta = std::abs(si) > 0.0 ? -si.real() / std::abs(si) : 1.0;
+  };
+  double radius = 0.0;
+  std::complex<double> dominant{};
+  out.least_damping_ratio = out.least_damped_frequency_hz = kNaN;
   for (int i = 0; i < n; ++i) {
+    out.poles[static_cast<std::size_t>(i)] = z(i);
     const double r = std::abs(z(i));
     if (r > radius) radius = r, dominant = z(i);
-    if (z(i).imag() > 0.0 && r > radius_osc) radius_osc = r, dominant_osc = z(i);
+    if (z(i).imag() > 0.0) {
+      double zeta = 0.0, freq = 0.0;
+      equivalent(z(i), zeta, freq);
+      if (!(zeta >= out.least_damping_ratio)) out.least_damping_ratio = zeta, out.least_damped_frequency_hz = freq;
+    }
   }
   out.spectral_radius = radius;
   out.stable = radius < 1.0;
   out.dominant_pole = {dominant.real(), std::abs(dominant.imag())};
   out.slowest_time_constant_s =
       radius < 1.0 ? -loop.ts / std::log(radius) : std::numeric_limits<double>::infinity();
-  if (radius_osc > 0.0) {
-    const std::complex<double> s = std::log(dominant_osc) / loop.ts;
-    out.dominant_frequency_hz = std::abs(s) / (2.0 * std::numbers::pi);
-    out.dominant_damping_ratio = -s.real() / std::abs(s);
-  } else {
-    out.dominant_frequency_hz = kNaN;
-    out.dominant_damping_ratio = kNaN;
-  }
+  if (radius > 0.0) equivalent(out.dominant_pole, out.dominant_damping_ratio, out.dominant_frequency_hz);
   return out;
 }
 

@@ -181,6 +181,7 @@ using CliHelp = CliTest;
 using CliSimulate = CliTest;
 using CliCompare = CliTest;
 using CliErrors = CliTest;
+using CliStability = CliTest;
 
 // the app's help names both subcommands
 TEST_F(CliHelp, AppHelpPrintsUsage) {
@@ -337,7 +338,9 @@ TEST_F(CliErrors, BadScenarioFailsWithoutOutput) {
     std::vector<std::string> parts;
   };
   const std::string syntax = replaced(flat_text(), "duration: 10.0\n", "duration: 10.0: 3\n");
-  const std::string syntax_line = ":" + std::to_string(line_of(syntax, "duration: 10.0: 3")) + ": YAML syntax error";
+  std::string syntax_line = ":";
+  syntax_line += std::to_string(line_of(syntax, "duration: 10.0: 3"));
+  syntax_line += ": YAML syntax error";
   const std::vector<Case> cases{
       {"unreadable file", std::nullopt, {}, {"cannot read"}},
       {"syntax error", syntax, {}, {syntax_line}},
@@ -398,6 +401,68 @@ TEST_F(CliErrors, UnknownBuiltinIsNamed) {
   EXPECT_NE(r.code, 0);
   EXPECT_TRUE(has_all(r.err, {"paper-9-nothing", "cannot read", "paper-6.1-flat"}));
   EXPECT_TRUE(absent_or_empty(at("run")));
+}
+
+// stability prints the verdict of every controller of a scenario
+TEST_F(CliStability, PrintsTheVerdictOfEveryController) {
+  const Outcome r = run({"stability", "paper-6.1-flat"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has_all(r.out, {"cic: STABLE", "avic: STABLE", "dpavic: STABLE", "spectral radius", "stiffness margin",
+                              "paper's Routh approximation"}));
+  const Outcome help = run({"stability", "--help"});
+  EXPECT_EQ(help.code, 0);
+  EXPECT_TRUE(has_all(help.out, {"--controller", "--stiffness-range", "--json", "--set"}));
+}
+
+// --json: an object per controller with the required keys; the margin of the Section 6.1 set on the
+// ideal loop contains 2000 N/m and ends before 20000 N/m
+TEST_F(CliStability, JsonHasTheRequiredKeysAndTheMargin) {
+  const Outcome r = run({"stability", "paper-6.1-flat", "--controller", "dpavic", "--json", "--set",
+                         "plant.robot.model=ideal", "--set", "plant.robot.delay_samples=0", "--set", "sensor.model=ideal",
+                         "--set", "plant.environment.damping=0", "--set", "plant.environment.stiffness=2000",
+                         "--stiffness-range", "100:1e6"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(count_of(r.out, "\"controller\":"), 1u);
+  EXPECT_TRUE(has_all(r.out, {"\"controller\": \"dpavic\"", "\"stable\": true", "\"spectral_radius\": 0.9",
+                              "\"stiffness_margin_N_per_m\": [100, ", "\"routh_stable\": "}));
+  const auto at = r.out.find("\"stiffness_margin_N_per_m\": [100, ");
+  const double hi = std::stod(r.out.substr(at + std::string("\"stiffness_margin_N_per_m\": [100, ").size()));
+  EXPECT_GT(hi, 2000.0);
+  EXPECT_LT(hi, 20000.0);
+}
+
+// an unstable loop: stability says so; simulate and compare refuse it, unless --allow-unstable
+TEST_F(CliStability, UnstableLoopIsRefusedUnlessAllowed) {
+  const std::vector<std::string> stiff{"--set", "plant.environment.stiffness=3000"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), stiff.begin(), stiff.end());
+    return run(args);
+  };
+  const Outcome verdict = with({"stability", "paper-6.1-flat", "--controller", "dpavic", "--json"});
+  EXPECT_EQ(verdict.code, 0) << verdict.err;
+  EXPECT_TRUE(has_all(verdict.out, {"\"stable\": false", "\"largest_stable_sigma\": 0."}));
+  const Outcome refused = with({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", "sim"});
+  EXPECT_NE(refused.code, 0);
+  EXPECT_TRUE(has_all(refused.err, {"dpavic", "unstable", "spectral radius", "largest stable sigma", "--allow-unstable"}));
+  EXPECT_TRUE(absent_or_empty(at("sim")));
+  const Outcome compare = with({"compare", "paper-6.1-flat", "--out", "cmp"});
+  EXPECT_NE(compare.code, 0);
+  EXPECT_TRUE(absent_or_empty(at("cmp")));
+  const Outcome allowed = with({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", "sim", "--allow-unstable"});
+  EXPECT_EQ(allowed.code, 0) << allowed.err;
+  EXPECT_TRUE(fs::exists(at("sim") / "trace.csv"));
+}
+
+// a bad stiffness range or controller name is refused
+TEST_F(CliStability, BadRangeAndControllerAreRefused) {
+  for (const char* range : {"5", "0:10", "10:5", "a:b", "1:inf"}) {
+    const Outcome r = run({"stability", "paper-6.1-flat", "--stiffness-range", range});
+    EXPECT_NE(r.code, 0) << range;
+    EXPECT_TRUE(has_all(r.err, {"--stiffness-range", range})) << range;
+  }
+  const Outcome r = run({"stability", "paper-6.1-flat", "--controller", "pid"});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {"'pid'", "cic, avic, dpavic"}));
 }
 
 }  // namespace

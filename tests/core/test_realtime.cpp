@@ -9,6 +9,7 @@
 
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/core/stability.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
 
@@ -93,6 +94,23 @@ TEST(Realtime, EveryLawStepAllocatesNothing) {
               }),
               0);
   }
+}
+
+// the exact stability verdict on the 6.1 plant (12 states) allocates nothing
+TEST(Realtime, StabilityVerdictAllocatesNothing) {
+  LoopModel m;
+  m.stiffness = 300.0;
+  m.damping = 5.0;
+  m.robot_second_order = true;
+  m.robot_natural_frequency_hz = 50.0;
+  m.robot_delay_samples = 1;
+  m.sensor_cutoff_hz = 100.0;
+  m.sensor_delay_samples = 1;
+  const ImpedanceParams p = ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01);
+  StabilityVerdict v;
+  EXPECT_EQ(allocations_in([&] { v = analyze_stability(p, m); }), 0);
+  EXPECT_EQ(v.states, 12);
+  EXPECT_TRUE(v.stable);
 }
 
 // a whole simulated run into a trace of the right size allocates nothing per sample

@@ -14,6 +14,7 @@
 //! The literal-lambda option is analysed as its linearisation at rest (dx' = 0, Gamma = 0), where
 //! the adaptation has no first-order effect.
 
+#include <array>
 #include <complex>
 #include <optional>
 
@@ -46,13 +47,19 @@ struct StabilityVerdict {
   double spectral_radius{0.0};  //!< largest |eigenvalue| of the loop [-]
   int states{0};                //!< size of the loop's state after removing non-feeding states
   std::complex<double> dominant_pole{};  //!< the eigenvalue of largest magnitude (Im >= 0)
-  //! equivalent continuous damping ratio of the dominant oscillatory pole, -Re(s)/|s| with
-  //! s = ln(z)/ts [-]; NaN when every pole is real
+  //! equivalent continuous damping ratio -Re(s)/|s| of the dominant pole, s = ln(z)/ts [-]
+  //! (1 for a real positive pole)
   double dominant_damping_ratio{0.0};
-  //! equivalent continuous natural frequency |s|/(2 pi) of that pole [Hz]; NaN when all are real
+  //! equivalent continuous natural frequency |s|/(2 pi) of the dominant pole [Hz]
   double dominant_frequency_hz{0.0};
+  //! the smallest equivalent damping ratio among the oscillatory poles [-]; NaN when all are real
+  double least_damping_ratio{0.0};
+  //! the natural frequency of that least-damped pole [Hz]; NaN when all are real
+  double least_damped_frequency_hz{0.0};
   //! time constant -ts/ln|z| of the slowest mode [s]; infinite on or outside the unit circle
   double slowest_time_constant_s{0.0};
+  //! every eigenvalue of the loop, the first `states` entries valid
+  std::array<std::complex<double>, LoopModel::kMaxStates> poles{};
 };
 
 //! The exact verdict. Real-time safe (fixed-size storage, no allocation, no exceptions); the

@@ -1,0 +1,70 @@
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "commands.hpp"
+#include "grindforce/sim/stability_report.hpp"
+
+namespace grindforce::cli {
+namespace {
+
+struct StabilityOptions {
+  std::string scenario;
+  std::string controller;
+  std::vector<std::string> sets;
+  std::string stiffness_range{"10:1e6"};
+  bool json{false};
+};
+
+// "LO:HI" in N/m, 0 < LO < HI
+std::pair<double, double> parse_range(const std::string& text) {
+  const auto colon = text.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument("");
+    std::size_t used_lo = 0, used_hi = 0;
+    const double lo = std::stod(text.substr(0, colon), &used_lo);
+    const double hi = std::stod(text.substr(colon + 1), &used_hi);
+    if (used_lo != colon || used_hi != text.size() - colon - 1 || !(lo > 0.0) || !(hi > lo) || !std::isfinite(hi))
+      throw std::invalid_argument("");
+    return {lo, hi};
+  } catch (const std::exception&) {
+    throw std::invalid_argument("--stiffness-range " + text + ": expected LO:HI in N/m with 0 < LO < HI");
+  }
+}
+
+int run_stability(const StabilityOptions& o) {
+  const auto [lo, hi] = parse_range(o.stiffness_range);
+  const sim::Scenario scenario = sim::load_scenario(o.scenario, parse_overrides(o.sets));
+  // every controller of the scenario, or the one named
+  std::vector<sim::StabilityReport> reports;
+  for (const auto& c : scenario.controllers)
+    if (o.controller.empty() || c.name == o.controller) reports.push_back(sim::stability_report(scenario, c, lo, hi));
+  if (reports.empty()) require_controller(scenario, o.controller);
+  fmt::print("{}", o.json ? sim::stability_json(scenario, reports) : sim::stability_text(scenario, reports));
+  return 0;
+}
+
+}  // namespace
+
+Command add_stability(CLI::App& app) {
+  auto options = std::make_shared<StabilityOptions>();
+  CLI::App* cmd = app.add_subcommand("stability", "Exact stability of a scenario's controllers on its plant");
+  cmd->add_option("scenario", options->scenario, "Built-in scenario name or a YAML file")->required();
+  cmd->add_option("--controller", options->controller, "Only this controller of the scenario");
+  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  cmd->add_option("--stiffness-range", options->stiffness_range, "Contact stiffness searched for the margin, LO:HI [N/m]")
+      ->capture_default_str();
+  cmd->add_flag("--json", options->json, "Print a JSON array, an object per controller");
+  cmd->footer(
+      "The verdict is exact for the discrete loop linearised in contact: the law as it runs, the contact\n"
+      "spring-damper, the robot's lag and delay and the sensor's filter and delay (eigenvalues of the\n"
+      "loop's transition matrix inside the unit circle). The paper's Routh conditions (Eq. 27-31) are\n"
+      "shown beside it as the paper's continuous approximation, which ignores lag and delay.");
+  return [options] { return run_stability(*options); };
+}
+
+}  // namespace grindforce::cli

@@ -1,0 +1,48 @@
+#pragma once
+//! \file stability_report.hpp
+//! \brief Stability of a scenario's controllers on its plant: the exact verdict, the paper's Routh
+//! approximation, the stiffness margin and, for an unstable loop, the nearest stable change.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grindforce/core/stability.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::sim {
+
+//! The loop a scenario's plant and sensor make around a controller, at the nominal stiffness.
+LoopModel loop_model(const Scenario& scenario);
+
+//! Everything `grindforce stability` reports for one controller.
+struct StabilityReport {
+  std::string controller;           //!< controller name
+  StabilityVerdict verdict{};       //!< the exact discrete verdict at the nominal stiffness
+  RouthVerdict routh{};             //!< the paper's approximation at the nominal stiffness
+  double stiffness{0.0};            //!< the nominal stiffness [N/m]
+  double search_lo{0.0};            //!< low end of the stiffness searched [N/m]
+  double search_hi{0.0};            //!< high end of the stiffness searched [N/m]
+  std::optional<StiffnessInterval> margin;  //!< the stable stiffness interval found
+  std::optional<double> largest_stable_sigma;     //!< for an unstable adaptive law
+  std::optional<double> smallest_stable_damping;  //!< for an unstable loop
+};
+
+//! The report for one controller, searching the stiffness margin over [lo, hi] N/m.
+StabilityReport stability_report(const Scenario& scenario, const ControllerSpec& controller, double lo, double hi);
+
+//! std::nullopt when the nominal loop is stable; otherwise the message that refuses to run it,
+//! with the spectral radius and the nearest stable change.
+std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller);
+
+//! A human-readable block per report.
+std::string stability_text(const Scenario& scenario, const std::vector<StabilityReport>& reports);
+
+//! A JSON array with an object per report: controller, stable, spectral_radius, states,
+//! dominant_damping_ratio, dominant_frequency_hz, least_damping_ratio, least_damped_frequency_hz,
+//! slowest_time_constant_s,
+//! stiffness_margin_N_per_m ([lo, hi] or null), routh_stable, largest_stable_sigma,
+//! smallest_stable_damping.
+std::string stability_json(const Scenario& scenario, const std::vector<StabilityReport>& reports);
+
+}  // namespace grindforce::sim

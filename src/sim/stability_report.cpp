@@ -1,0 +1,123 @@
+#include "grindforce/sim/stability_report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace grindforce::sim {
+namespace {
+
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
+std::string json_number(const std::optional<double>& v) { return v ? json_number(*v) : "null"; }
+
+// the change to suggest for an unstable loop, as text
+std::string nearest_change(const StabilityReport& r) {
+  if (r.largest_stable_sigma) return fmt::format("the largest stable sigma is {:.6g}", *r.largest_stable_sigma);
+  if (r.smallest_stable_damping) return fmt::format("the smallest stable b is {:.6g} N*s/m", *r.smallest_stable_damping);
+  if (r.margin) return fmt::format("it is stable for k_e in [{:.6g}, {:.6g}] N/m", r.margin->lo, r.margin->hi);
+  return "no stable sigma, b or stiffness was found nearby";
+}
+
+}  // namespace
+
+LoopModel loop_model(const Scenario& s) {
+  LoopModel m;
+  m.ts = s.sample_time;
+  m.stiffness = s.plant.environment.stiffness;
+  m.damping = s.plant.environment.damping;
+  m.robot_second_order = s.plant.robot.model == RobotModelKind::second_order;
+  m.robot_natural_frequency_hz = s.plant.robot.natural_frequency_hz;
+  m.robot_damping_ratio = s.plant.robot.damping_ratio;
+  m.robot_delay_samples = s.plant.robot.delay_samples;
+  const bool realistic = s.sensor.model == SensorModelKind::realistic;
+  m.sensor_cutoff_hz = realistic ? s.sensor.cutoff_hz : 0.0;
+  m.sensor_delay_samples = realistic ? s.sensor.delay_samples : 0;
+  return m;
+}
+
+StabilityReport stability_report(const Scenario& scenario, const ControllerSpec& controller, double lo, double hi) {
+  const LoopModel loop = loop_model(scenario);
+  loop.validate();
+  ImpedanceParams p = controller.params;
+  p.ts = scenario.sample_time;
+  StabilityReport r;
+  r.controller = controller.name;
+  r.stiffness = loop.stiffness;
+  r.search_lo = lo;
+  r.search_hi = hi;
+  // the exact verdict, the paper's, and the stiffness over which it holds
+  r.verdict = analyze_stability(p, loop);
+  r.routh = paper_routh_verdict(p, loop.stiffness);
+  r.margin = stiffness_margin(p, loop, lo, hi);
+  // for an unstable loop, the nearest stable change
+  if (!r.verdict.stable) {
+    r.largest_stable_sigma = largest_stable_sigma(p, loop);
+    if (!r.largest_stable_sigma) r.smallest_stable_damping = smallest_stable_damping(p, loop);
+  }
+  return r;
+}
+
+std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller) {
+  const LoopModel loop = loop_model(scenario);
+  loop.validate();
+  ImpedanceParams p = controller.params;
+  p.ts = scenario.sample_time;
+  if (analyze_stability(p, loop).stable) return std::nullopt;
+  const double k = loop.stiffness;
+  const StabilityReport r = stability_report(scenario, controller, k / 100.0, k * 100.0);
+  return fmt::format(
+      "{}: controller '{}' is unstable on this plant (spectral radius {:.6f} >= 1 at k_e = {} N/m); "
+      "{}. Use --allow-unstable to run it anyway.",
+      scenario.name, controller.name, r.verdict.spectral_radius, k, nearest_change(r));
+}
+
+std::string stability_text(const Scenario& scenario, const std::vector<StabilityReport>& reports) {
+  std::string out = fmt::format("{}: k_e = {} N/m, c_e = {} N*s/m, ts = {} s\n", scenario.name,
+                                scenario.plant.environment.stiffness, scenario.plant.environment.damping,
+                                scenario.sample_time);
+  for (const auto& r : reports) {
+    const StabilityVerdict& v = r.verdict;
+    out += fmt::format("\n  {}: {} (exact discrete test: spectral radius {:.6f}, {} states)\n", r.controller,
+                       v.stable ? "STABLE" : "UNSTABLE", v.spectral_radius, v.states);
+    out += fmt::format("    dominant pole: z = {:.6f}{:+.6f}i, {:.3f} Hz, damping ratio {:.3f}, ",
+                       v.dominant_pole.real(), v.dominant_pole.imag(), v.dominant_frequency_hz, v.dominant_damping_ratio);
+    out += std::isfinite(v.slowest_time_constant_s)
+               ? fmt::format("time constant {:.4g} s\n", v.slowest_time_constant_s)
+               : std::string("does not decay\n");
+    if (std::isfinite(v.least_damping_ratio))
+      out += fmt::format("    least-damped oscillation: {:.3f} Hz, damping ratio {:.3f}\n", v.least_damped_frequency_hz,
+                         v.least_damping_ratio);
+    out += r.margin ? fmt::format("    stiffness margin: stable for k_e in [{:.6g}, {:.6g}] N/m (searched {:g}..{:g})\n",
+                                  r.margin->lo, r.margin->hi, r.search_lo, r.search_hi)
+                    : fmt::format("    stiffness margin: unstable for every k_e in {:g}..{:g} N/m\n", r.search_lo,
+                                  r.search_hi);
+    out += fmt::format("    paper's Routh approximation (ideal loop, no delay): {}\n",
+                       r.routh.stable ? "stable" : "unstable");
+    if (!v.stable) out += fmt::format("    nearest stable change: {}\n", nearest_change(r));
+  }
+  return out;
+}
+
+std::string stability_json(const Scenario& scenario, const std::vector<StabilityReport>& reports) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    const StabilityReport& r = reports[i];
+    const StabilityVerdict& v = r.verdict;
+    const std::string margin =
+        r.margin ? fmt::format("[{}, {}]", json_number(r.margin->lo), json_number(r.margin->hi)) : "null";
+    out += fmt::format(
+        "{}\n  {{\"scenario\": \"{}\", \"controller\": \"{}\", \"stable\": {}, \"spectral_radius\": {}, "
+        "\"states\": {}, \"dominant_damping_ratio\": {}, \"dominant_frequency_hz\": {}, "
+        "\"least_damping_ratio\": {}, \"least_damped_frequency_hz\": {}, "
+        "\"slowest_time_constant_s\": {}, \"stiffness_N_per_m\": {}, \"stiffness_margin_N_per_m\": {}, "
+        "\"routh_stable\": {}, \"largest_stable_sigma\": {}, \"smallest_stable_damping\": {}}}",
+        i == 0 ? "" : ",", scenario.name, r.controller, v.stable ? "true" : "false", json_number(v.spectral_radius),
+        v.states, json_number(v.dominant_damping_ratio), json_number(v.dominant_frequency_hz),
+        json_number(v.least_damping_ratio), json_number(v.least_damped_frequency_hz),
+        json_number(v.slowest_time_constant_s), json_number(r.stiffness), margin, r.routh.stable ? "true" : "false",
+        json_number(r.largest_stable_sigma), json_number(r.smallest_stable_damping));
+  }
+  return out + "\n]\n";
+}
+
+}  // namespace grindforce::sim

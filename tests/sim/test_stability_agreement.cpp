@@ -1,0 +1,119 @@
+// The exact verdict against the simulation: over random parameter sets, a loop judged stable
+// settles in a 20 s run and one judged unstable does not.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "grindforce/core/random.hpp"
+#include "grindforce/core/stability.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/stability_report.hpp"
+
+namespace grindforce::sim {
+namespace {
+
+constexpr const char* kBase = R"(
+duration: 20.0
+sample_time: 0.001
+force: {desired: 5.0}
+plant:
+  robot: {model: ideal}
+  environment: {stiffness: 2000.0}
+sensor: {model: ideal}
+controllers:
+  cic: {m: 1.0, b: 10.0}
+)";
+
+// a uniform draw in [lo, hi), and a log-uniform one
+double uniform(RandomEngine& rng, double lo, double hi) { return lo + (hi - lo) * uniform_open01(rng); }
+double log_uniform(RandomEngine& rng, double lo, double hi) { return lo * std::pow(hi / lo, uniform_open01(rng)); }
+
+// a random law, plant and sensor; the sensor has no noise or quantisation, so the run is the loop
+Scenario random_scenario(RandomEngine& rng) {
+  Scenario s = parse_scenario(kBase, "random");
+  ImpedanceParams& p = s.controllers.front().params;
+  const double law = uniform_open01(rng);
+  p.law = law < 0.3 ? ImpedanceLaw::cic : (law < 0.6 ? ImpedanceLaw::avic : ImpedanceLaw::dpavic);
+  p.m = log_uniform(rng, 0.3, 3.0);
+  p.b = log_uniform(rng, 2.0, 80.0);
+  p.k = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 0.0, 100.0);
+  p.sigma = log_uniform(rng, 1e-4, 0.05);
+  p.kp = uniform(rng, 0.1, 1.0);
+  p.kd = uniform_open01(rng) < 0.3 ? 0.0 : uniform(rng, 0.0, 0.3);
+  p.ki = uniform_open01(rng) < 0.3 ? 0.0 : log_uniform(rng, 1e-3, 0.5);
+  p.use_ntd = p.law == ImpedanceLaw::dpavic;
+  p.r = 100.0;
+  p.h = 0.01;
+  s.plant.environment.stiffness = log_uniform(rng, 100.0, 30000.0);
+  s.plant.environment.damping = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 0.0, 10.0);
+  if (uniform_open01(rng) < 0.5) {
+    s.plant.robot.model = RobotModelKind::second_order;
+    s.plant.robot.natural_frequency_hz = uniform(rng, 15.0, 80.0);
+    s.plant.robot.damping_ratio = uniform(rng, 0.5, 1.0);
+  }
+  s.plant.robot.delay_samples = static_cast<int>(uniform(rng, 0.0, 3.0));
+  if (uniform_open01(rng) < 0.5) {
+    s.sensor.model = SensorModelKind::realistic;
+    s.sensor.bits = 0;
+    s.sensor.cutoff_hz = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 30.0, 300.0);
+    s.sensor.delay_samples = static_cast<int>(uniform(rng, 0.0, 3.0));
+  }
+  s.validate();
+  return s;
+}
+
+// settled: finite, no faults, and the contact force varies by less than 1e-3 N over the last 2 s
+bool settles(const Scenario& s) {
+  Trace trace;
+  Simulation(s, s.controllers.front()).run(trace);
+  if (trace.faults > 0) return false;
+  const std::size_t n = trace.size(), from = n - 2000;
+  const auto [lo, hi] = std::minmax_element(trace.f_contact.begin() + static_cast<long>(from), trace.f_contact.end());
+  return std::isfinite(*lo) && std::isfinite(*hi) && *hi - *lo < 1e-3 && *lo > 0.0;
+}
+
+TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) {
+  RandomEngine rng(4242);
+  int compared = 0, stable = 0, unstable = 0, skipped = 0;
+  for (int i = 0; i < 400 && compared < 200; ++i) {
+    const Scenario s = random_scenario(rng);
+    ImpedanceParams p = s.controllers.front().params;
+    const StabilityVerdict v = analyze_stability(p, loop_model(s));
+    // within 1e-3 of the unit circle a 20 s run cannot tell
+    if (std::abs(v.spectral_radius - 1.0) < 1e-3) {
+      ++skipped;
+      continue;
+    }
+    ++compared;
+    (v.stable ? stable : unstable) += 1;
+    EXPECT_EQ(settles(s), v.stable) << "set " << i << ": law " << to_string(p.law) << " m=" << p.m << " b=" << p.b
+                                    << " k=" << p.k << " sigma=" << p.sigma << " kp=" << p.kp << " kd=" << p.kd
+                                    << " ki=" << p.ki << " k_e=" << s.plant.environment.stiffness
+                                    << " rho=" << v.spectral_radius;
+  }
+  EXPECT_EQ(compared, 200);
+  // both verdicts are well represented
+  EXPECT_GT(stable, 40);
+  EXPECT_GT(unstable, 40);
+  std::printf("compared %d sets (%d stable, %d unstable), skipped %d near the unit circle\n", compared, stable,
+              unstable, skipped);
+}
+
+// every built-in scenario's controllers are stable on their own plant
+TEST(StabilityAgreement, BuiltinScenariosAreStable) {
+  for (const auto& name : builtin_scenario_names()) {
+    const Scenario s = load_scenario(name);
+    for (const auto& c : s.controllers) EXPECT_FALSE(stability_refusal(s, c).has_value()) << name << " " << c.name;
+  }
+  // and a stiffer workpiece makes the 6.1 DPAVIC set refused, naming the largest stable sigma
+  const Scenario stiff = load_scenario("paper-6.1-flat", {{"plant.environment.stiffness", "3000"}});
+  const auto refusal = stability_refusal(stiff, *stiff.find_controller("dpavic"));
+  ASSERT_TRUE(refusal.has_value());
+  EXPECT_NE(refusal->find("spectral radius"), std::string::npos) << *refusal;
+  EXPECT_NE(refusal->find("largest stable sigma"), std::string::npos) << *refusal;
+}
+
+}  // namespace
+}  // namespace grindforce::sim
