@@ -6,7 +6,9 @@ add_library(grindforce_core
   core/impedance_controller.cpp
   core/metrics.cpp
   core/second_order_lag.cpp
-  core/stability.cpp)
+  core/stability.cpp
+  core/gravity_compensation.cpp
+  core/gravity_identification.cpp)
 add_library(grindforce::core ALIAS grindforce_core)
 set_target_properties(grindforce_core PROPERTIES EXPORT_NAME core OUTPUT_NAME grindforce_core)
 target_include_directories(grindforce_core PUBLIC

@@ -33,3 +33,8 @@ if(TARGET grindforce_cli)
   grindforce_add_test(test_cli cli/test_cli.cpp)
   add_dependencies(test_cli grindforce_cli)
 endif()
+
+# gravity and zero-drift identification and compensation (issue 3)
+grindforce_add_test(test_gravity
+  core/test_gravity_compensation.cpp
+  core/test_gravity_identification.cpp)
