@@ -3,3 +3,6 @@ add_executable(grindforce_bench bench_control.cpp bench_simulation.cpp)
 set_target_properties(grindforce_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(grindforce_bench PRIVATE grindforce::grindforce benchmark::benchmark benchmark::benchmark_main)
 grindforce_set_warnings(grindforce_bench)
+
+# gravity compensation (issue 3)
+target_sources(grindforce_bench PRIVATE bench_gravity.cpp)

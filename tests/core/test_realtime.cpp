@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/stability.hpp"
@@ -121,6 +122,28 @@ TEST(Realtime, SimulationRunIntoASizedTraceAllocatesNothing) {
   simulation.run(trace);
   EXPECT_EQ(allocations_in([&] { simulation.run(trace); }), 0);
   EXPECT_EQ(trace.size(), 10000u);
+}
+
+
+// 10^5 compensations along a moving orientation, faulty samples among them, allocate nothing
+TEST(Realtime, GravityCompensateAllocatesNothing) {
+  GravityCompensator comp;
+  comp.configure(GravityParams::paper());
+  Wrench measured{{0.5, -0.3, 9.4}, {0.02, 0.01, -0.04}};
+  Wrench out;
+  double sum = 0.0;
+  int faults = 0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 100000; ++k) {
+      const Eigen::Quaterniond q(Eigen::AngleAxisd(1e-4 * k, Eigen::Vector3d(0.6, 0.8, 0.0)));
+      measured.force.x() = k % 1000 == 7 ? std::nan("") : 0.5;
+      if (comp.compensate(q, measured, out) != Status::ok) ++faults;
+      sum += out.force.z();
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(faults, 100);
+  EXPECT_TRUE(std::isfinite(sum));
 }
 
 }  // namespace
