@@ -1,8 +1,6 @@
 // Benchmarks of the per-sample gravity and zero-drift compensation.
 #include <benchmark/benchmark.h>
 
-#include <array>
-
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"

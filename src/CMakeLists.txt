@@ -40,6 +40,7 @@ add_library(grindforce_sim
   sim/simulation.cpp
   sim/output.cpp
   sim/stability_report.cpp
+  sim/sensor_gravity.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

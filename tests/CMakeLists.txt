@@ -38,3 +38,4 @@ endif()
 grindforce_add_test(test_gravity
   core/test_gravity_compensation.cpp
   core/test_gravity_identification.cpp)
+grindforce_add_test(test_sensor_gravity sim/test_sensor_gravity.cpp)

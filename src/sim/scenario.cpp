@@ -305,6 +305,7 @@ void Scenario::validate() const {
   plant.robot.validate("plant.robot");
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
+  sensor.gravity.validate("sensor.gravity");
   if (sensor.model == SensorModelKind::realistic && sensor.cutoff_hz > 0.0)
     v::require_open_interval("sensor.cutoff_hz", sensor.cutoff_hz, 0.0, 0.5 / sample_time);
   // an arc must span the whole path: |s - center| < radius from s = 0 to the path's end
@@ -390,6 +391,18 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   sensor.range = in.number("sensor.range", sensor.range);
   sensor.cutoff_hz = in.number("sensor.cutoff_hz", sensor.cutoff_hz);
   sensor.delay_samples = static_cast<int>(in.integer("sensor.delay_samples", 0, 0, SensorParams::kMaxDelay));
+
+  // the tool's weight and the drift as the tool tilts (opt-in)
+  SensorGravityParams& gravity = sensor.gravity;
+  gravity.enabled = in.boolean("sensor.gravity.enabled", gravity.enabled);
+  gravity.compensation = static_cast<GravityCorrection>(
+      in.choice("sensor.gravity.compensation", {"none", "tare", "identified"}, 2));
+  gravity.calibration_poses = static_cast<int>(in.integer("sensor.gravity.calibration_poses", 10, 3, 1000));
+  gravity.calibration_max_tilt_deg = in.number("sensor.gravity.calibration_max_tilt_deg", gravity.calibration_max_tilt_deg);
+  gravity.calibration_force_noise = in.number("sensor.gravity.calibration_force_noise", gravity.calibration_force_noise);
+  gravity.calibration_torque_noise = in.number("sensor.gravity.calibration_torque_noise", gravity.calibration_torque_noise);
+  gravity.calibration_seed = static_cast<std::uint64_t>(
+      in.integer("sensor.gravity.calibration_seed", 1, 0, std::numeric_limits<long long>::max()));
 
   // how runs are measured
   s.metrics.band = in.number("metrics.band", s.metrics.band);

@@ -17,6 +17,7 @@ Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controlle
   robot_.configure(scenario.plant.robot, scenario.sample_time);
   environment_.configure(scenario.plant.environment, scenario.sample_time);
   sensor_.configure(scenario.sensor, scenario.sample_time);
+  gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
 }
 
 void Simulation::run(Trace& trace) {
@@ -29,7 +30,7 @@ void Simulation::run(Trace& trace) {
   const double x_reference = 0.0 - s.plant.gap;  // +0.0, not -0.0, without a gap
   robot_.reset(x_reference);
   environment_.reset(x_reference);
-  sensor_.reset(s.seed, 0.0);
+  sensor_.reset(s.seed, gravity_.disturbance(0.0));
   controller_.reset(0.0);
   double x = x_reference;
 
@@ -37,11 +38,12 @@ void Simulation::run(Trace& trace) {
     const double t = static_cast<double>(k) * s.sample_time;
     // 1. contact force from the tool's position and the surface
     const double f_contact = environment_.contact_force(x, t);
-    // 2. the sensor's measurement
-    const double f_measured = sensor_.measure(f_contact);
+    // 2. the sensor's measurement, with the tool's weight and drift corrected when they are simulated
+    double f_measured = sensor_.measure(gravity_.enabled() ? f_contact + gravity_.disturbance(t) : f_contact);
+    const Status corrected = gravity_.correct(t, f_measured, f_measured);
     // 3. the control step (a fault holds the last command)
     const double f_desired = s.force.at(t);
-    if (controller_.step(f_desired, f_measured) != Status::ok) ++trace.faults;
+    if ((controller_.step(f_desired, f_measured) != Status::ok) | (corrected != Status::ok)) ++trace.faults;
     const ImpedanceState& c = controller_.state();
     const double x_command = x_reference + c.dx;
     // record the sample

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "grindforce/core/random.hpp"
+#include "grindforce/sim/sensor_gravity.hpp"
 
 namespace grindforce::sim {
 
@@ -29,6 +30,7 @@ struct SensorParams {
   double range{200.0};     //!< measuring range +-range [N]; > 0
   double cutoff_hz{0.0};   //!< low-pass cutoff [Hz]; 0 disables the filter, else > 0
   int delay_samples{0};    //!< transport delay [samples]; 0..kMaxDelay
+  SensorGravityParams gravity{};  //!< the tool's weight and drift as it tilts (`sensor.gravity.*`); off by default
 
   static constexpr int kMaxDelay = 64;  //!< largest supported delay [samples]
 

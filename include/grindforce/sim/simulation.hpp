@@ -7,7 +7,9 @@
 //! dx(k), x_c(k) = x_r + dx(k); (4) the robot moves to x(k+1) driven by x_c(k).
 //! The reference path x_r is constant along the pressing axis at the tool's start, `plant.gap`
 //! short of the surface (on the surface when there is no gap). The same scenario and seed give
-//! bit-identical traces.
+//! bit-identical traces. With `sensor.gravity.enabled` the sensor also sees the tool's weight and
+//! drift as the pressing axis tilts, and the controller runs on the corrected reading (see
+//! sensor_gravity.hpp); the trace's f_measured is then that corrected force.
 
 #include <cstddef>
 #include <vector>
@@ -50,6 +52,8 @@ class Simulation {
   //! Runs the whole scenario from rest into `trace` (resized to the run's length). Deterministic;
   //! allocates nothing when `trace` already has the run's length.
   void run(Trace& trace);
+  //! The tool's weight and drift in the sensor, and its calibration (`sensor.gravity`).
+  const SensorGravity& gravity() const noexcept { return gravity_; }
 
  private:
   Scenario scenario_;  // a copy, so a Simulation never outlives what it runs
@@ -57,6 +61,7 @@ class Simulation {
   RobotModel robot_{};
   Environment environment_{};
   ForceSensor sensor_{};
+  SensorGravity gravity_{};
 };
 
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
