@@ -56,3 +56,14 @@ install(TARGETS grindforce_core grindforce_sim grindforce EXPORT grindforceTarge
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# report: figures (gnuplot) and the comparison report; I/O, never in a control loop
+add_library(grindforce_report report/figures.cpp report/report.cpp)
+add_library(grindforce::report ALIAS grindforce_report)
+set_target_properties(grindforce_report PROPERTIES EXPORT_NAME report OUTPUT_NAME grindforce_report)
+target_link_libraries(grindforce_report PUBLIC grindforce_sim PRIVATE fmt::fmt)
+grindforce_set_warnings(grindforce_report)
+target_link_libraries(grindforce INTERFACE grindforce_report)
+install(TARGETS grindforce_report EXPORT grindforceTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -38,4 +38,12 @@ endif()
 grindforce_add_test(test_gravity
   core/test_gravity_compensation.cpp
   core/test_gravity_identification.cpp)
+
+# figures and the report: decodes the PNGs with libpng
+find_package(PNG REQUIRED)
+if(TARGET grindforce_cli)
+  grindforce_add_test(test_report report/test_report.cpp)
+  target_link_libraries(test_report PRIVATE PNG::PNG)
+  add_dependencies(test_report grindforce_cli)
+endif()
 grindforce_add_test(test_sensor_gravity sim/test_sensor_gravity.cpp)

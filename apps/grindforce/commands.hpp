@@ -20,6 +20,8 @@ Command add_simulate(CLI::App& app);
 Command add_compare(CLI::App& app);
 //! Adds `stability` to the app and returns its body.
 Command add_stability(CLI::App& app);
+//! Adds `plot` to the app and returns its body.
+Command add_plot(CLI::App& app);
 
 //! The controller named `name` of the scenario; throws std::invalid_argument listing the ones it has.
 const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name);

@@ -5,17 +5,31 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "grindforce/report/figures.hpp"
+#include "grindforce/report/report.hpp"
 #include "grindforce/sim/output.hpp"
+#include "progress.hpp"
 
 namespace grindforce::cli {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct CompareOptions {
   std::vector<std::string> scenarios;
   std::string out{"out/compare"};
   std::vector<std::string> sets;
   bool allow_unstable{false};
+  bool plot{false};
 };
+
+// writes the report, with or without the figures
+void write_report(const report::ReportInput& input) {
+  sim::OutputBatch batch;
+  batch.add(input.dir / "report.md", report::report_markdown(input));
+  batch.add(input.dir / "report.html", report::report_html(input));
+  batch.commit();
+}
 
 int run_compare(const CompareOptions& o) {
   // load every scenario first, so a bad one stops the run before any output
@@ -27,21 +41,58 @@ int run_compare(const CompareOptions& o) {
     for (const auto& s : scenarios)
       for (const auto& c : s.controllers) refuse_unstable(s, c);
 
-  // run every controller of every scenario
+  // run every controller of every scenario, keeping each run's trace and metrics as files to write
+  const fs::path out(o.out);
+  std::size_t runs = 0;
+  for (const auto& s : scenarios) runs += s.controllers.size();
   std::vector<sim::ComparisonRow> rows;
-  for (const auto& s : scenarios) {
-    const auto part = sim::compare_scenario(s);
-    rows.insert(rows.end(), part.begin(), part.end());
+  std::vector<std::pair<fs::path, std::string>> files;
+  {
+    ProgressBar progress(runs);
+    for (const auto& s : scenarios) {
+      progress.start(s.name);
+      const auto part = sim::compare_scenario(s, [&](const sim::ControllerSpec& c, const sim::Trace& trace,
+                                                     const std::vector<StepMetrics>& steps) {
+        const fs::path dir = out / s.name / c.name;
+        std::string csv;
+        sim::append_trace_csv(trace, csv);
+        files.emplace_back(dir / "trace.csv", std::move(csv));
+        files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults));
+        progress.advance();
+        progress.start(s.name + "/" + c.name);
+      });
+      rows.insert(rows.end(), part.begin(), part.end());
+    }
   }
 
-  // the tables, on screen and on disk
+  // the tables and every run's data, all together
   const std::string markdown = sim::comparison_markdown(rows);
   ensure_directory(o.out);
-  sim::OutputBatch batch;
-  batch.add(std::filesystem::path(o.out) / "compare.csv", sim::comparison_csv(rows));
-  batch.add(std::filesystem::path(o.out) / "compare.md", markdown);
-  batch.commit();
-  fmt::print("{}\nwrote {}/compare.csv and {}/compare.md\n", markdown, o.out, o.out);
+  for (const auto& s : scenarios)
+    for (const auto& c : s.controllers) ensure_directory((out / s.name / c.name).string());
+  {
+    sim::OutputBatch batch;
+    batch.add(out / "compare.csv", sim::comparison_csv(rows));
+    batch.add(out / "compare.md", markdown);
+    for (const auto& [path, text] : files) batch.add(path, text);
+    batch.commit();
+  }
+  report::ReportInput input{scenarios, rows, out, false};
+  write_report(input);
+  fmt::print("{}\nwrote {}/compare.csv, compare.md, report.md, report.html and each run's trace.csv and metrics.json\n",
+             markdown, o.out);
+
+  // the figures, then the report again with them inline
+  if (o.plot) {
+    for (const auto& s : scenarios) {
+      report::FigureRequest rq{s.name, {}, s.metrics.band, out / s.name};
+      for (const auto& c : s.controllers) rq.runs.push_back({c.name, out / s.name / c.name / "trace.csv"});
+      report::plot_runs(rq);
+    }
+    input.figures = true;
+    write_report(input);
+    fmt::print("drew the figures under {}/<scenario>/ and embedded them in {}/report.html\n", o.out, o.out);
+  }
   return 0;
 }
 
@@ -51,11 +102,16 @@ Command add_compare(CLI::App& app) {
   auto options = std::make_shared<CompareOptions>();
   CLI::App* cmd = app.add_subcommand("compare", "Compare the controllers of scenarios (default: all built-in ones)");
   cmd->add_option("scenarios", options->scenarios, "Built-in scenario names or YAML files");
-  cmd->add_option("--out", options->out, "Output directory for compare.csv and compare.md")->capture_default_str();
-  cmd->add_option("--set", options->sets, "Override a value in every scenario, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
+  cmd->add_option("--out", options->out, "Output directory")->capture_default_str();
+  cmd->add_option("--set", options->sets, "Override a value in every scenario, KEY=VALUE (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
+  cmd->add_flag("--plot", options->plot, "Draw the figures (PNG and SVG, needs gnuplot) and embed them in the report");
   cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if a loop's exact stability test fails");
-  cmd->footer("Prints one table per scenario: controller, overshoot %, settling time, max |error|, RMS error,\n"
-              "and the paper's reported figures beside ours. Metrics are taken on the true contact force.");
+  cmd->footer(
+      "Prints one table per scenario: controller, overshoot %, settling time, max |error|, RMS error, and the\n"
+      "paper's reported figures beside ours. Metrics are taken on the true contact force. Writes DIR/compare.csv,\n"
+      "DIR/compare.md, DIR/report.md, DIR/report.html and DIR/<scenario>/<controller>/{trace.csv,metrics.json}.");
   return [options] { return run_compare(*options); };
 }
 

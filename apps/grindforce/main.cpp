@@ -16,12 +16,14 @@ int main(int argc, char** argv) {
   const auto simulate = grindforce::cli::add_simulate(app);
   const auto compare = grindforce::cli::add_compare(app);
   const auto stability = grindforce::cli::add_stability(app);
+  const auto plot = grindforce::cli::add_plot(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand("simulate")) return simulate();
     if (app.got_subcommand("compare")) return compare();
     if (app.got_subcommand("stability")) return stability();
+    if (app.got_subcommand("plot")) return plot();
   } catch (const std::exception& e) {
     fmt::print(stderr, "grindforce: error: {}\n", e.what());
     return 1;

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "grindforce/report/figures.hpp"
 #include "grindforce/sim/output.hpp"
 #include "grindforce/sim/simulation.hpp"
 
@@ -16,6 +17,7 @@ struct SimulateOptions {
   std::string out{"out/simulate"};
   std::vector<std::string> sets;
   bool allow_unstable{false};
+  bool plot{false};
 };
 
 int run_simulate(const SimulateOptions& o) {
@@ -47,6 +49,12 @@ int run_simulate(const SimulateOptions& o) {
              m.settled ? fmt::format("{:.3f} s", m.settling_time) : std::string("never"), m.max_abs_error,
              m.rms_error, trace.faults > 0 ? fmt::format(", {} faulty samples", trace.faults) : "");
   fmt::print("wrote {}/trace.csv and {}/metrics.json\n", o.out, o.out);
+  // the figures, from the data just written
+  if (o.plot) {
+    report::plot_runs({scenario.name, {{controller->name, std::filesystem::path(o.out) / "trace.csv"}},
+                       scenario.metrics.band, o.out});
+    fmt::print("drew force, force-transient, dx and gamma (.png, .svg) in {}\n", o.out);
+  }
   return 0;
 }
 
@@ -60,6 +68,7 @@ Command add_simulate(CLI::App& app) {
                   "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
   cmd->add_option("--out", options->out, "Output directory for trace.csv and metrics.json")->capture_default_str();
   cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
+  cmd->add_flag("--plot", options->plot, "Draw the figures (PNG and SVG, needs gnuplot) next to the data");
   cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if the loop's exact stability test fails");
   cmd->footer("Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
               "SI units, one row per sample) and DIR/metrics.json.");

@@ -81,6 +81,39 @@ void append_trace_csv(const Trace& tr, std::string& out) {
   out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
+Trace read_trace_csv(const std::filesystem::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) throw std::runtime_error(path.string() + ": cannot read");
+  std::string text;
+  char chunk[1 << 16];
+  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;) text.append(chunk, n);
+  std::fclose(f);
+  // the header, exactly
+  const auto eol = text.find('\n');
+  if (text.compare(0, eol, kTraceCsvHeader) != 0)
+    throw std::runtime_error(path.string() + ": row 1: the header is not " + std::string(kTraceCsvHeader));
+  Trace tr;
+  std::vector<double>* columns[] = {&tr.t,          &tr.f_desired,   &tr.f_reference, &tr.f_measured, &tr.f_contact,
+                                    &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
+  // nine numbers per row
+  const char* p = text.data() + eol + 1;
+  const char* const end = text.data() + text.size();
+  for (std::size_t row = 2; p < end; ++row) {
+    for (std::size_t c = 0; c < 9; ++c) {
+      double v = 0.0;
+      const auto [next, ec] = std::from_chars(p, end, v);
+      const char want = c < 8 ? ',' : '\n';
+      if (ec != std::errc() || next == end || *next != want)
+        throw std::runtime_error(fmt::format("{}: row {}, column {}: expected a number followed by '{}'", path.string(),
+                                             row, c + 1, c < 8 ? "," : "end of line"));
+      columns[c]->push_back(v);
+      p = next + 1;
+    }
+  }
+  tr.delta_b.assign(tr.t.size(), 0.0);
+  return tr;
+}
+
 std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
                          const std::vector<StepMetrics>& steps, std::size_t faults) {
   std::string out = "{\n";
@@ -100,13 +133,14 @@ std::string metrics_json(const Scenario& scenario, const ControllerSpec& control
   return out;
 }
 
-std::vector<ComparisonRow> compare_scenario(const Scenario& scenario) {
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run) {
   std::vector<ComparisonRow> rows;
   Trace trace;
   for (const auto& c : scenario.controllers) {
     Simulation sim(scenario, c);
     sim.run(trace);
     const auto steps = evaluate(scenario, trace);
+    if (on_run) on_run(c, trace, steps);
     for (std::size_t i = 0; i < steps.size(); ++i) {
       ComparisonRow row;
       row.scenario = scenario.name;

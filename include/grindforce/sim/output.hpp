@@ -3,6 +3,7 @@
 //! \brief What runs leave behind: trace CSV, metrics JSON, comparison tables, written atomically.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -21,6 +22,10 @@ inline constexpr std::string_view kTraceCsvHeader =
 //! Appends the trace as CSV (header, then one row per sample; shortest round-trip decimals) to `out`.
 void append_trace_csv(const Trace& trace, std::string& out);
 
+//! Reads a trace.csv written by append_trace_csv (delta_b, not in the file, is left at 0). Throws
+//! std::runtime_error naming the file, the row and the column on a malformed file.
+Trace read_trace_csv(const std::filesystem::path& path);
+
 //! The metrics of one run as a JSON object: scenario, controller, law, the first step's
 //! overshoot_pct, settling_time_s (null if never settled), max_abs_error_N, rms_error_N,
 //! mean_error_N, faults, and a `steps` array with the metrics of every step.
@@ -37,8 +42,12 @@ struct ComparisonRow {
   std::optional<double> paper_error_N;        //!< what the paper reports [N], if it does
 };
 
-//! Runs every controller of a scenario and returns one row per controller and step.
-std::vector<ComparisonRow> compare_scenario(const Scenario& scenario);
+//! Called after each controller's run of a comparison, with its trace and step metrics.
+using RunObserver = std::function<void(const ControllerSpec&, const Trace&, const std::vector<StepMetrics>&)>;
+
+//! Runs every controller of a scenario and returns one row per controller and step; `on_run`, if
+//! given, sees each run as it finishes.
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run = {});
 
 //! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
 //! rms_error_N,paper_overshoot_pct,paper_error_N`, then the rows; empty cells where there is nothing.

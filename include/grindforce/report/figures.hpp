@@ -1,0 +1,44 @@
+#pragma once
+//! \file figures.hpp
+//! \brief Figures of runs, rendered by gnuplot: the contact force against f_d with the +-band
+//! shaded, a zoom on the contact transient, the compensation displacement dx and Gamma.
+//!
+//! Each figure is written as PNG (1400x800 px) and SVG next to the run's data. gnuplot is driven by
+//! a generated script; its outputs are staged and renamed into place, so a figure is whole or absent.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace grindforce::report {
+
+//! One curve of a figure: a trace.csv and the legend label of its controller.
+struct RunSeries {
+  std::string label;                //!< legend label (the controller's name)
+  std::filesystem::path trace_csv;  //!< its trace.csv
+};
+
+//! What a set of figures shows.
+struct FigureRequest {
+  std::string title;                 //!< the scenario's name, used in every title
+  std::vector<RunSeries> runs;       //!< one curve per controller
+  double band{0.2};                  //!< half-width of the shaded band around f_d [N]
+  std::filesystem::path out_dir;     //!< where the figures go
+};
+
+//! The figure files a request produces, in order: force, force-transient, dx, gamma (each .png and .svg).
+std::vector<std::filesystem::path> figure_files(const std::filesystem::path& out_dir);
+
+//! True when a `gnuplot` executable is on PATH.
+bool gnuplot_available();
+
+//! Renders the figures; throws std::runtime_error when gnuplot is missing (saying what to install)
+//! or fails. Returns the files written.
+std::vector<std::filesystem::path> plot_runs(const FigureRequest& request);
+
+//! Draws again the figures of a saved run: DIR of `simulate` (DIR/trace.csv) or of `compare`
+//! (DIR/<scenario>/<controller>/trace.csv). Returns the files written; throws std::runtime_error
+//! when DIR holds no run.
+std::vector<std::filesystem::path> plot_saved(const std::filesystem::path& dir);
+
+}  // namespace grindforce::report

@@ -1,0 +1,44 @@
+#pragma once
+//! \file report.hpp
+//! \brief The comparison report: a Markdown file and a self-contained HTML page (figures inline)
+//! with a summary of where the simulation matches the paper, then one section per scenario.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "grindforce/sim/output.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::report {
+
+//! What the report is made of.
+struct ReportInput {
+  std::vector<sim::Scenario> scenarios;     //!< the scenarios compared, in order
+  std::vector<sim::ComparisonRow> rows;     //!< their comparison rows
+  std::filesystem::path dir;                //!< the output directory the report and figures live in
+  bool figures{false};                      //!< the figures were drawn (DIR/<scenario>/*.png)
+};
+
+//! One finding of the summary: a claim of the paper's and whether our run bears it out.
+struct Finding {
+  std::string scenario;  //!< the scenario it concerns
+  std::string claim;     //!< what the paper reports
+  bool holds{false};     //!< whether our simulation agrees
+  std::string detail;    //!< our figures behind the verdict
+};
+
+//! The paper's qualitative claims checked against our rows: DPAVIC overshoots least, the overshoot
+//! ordering CIC > AVIC > DPAVIC, DPAVIC within the band once settled, the NTD reduces overshoot.
+std::vector<Finding> summarize(const ReportInput& input);
+
+//! report.md: links to the figures relative to `input.dir`.
+std::string report_markdown(const ReportInput& input);
+
+//! report.html: the same content in one file, every figure embedded as a data: URI.
+std::string report_html(const ReportInput& input);
+
+//! Standard base64 (RFC 4648) of bytes, for data: URIs.
+std::string base64(std::string_view bytes);
+
+}  // namespace grindforce::report

@@ -1,0 +1,218 @@
+#include "grindforce/report/figures.hpp"
+
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+
+#include "grindforce/sim/output.hpp"
+
+extern char** environ;
+
+namespace grindforce::report {
+namespace fs = std::filesystem;
+namespace {
+
+// the figures, by file stem
+constexpr const char* kFigures[] = {"force", "force-transient", "dx", "gamma"};
+
+// a path as a gnuplot single-quoted string ('' is a quote inside one)
+std::string gp_quote(const fs::path& p) {
+  std::string out = "'";
+  for (const char c : fs::absolute(p).string()) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// the colour of a controller's curve: the three laws fixed, others from a palette
+std::string colour(const std::string& label, std::size_t index) {
+  if (label.rfind("dpavic", 0) == 0) return "#2ca02c";
+  if (label.rfind("avic", 0) == 0) return "#1f77b4";
+  if (label == "cic") return "#d62728";
+  constexpr const char* palette[] = {"#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  return palette[index % 5];
+}
+
+// the first time any run touches the surface, and the last time of the runs
+std::pair<double, double> contact_and_end(const std::vector<sim::Trace>& traces) {
+  double first = 1e300, end = 0.0;
+  for (const auto& tr : traces) {
+    for (std::size_t k = 0; k < tr.size(); ++k)
+      if (tr.f_contact[k] > 0.0) {
+        first = std::min(first, tr.t[k]);
+        break;
+      }
+    if (tr.size() > 0) end = std::max(end, tr.t.back());
+  }
+  return {first > end ? 0.0 : first, end};
+}
+
+// runs gnuplot on a script; throws with its exit status on failure
+void run_gnuplot(const fs::path& script) {
+  const std::string path = script.string();
+  char arg0[] = "gnuplot";
+  std::vector<char> arg1(path.begin(), path.end());
+  arg1.push_back('\0');
+  char* argv[] = {arg0, arg1.data(), nullptr};
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0)
+    throw std::runtime_error("cannot start gnuplot");
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("gnuplot failed on " + path);
+}
+
+}  // namespace
+
+std::vector<fs::path> figure_files(const fs::path& out_dir) {
+  std::vector<fs::path> files;
+  for (const char* stem : kFigures)
+    for (const char* ext : {".png", ".svg"}) files.push_back(out_dir / (std::string(stem) + ext));
+  return files;
+}
+
+bool gnuplot_available() {
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return false;
+  const std::string dirs(path);
+  for (std::size_t start = 0; start <= dirs.size();) {
+    const auto colon = std::min(dirs.find(':', start), dirs.size());
+    const fs::path candidate = fs::path(dirs.substr(start, colon - start)) / "gnuplot";
+    if (colon > start && ::access(candidate.c_str(), X_OK) == 0) return true;
+    start = colon + 1;
+  }
+  return false;
+}
+
+std::vector<fs::path> plot_runs(const FigureRequest& rq) {
+  if (!gnuplot_available())
+    throw std::runtime_error(
+        "--plot needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
+        "(or run scripts/install-deps.sh); the run's data were written");
+  if (rq.runs.empty()) throw std::runtime_error(rq.out_dir.string() + ": no runs to plot");
+
+  // the contact transient: from just before the first touch, 1.5 s or 30 % of the run
+  std::vector<sim::Trace> traces;
+  for (const auto& r : rq.runs) traces.push_back(sim::read_trace_csv(r.trace_csv));
+  const auto [contact, end] = contact_and_end(traces);
+  const double zoom_lo = std::max(0.0, contact - 0.05);
+  const double zoom_hi = std::min(end, zoom_lo + std::min(1.5, 0.3 * end));
+  // a Gamma that is zero throughout (CIC only) gets a fixed range instead of an empty one
+  double gamma_peak = 0.0;
+  for (const auto& tr : traces)
+    for (const double v : tr.gamma) gamma_peak = std::max(gamma_peak, std::abs(v));
+
+  // one plot command per figure: the band and f_d under every controller's curve
+  const std::string first = gp_quote(rq.runs.front().trace_csv);
+  auto curves = [&](const std::string& column) {
+    std::string out;
+    for (std::size_t i = 0; i < rq.runs.size(); ++i)
+      out += fmt::format(", \\\n  {} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title '{}' noenhanced",
+                         gp_quote(rq.runs[i].trace_csv), column, colour(rq.runs[i].label, i), rq.runs[i].label);
+    return out;
+  };
+  const std::string band = fmt::format(
+      "{0} skip 1 using 1:($2-{1}):($2+{1}) with filledcurves fc rgb '#bfe3bf' fs solid 0.5 noborder "
+      "title '±{1} N band', \\\n  {0} skip 1 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)'",
+      first, rq.band);
+  struct Figure {
+    const char* stem;
+    std::string title, ylabel, range, plot;
+  };
+  const Figure figures[] = {
+      {"force", "contact force", "contact force f_e [N]", "set autoscale x", band + curves("5")},
+      {"force-transient", "contact transient", "contact force f_e [N]",
+       fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi), band + curves("5")},
+      {"dx", "compensation displacement", "δx, pressing-positive [mm]", "set autoscale x",
+       curves("($8*1000)").substr(6)},
+      {"gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "set autoscale x" : "set autoscale x\nset yrange [-1:1]",
+       curves("($9*1000)").substr(6)},
+  };
+
+  // the script: each figure to a staged PNG and SVG
+  const std::string stage = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
+  std::string script = "set encoding utf8\nset datafile separator ','\nset grid\nset key top right box opaque\n";
+  for (const auto& f : figures) {
+    const fs::path png = rq.out_dir / (std::string(f.stem) + ".png" + stage);
+    const fs::path svg = rq.out_dir / (std::string(f.stem) + ".svg" + stage);
+    script += fmt::format(
+        "set terminal pngcairo size 1400,800 enhanced font 'Sans,13'\nset output {}\n"
+        "set title '{}: {}' noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}\n"
+        "set terminal svg size 1400,800 dynamic enhanced font 'Sans,13'\nset output {}\nreplot\nunset output\n",
+        gp_quote(png), rq.title, f.title, f.ylabel, f.range, f.plot, gp_quote(svg));
+  }
+  const fs::path script_path = rq.out_dir / ("figures.gp" + stage);
+  {
+    std::ofstream out(script_path);
+    out << script;
+    if (!out) throw std::runtime_error(script_path.string() + ": cannot write the gnuplot script");
+  }
+
+  // render, then move every figure into place (or remove the staged ones)
+  const auto files = figure_files(rq.out_dir);
+  try {
+    run_gnuplot(script_path);
+    for (const auto& target : files) fs::rename(target.string() + stage, target);
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& target : files) fs::remove(target.string() + stage, ec);
+    fs::remove(script_path, ec);
+    throw;
+  }
+  fs::remove(script_path);
+  return files;
+}
+
+std::vector<fs::path> plot_saved(const fs::path& dir) {
+  // the band and the names from a run's metrics.json (0.2 N and the directory's name when absent)
+  auto metrics_text = [](const fs::path& metrics) {
+    std::ifstream in(metrics);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  auto band_of = [&](const fs::path& metrics) {
+    const std::string text = metrics_text(metrics);
+    const auto at = text.find("\"band_N\": ");
+    return at == std::string::npos ? 0.2 : std::strtod(text.c_str() + at + 10, nullptr);
+  };
+  auto string_of = [&](const fs::path& metrics, const std::string& key, const std::string& fallback) {
+    const std::string text = metrics_text(metrics), tag = "\"" + key + "\": \"";
+    const auto at = text.find(tag);
+    if (at == std::string::npos) return fallback;
+    const auto close = text.find('"', at + tag.size());
+    return close == std::string::npos ? fallback : text.substr(at + tag.size(), close - at - tag.size());
+  };
+  // a simulate run: DIR/trace.csv
+  if (fs::exists(dir / "trace.csv")) {
+    const fs::path metrics = dir / "metrics.json";
+    return plot_runs({string_of(metrics, "scenario", dir.filename().string()),
+                      {{string_of(metrics, "controller", "run"), dir / "trace.csv"}}, band_of(metrics), dir});
+  }
+  // a compare run: DIR/<scenario>/<controller>/trace.csv
+  std::vector<fs::path> written;
+  std::vector<fs::path> scenarios;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_directory()) scenarios.push_back(e.path());
+  std::sort(scenarios.begin(), scenarios.end());
+  for (const auto& s : scenarios) {
+    FigureRequest rq{s.filename().string(), {}, 0.2, s};
+    std::vector<fs::path> runs;
+    for (const auto& e : fs::directory_iterator(s))
+      if (fs::exists(e.path() / "trace.csv")) runs.push_back(e.path());
+    std::sort(runs.begin(), runs.end());
+    for (const auto& r : runs) rq.runs.push_back({r.filename().string(), r / "trace.csv"});
+    if (rq.runs.empty()) continue;
+    rq.band = band_of(runs.front() / "metrics.json");
+    const auto files = plot_runs(rq);
+    written.insert(written.end(), files.begin(), files.end());
+  }
+  if (written.empty()) throw std::runtime_error(dir.string() + ": no saved run here (no trace.csv)");
+  return written;
+}
+
+}  // namespace grindforce::report

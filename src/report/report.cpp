@@ -1,0 +1,309 @@
+#include "grindforce/report/report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <map>
+
+#include "grindforce/report/figures.hpp"
+
+namespace grindforce::report {
+namespace fs = std::filesystem;
+namespace {
+
+// a document as blocks, rendered both to Markdown and to HTML
+struct Block {
+  enum class Kind { heading, paragraph, bullets, table, image } kind;
+  int level{2};
+  std::string text;                           // heading, paragraph, image caption
+  std::vector<std::string> items;             // bullets, table header
+  std::vector<std::vector<std::string>> rows;  // table rows
+  fs::path image;                             // relative to the report's directory
+};
+
+Block heading(int level, std::string text) { return {Block::Kind::heading, level, std::move(text), {}, {}, {}}; }
+Block paragraph(std::string text) { return {Block::Kind::paragraph, 0, std::move(text), {}, {}, {}}; }
+Block bullets(std::vector<std::string> items) { return {Block::Kind::bullets, 0, {}, std::move(items), {}, {}}; }
+Block table(std::vector<std::string> header, std::vector<std::vector<std::string>> rows) {
+  return {Block::Kind::table, 0, {}, std::move(header), std::move(rows), {}};
+}
+Block image(fs::path path, std::string caption) { return {Block::Kind::image, 0, std::move(caption), {}, {}, std::move(path)}; }
+
+std::string num(double v, int decimals) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-"; }
+std::string num(const std::optional<double>& v, int decimals) { return v ? num(*v, decimals) : ""; }
+std::string g(double v) { return fmt::format("{:g}", v); }
+
+// the rows of one scenario, by controller label
+std::map<std::string, const sim::ComparisonRow*> rows_of(const ReportInput& in, const std::string& scenario) {
+  std::map<std::string, const sim::ComparisonRow*> out;
+  for (const auto& r : in.rows)
+    if (r.scenario == scenario) out[r.controller] = &r;
+  return out;
+}
+
+// the plant, sensor and timing of a scenario as label/value rows
+std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
+  const auto& robot = s.plant.robot;
+  const auto& env = s.plant.environment;
+  const auto& surf = env.surface;
+  const auto& sensor = s.sensor;
+  const char* profiles[] = {"flat", "slope", "arc", "sinusoid"};
+  std::string surface = profiles[static_cast<int>(surf.profile)];
+  if (surf.profile == sim::SurfaceProfile::slope) surface += fmt::format(", {:g} deg", surf.angle_deg);
+  if (surf.profile == sim::SurfaceProfile::arc)
+    surface += fmt::format(", R = {:g} m, apex at {:g} m, {}", surf.radius, surf.center, surf.convex ? "convex" : "concave");
+  if (surf.profile == sim::SurfaceProfile::sinusoid)
+    surface += fmt::format(", amplitude {:g} m, wavelength {:g} m", surf.amplitude, surf.wavelength);
+  surface += fmt::format("; feed {:g} m/s", surf.feed_speed);
+  const char* disturbances[] = {"none", "step", "sinusoid"};
+  std::string disturbance = disturbances[static_cast<int>(env.disturbance.kind)];
+  if (env.disturbance.kind == sim::DisturbanceKind::step)
+    disturbance += fmt::format(", {:+g} N/m from {:g} s", env.disturbance.delta, env.disturbance.start);
+  if (env.disturbance.kind == sim::DisturbanceKind::sinusoid)
+    disturbance += fmt::format(", ±{:g} N/m at {:g} Hz from {:g} s", env.disturbance.amplitude,
+                               env.disturbance.frequency_hz, env.disturbance.start);
+  const std::string desired = std::isinf(s.force.step_time)
+                                  ? fmt::format("{:g} N", s.force.desired)
+                                  : fmt::format("{:g} N, then {:g} N from {:g} s", s.force.desired,
+                                                s.force.step_value, s.force.step_time);
+  return {
+      {"duration, sample time", fmt::format("{:g} s, {:g} s", s.duration, s.sample_time)},
+      {"desired force", desired},
+      {"robot position loop", robot.model == sim::RobotModelKind::ideal
+                                  ? fmt::format("ideal, {} samples of delay", robot.delay_samples)
+                                  : fmt::format("second order, {:g} Hz, damping ratio {:g}, {} samples of delay",
+                                                robot.natural_frequency_hz, robot.damping_ratio, robot.delay_samples)},
+      {"contact", fmt::format("k_e = {:g} N/m, c_e = {:g} N s/m, initial gap {:g} mm", env.stiffness, env.damping,
+                              1000.0 * s.plant.gap)},
+      {"surface", surface},
+      {"stiffness disturbance", disturbance},
+      {"sensor", sensor.model == sim::SensorModelKind::ideal
+                     ? std::string("ideal")
+                     : fmt::format("noise {:g} N, bias {:g} N, {} bits over ±{:g} N, low-pass {:g} Hz, {} samples of "
+                                   "delay, seed {}",
+                                   sensor.noise_std, sensor.bias, sensor.bits, sensor.range, sensor.cutoff_hz,
+                                   sensor.delay_samples, s.seed)},
+  };
+}
+
+// the controllers' parameters, one row each
+std::vector<std::vector<std::string>> controller_rows(const sim::Scenario& s) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& c : s.controllers) {
+    const ImpedanceParams& p = c.params;
+    const bool adaptive = p.law != ImpedanceLaw::cic, dp = p.law == ImpedanceLaw::dpavic;
+    rows.push_back({c.name, std::string(to_string(p.law)), g(p.m), g(p.b), g(p.k), adaptive ? g(p.sigma) : "",
+                    dp ? g(p.kp) : "", dp ? g(p.kd) : "", dp ? g(p.ki) : "",
+                    p.use_ntd ? fmt::format("r = {:g}, h = {:g}", p.r, p.h) : "off"});
+  }
+  return rows;
+}
+
+// the whole document
+std::vector<Block> document(const ReportInput& in) {
+  std::vector<Block> doc;
+  doc.push_back(heading(1, "grindforce comparison report"));
+  doc.push_back(paragraph(
+      "CIC, AVIC and DPAVIC (Wu, Guo & Sun, Applied Sciences 2023) on the 1-D contact simulator, each scenario with "
+      "the paper's parameter sets. Metrics on the true contact force: overshoot relative to the desired force, "
+      "settling time into the band, max and RMS error over the steady window. The paper's experimental plant is not "
+      "published; each scenario states the plant it assumes (below, and in its YAML file)."));
+  // the summary: the paper's claims against our figures
+  doc.push_back(heading(2, "Summary: where we match the paper"));
+  std::vector<std::string> matched, missed;
+  for (const auto& f : summarize(in))
+    (f.holds ? matched : missed).push_back(fmt::format("{}: {} — {}", f.scenario, f.claim, f.detail));
+  doc.push_back(paragraph(fmt::format("{} of the paper's claims hold here, {} do not.", matched.size(), missed.size())));
+  if (!matched.empty()) {
+    doc.push_back(heading(3, "Claims that hold"));
+    doc.push_back(bullets(matched));
+  }
+  if (!missed.empty()) {
+    doc.push_back(heading(3, "Claims that do not hold"));
+    doc.push_back(bullets(missed));
+  }
+  // a section per scenario
+  for (const auto& s : in.scenarios) {
+    doc.push_back(heading(2, s.name));
+    if (!s.description.empty()) doc.push_back(paragraph(s.description));
+    std::vector<std::vector<std::string>> results;
+    for (const auto& r : in.rows) {
+      if (r.scenario != s.name) continue;
+      results.push_back({r.controller, num(r.metrics.overshoot_pct, 2),
+                         r.metrics.settled ? num(r.metrics.settling_time, 3) : "never", num(r.metrics.max_abs_error, 3),
+                         num(r.metrics.rms_error, 3), num(r.paper_overshoot_pct, 2), num(r.paper_error_N, 3)});
+    }
+    doc.push_back(heading(3, "Results"));
+    doc.push_back(table({"controller", "overshoot %", "settling time s", "max abs error N", "RMS error N",
+                         "paper overshoot %", "paper error N"},
+                        results));
+    if (in.figures) {
+      doc.push_back(heading(3, "Figures"));
+      for (const auto& [stem, caption] : {std::pair{"force", "Contact force against the desired force and the band"},
+                                          std::pair{"force-transient", "The contact transient"},
+                                          std::pair{"dx", "Compensation displacement δx"},
+                                          std::pair{"gamma", "Adaptation state Γ"}})
+        doc.push_back(image(fs::path(s.name) / (std::string(stem) + ".png"), caption));
+    } else {
+      doc.push_back(paragraph("No figures: run `grindforce compare --plot` to draw them."));
+    }
+    doc.push_back(heading(3, "Plant and parameters"));
+    doc.push_back(table({"", ""}, plant_rows(s)));
+    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "NTD"},
+                        controller_rows(s)));
+  }
+  return doc;
+}
+
+std::string html_escape(std::string_view s) {
+  std::string out;
+  for (const char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read the figure for the report");
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+std::vector<Finding> summarize(const ReportInput& in) {
+  std::vector<Finding> out;
+  for (const auto& s : in.scenarios) {
+    const auto rows = rows_of(in, s.name);
+    auto row = [&](const char* name) -> const sim::ComparisonRow* {
+      const auto it = rows.find(name);
+      return it == rows.end() ? nullptr : it->second;
+    };
+    const auto *cic = row("cic"), *avic = row("avic"), *dpavic = row("dpavic");
+    // DPAVIC against CIC
+    if (cic && dpavic)
+      out.push_back({s.name, "DPAVIC overshoots less than CIC", dpavic->metrics.overshoot_pct < cic->metrics.overshoot_pct,
+                     fmt::format("ours {:.2f} % against {:.2f} %", dpavic->metrics.overshoot_pct, cic->metrics.overshoot_pct)});
+    // the full ordering
+    if (cic && avic && dpavic && avic->paper_overshoot_pct) {
+      const double c = cic->metrics.overshoot_pct, a = avic->metrics.overshoot_pct, d = dpavic->metrics.overshoot_pct;
+      out.push_back({s.name, "overshoot CIC > AVIC > DPAVIC", c > a && a > d,
+                     fmt::format("ours CIC {:.2f} %, AVIC {:.2f} %, DPAVIC {:.2f} %", c, a, d)});
+    }
+    if (cic && avic && dpavic && avic->paper_error_N) {
+      const double c = cic->metrics.max_abs_error, a = avic->metrics.max_abs_error, d = dpavic->metrics.max_abs_error;
+      out.push_back({s.name, "force error CIC > AVIC > DPAVIC", c > a && a > d,
+                     fmt::format("ours CIC {:.3f} N, AVIC {:.3f} N, DPAVIC {:.3f} N", c, a, d)});
+    }
+    // DPAVIC in the band
+    if (dpavic && dpavic->paper_error_N) {
+      const bool in_band = dpavic->metrics.settled && dpavic->metrics.max_abs_error <= s.metrics.band;
+      out.push_back({s.name, fmt::format("DPAVIC stays within ±{:g} N", s.metrics.band), in_band,
+                     fmt::format("ours max |error| {:.3f} N after settling", dpavic->metrics.max_abs_error)});
+    }
+    // the NTD against the plain step, step by step
+    for (const auto& [label, plain] : rows) {
+      const auto with = rows.find(label.substr(0, label.find('@')) + "_ntd" +
+                                  (label.find('@') == std::string::npos ? "" : label.substr(label.find('@'))));
+      if (label.find("_ntd") != std::string::npos || with == rows.end()) continue;
+      out.push_back({s.name, fmt::format("the NTD reduces the overshoot ({})", label),
+                     with->second->metrics.overshoot_pct < plain->metrics.overshoot_pct,
+                     fmt::format("ours {:.2f} % → {:.2f} %", plain->metrics.overshoot_pct, with->second->metrics.overshoot_pct)});
+    }
+  }
+  return out;
+}
+
+std::string report_markdown(const ReportInput& in) {
+  std::string out;
+  for (const auto& b : document(in)) {
+    switch (b.kind) {
+      case Block::Kind::heading: out += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n"; break;
+      case Block::Kind::paragraph: out += b.text + "\n\n"; break;
+      case Block::Kind::bullets:
+        for (const auto& item : b.items) out += "- " + item + "\n";
+        out += "\n";
+        break;
+      case Block::Kind::table: {
+        out += "|";
+        for (const auto& h : b.items) out += " " + h + " |";
+        out += "\n|";
+        for (std::size_t i = 0; i < b.items.size(); ++i) out += "---|";
+        out += "\n";
+        for (const auto& r : b.rows) {
+          out += "|";
+          for (const auto& c : r) out += " " + c + " |";
+          out += "\n";
+        }
+        out += "\n";
+        break;
+      }
+      case Block::Kind::image: out += "![" + b.text + "](" + b.image.generic_string() + ")\n\n"; break;
+    }
+  }
+  return out;
+}
+
+std::string report_html(const ReportInput& in) {
+  std::string out =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grindforce comparison report</title>\n"
+      "<style>body{font-family:sans-serif;max-width:1450px;margin:2em auto;padding:0 1em;color:#222}"
+      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
+      "td:first-child,th:first-child{text-align:left}th{background:#eee}img{max-width:100%;border:1px solid #ddd}"
+      "figure{margin:1em 0}</style>\n</head>\n<body>\n";
+  for (const auto& b : document(in)) {
+    switch (b.kind) {
+      case Block::Kind::heading:
+        out += fmt::format("<h{0}>{1}</h{0}>\n", b.level, html_escape(b.text));
+        break;
+      case Block::Kind::paragraph: out += "<p>" + html_escape(b.text) + "</p>\n"; break;
+      case Block::Kind::bullets:
+        out += "<ul>\n";
+        for (const auto& item : b.items) out += "<li>" + html_escape(item) + "</li>\n";
+        out += "</ul>\n";
+        break;
+      case Block::Kind::table:
+        out += "<table>\n<tr>";
+        for (const auto& h : b.items) out += "<th>" + html_escape(h) + "</th>";
+        out += "</tr>\n";
+        for (const auto& r : b.rows) {
+          out += "<tr>";
+          for (const auto& c : r) out += "<td>" + html_escape(c) + "</td>";
+          out += "</tr>\n";
+        }
+        out += "</table>\n";
+        break;
+      case Block::Kind::image:
+        // the figure itself, inline
+        out += "<figure><img alt=\"" + html_escape(b.text) + "\" src=\"data:image/png;base64," +
+               base64(read_bytes(in.dir / b.image)) + "\"><figcaption>" + html_escape(b.text) + "</figcaption></figure>\n";
+        break;
+    }
+  }
+  return out + "</body>\n</html>\n";
+}
+
+std::string base64(std::string_view bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    // three bytes into four characters, padded with '=' at the end
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t j = 0; j < 3; ++j)
+      v = (v << 8) | (j < n ? static_cast<unsigned char>(bytes[i + j]) : 0u);
+    for (std::size_t j = 0; j < 4; ++j) out += j <= n ? kAlphabet[(v >> (18 - 6 * j)) & 0x3f] : '=';
+  }
+  return out;
+}
+
+}  // namespace grindforce::report

@@ -1,0 +1,238 @@
+// Figures and the comparison report: what `compare --plot` and `simulate --plot` leave behind, the
+// redraw from a saved run, the message without gnuplot, the progress bar, and the report's summary.
+#include <gtest/gtest.h>
+#include <png.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "grindforce/report/figures.hpp"
+#include "grindforce/report/report.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// a decoded PNG: its size, how many pixels are not the white background, and how many of those are
+// coloured (curves and the band; axes, grid and text are grey)
+struct PngInfo {
+  bool ok{false};
+  unsigned width{0}, height{0};
+  std::size_t ink{0};
+  std::size_t coloured{0};
+};
+
+PngInfo decode_png(const fs::path& path) {
+  PngInfo info;
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) return info;
+  image.format = PNG_FORMAT_RGB;
+  std::vector<unsigned char> pixels(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) return info;
+  info.ok = true;
+  info.width = image.width;
+  info.height = image.height;
+  for (std::size_t i = 0; i + 2 < pixels.size(); i += 3)
+  {
+    if (pixels[i] != 255 || pixels[i + 1] != 255 || pixels[i + 2] != 255) ++info.ink;
+    const auto [lo, hi] = std::minmax({pixels[i], pixels[i + 1], pixels[i + 2]});
+    if (hi - lo > 30) ++info.coloured;
+  }
+  return info;
+}
+
+// runs a shell command line; its exit code, with stdout and stderr kept apart
+struct Outcome {
+  int code{-1};
+  std::string out, err;
+};
+
+class ReportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("grindforce-report-" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  // `prefix` goes before the binary (an environment change, or a wrapper)
+  Outcome run(const std::string& args, const std::string& prefix = "") const {
+    const char* exe = std::getenv("GRINDFORCE_EXE");
+    if (exe == nullptr) throw std::runtime_error("GRINDFORCE_EXE is not set (ctest sets it)");
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + "'" + exe + "' " + args + " >'" + out.string() +
+                            "' 2>'" + err.string() + "' </dev/null";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
+  }
+  fs::path dir_;
+};
+
+// every expected figure exists, decodes as a 1400x800 PNG and is not blank; the SVGs are SVG
+TEST_F(ReportTest, ComparePlotWritesEveryFigure) {
+  const Outcome r = run("compare paper-2-ntd paper-6.2-slope --plot --out cmp");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("\r"), std::string::npos) << "a progress bar on a non-terminal stderr";
+  for (const char* scenario : {"paper-2-ntd", "paper-6.2-slope"}) {
+    for (const auto& file : figure_files(dir_ / "cmp" / scenario)) {
+      ASSERT_TRUE(fs::exists(file)) << file;
+      if (file.extension() == ".png") {
+        const PngInfo png = decode_png(file);
+        ASSERT_TRUE(png.ok) << file;
+        EXPECT_EQ(png.width, 1400u) << file;
+        EXPECT_EQ(png.height, 800u) << file;
+        // axes, grid, legend and curves carry ink, but not most of the picture; curves are drawn
+        // (an empty frame with axes, grid and titles has no coloured pixel at all)
+        EXPECT_GT(png.ink, png.width * png.height / 200) << file;
+        EXPECT_LT(png.ink, png.width * png.height / 2) << file;
+        EXPECT_GT(png.coloured, 1000u) << file;
+      } else {
+        EXPECT_NE(read_text(file).find("<svg"), std::string::npos) << file;
+      }
+    }
+    // no staged file is left behind
+    for (const auto& e : fs::directory_iterator(dir_ / "cmp" / scenario))
+      EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
+// the report: every image and link of report.md resolves; report.html holds the figures inline
+TEST_F(ReportTest, ReportLinksResolveAndHtmlIsSelfContained) {
+  ASSERT_EQ(run("compare paper-6.1-flat paper-6.3-curvature --plot --out cmp").code, 0);
+  const std::string md = read_text(dir_ / "cmp" / "report.md");
+  const std::regex link(R"(\]\(([^)]+)\))");
+  std::size_t links = 0;
+  for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it, ++links)
+    EXPECT_TRUE(fs::exists(dir_ / "cmp" / (*it)[1].str())) << (*it)[1].str();
+  EXPECT_EQ(links, 2u * 4u);
+  EXPECT_NE(md.find("## Summary"), std::string::npos);
+  EXPECT_NE(md.find("## paper-6.3-curvature"), std::string::npos);
+  EXPECT_NE(md.find("k_e = 300 N/m"), std::string::npos);
+  const std::string html = read_text(dir_ / "cmp" / "report.html");
+  std::size_t inline_images = 0;
+  for (auto at = html.find("src=\"data:image/png;base64,"); at != std::string::npos;
+       at = html.find("src=\"data:image/png;base64,", at + 1))
+    ++inline_images;
+  EXPECT_EQ(inline_images, 8u);
+  EXPECT_EQ(html.find("src=\"paper-"), std::string::npos);
+  EXPECT_NE(html.find("</html>"), std::string::npos);
+}
+
+// without --plot the report still comes, without figures and saying how to get them
+TEST_F(ReportTest, ReportWithoutPlotHasNoImages) {
+  ASSERT_EQ(run("compare paper-6.1-flat --out cmp").code, 0);
+  const std::string md = read_text(dir_ / "cmp" / "report.md");
+  EXPECT_EQ(md.find("!["), std::string::npos);
+  EXPECT_NE(md.find("--plot"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "cmp" / "paper-6.1-flat" / "force.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "paper-6.1-flat" / "dpavic" / "trace.csv"));
+}
+
+// `plot DIR` draws a saved run's figures again, for simulate and for compare runs
+TEST_F(ReportTest, PlotRedrawsASavedRun) {
+  ASSERT_EQ(run("simulate paper-6.1-flat --out sim").code, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "sim" / "force.png"));
+  const Outcome r = run("plot sim");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(decode_png(dir_ / "sim" / "force.png").ok);
+  ASSERT_EQ(run("compare paper-6.1-flat --plot --out cmp").code, 0);
+  fs::remove(dir_ / "cmp" / "paper-6.1-flat" / "dx.png");
+  ASSERT_EQ(run("plot cmp").code, 0);
+  EXPECT_TRUE(decode_png(dir_ / "cmp" / "paper-6.1-flat" / "dx.png").ok);
+  const Outcome empty = run("plot nowhere");
+  EXPECT_NE(empty.code, 0);
+}
+
+// --plot without gnuplot on PATH: the message says what to install, the exit is non-zero, and the
+// data are there
+TEST_F(ReportTest, PlotWithoutGnuplotFailsButKeepsTheData) {
+  const Outcome r = run("simulate paper-6.1-flat --plot --out sim", "env PATH=/nonexistent ");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("gnuplot"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("apt-get install gnuplot-nox"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "sim" / "trace.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "sim" / "metrics.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "sim" / "force.png"));
+  const Outcome c = run("compare paper-6.1-flat --plot --out cmp", "env PATH=/nonexistent ");
+  EXPECT_NE(c.code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "compare.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "report.md"));
+}
+
+// on a terminal, compare shows a progress bar with the scenario and the time left
+TEST_F(ReportTest, ProgressBarOnATerminalOnly) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` to make a terminal";
+  const char* exe = std::getenv("GRINDFORCE_EXE");
+  const fs::path log = dir_ / "tty.txt";
+  const std::string cmd = "cd '" + dir_.string() + "' && script -qec \"'" + std::string(exe) +
+                          "' compare paper-6.1-flat paper-6.2-slope --out cmp\" '" + log.string() + "' >/dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const std::string text = read_text(log);
+  EXPECT_NE(text.find("paper-6.2-slope"), std::string::npos);
+  EXPECT_NE(text.find("s left"), std::string::npos) << text.substr(0, 400);
+  EXPECT_NE(text.find("/6 "), std::string::npos);
+}
+
+// the summary's verdicts follow the rows
+TEST(ReportSummary, FindingsFollowTheFigures) {
+  ReportInput in;
+  in.scenarios.push_back(sim::load_scenario("paper-6.1-flat"));
+  auto row = [](const char* name, double overshoot, double error, std::optional<double> paper) {
+    sim::ComparisonRow r;
+    r.scenario = "paper-6.1-flat";
+    r.controller = name;
+    r.metrics.overshoot_pct = overshoot;
+    r.metrics.max_abs_error = error;
+    r.metrics.settled = true;
+    r.paper_overshoot_pct = paper;
+    r.paper_error_N = paper ? std::optional<double>(0.2) : std::nullopt;
+    return r;
+  };
+  in.rows = {row("cic", 30.0, 0.3, 34.0), row("avic", 20.0, 0.25, 13.0), row("dpavic", 2.0, 0.1, 1.3)};
+  auto holds = [&](const std::string& claim) {
+    for (const auto& f : summarize(in))
+      if (f.claim == claim) return f.holds;
+    ADD_FAILURE() << "no finding " << claim;
+    return false;
+  };
+  EXPECT_TRUE(holds("overshoot CIC > AVIC > DPAVIC"));
+  EXPECT_TRUE(holds("DPAVIC stays within ±0.2 N"));
+  in.rows[1].metrics.overshoot_pct = 40.0;
+  in.rows[2].metrics.max_abs_error = 0.3;
+  EXPECT_FALSE(holds("overshoot CIC > AVIC > DPAVIC"));
+  EXPECT_FALSE(holds("DPAVIC stays within ±0.2 N"));
+  EXPECT_TRUE(holds("DPAVIC overshoots less than CIC"));
+}
+
+// RFC 4648's test vectors
+TEST(ReportBase64, Rfc4648Vectors) {
+  EXPECT_EQ(base64(""), "");
+  EXPECT_EQ(base64("f"), "Zg==");
+  EXPECT_EQ(base64("fo"), "Zm8=");
+  EXPECT_EQ(base64("foo"), "Zm9v");
+  EXPECT_EQ(base64("foob"), "Zm9vYg==");
+  EXPECT_EQ(base64("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(base64(std::string("\xff\x00\x80", 3)), "/wCA");
+}
+
+}  // namespace
+}  // namespace grindforce::report
