@@ -4,6 +4,8 @@
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/stability.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/stability_report.hpp"
 #include "grindforce/core/tracking_differentiator.hpp"
 
 #include <array>
@@ -57,16 +59,9 @@ BENCHMARK(BM_TrackingDifferentiatorUpdate);
 // the exact stability verdict on the paper-6.1-flat plant (second-order robot, delays, sensor
 // filter; 12 states), as a tuning loop would call it
 void BM_StabilityVerdict(benchmark::State& state) {
-  grindforce::LoopModel m;
-  m.stiffness = 300.0;
-  m.damping = 5.0;
-  m.robot_second_order = true;
-  m.robot_natural_frequency_hz = 50.0;
-  m.robot_damping_ratio = 0.9;
-  m.robot_delay_samples = 1;
-  m.sensor_cutoff_hz = 100.0;
-  m.sensor_delay_samples = 1;
-  const auto p = ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01);
+  const auto scenario = grindforce::sim::load_scenario("paper-6.1-flat");
+  const grindforce::LoopModel m = grindforce::sim::loop_model(scenario);
+  const auto& p = scenario.find_controller("dpavic")->params;
   for (auto _ : state) benchmark::DoNotOptimize(grindforce::analyze_stability(p, m));
 }
 BENCHMARK(BM_StabilityVerdict)->Unit(benchmark::kMicrosecond);

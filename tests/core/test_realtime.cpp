@@ -13,6 +13,7 @@
 #include "grindforce/core/stability.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/stability_report.hpp"
 
 namespace {
 std::atomic<long> allocations{0};
@@ -99,15 +100,9 @@ TEST(Realtime, EveryLawStepAllocatesNothing) {
 
 // the exact stability verdict on the 6.1 plant (12 states) allocates nothing
 TEST(Realtime, StabilityVerdictAllocatesNothing) {
-  LoopModel m;
-  m.stiffness = 300.0;
-  m.damping = 5.0;
-  m.robot_second_order = true;
-  m.robot_natural_frequency_hz = 50.0;
-  m.robot_delay_samples = 1;
-  m.sensor_cutoff_hz = 100.0;
-  m.sensor_delay_samples = 1;
-  const ImpedanceParams p = ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01);
+  const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
+  const LoopModel m = sim::loop_model(scenario);
+  const ImpedanceParams& p = scenario.find_controller("dpavic")->params;
   StabilityVerdict v;
   EXPECT_EQ(allocations_in([&] { v = analyze_stability(p, m); }), 0);
   EXPECT_EQ(v.states, 12);
