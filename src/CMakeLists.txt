@@ -41,6 +41,7 @@ add_library(grindforce_sim
   sim/output.cpp
   sim/stability_report.cpp
   sim/sensor_gravity.cpp
+  sim/pose_io.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

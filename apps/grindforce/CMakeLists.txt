@@ -5,3 +5,4 @@ set_target_properties(grindforce_cli PROPERTIES OUTPUT_NAME grindforce
 target_link_libraries(grindforce_cli PRIVATE grindforce::grindforce CLI11::CLI11 fmt::fmt)
 grindforce_set_warnings(grindforce_cli)
 install(TARGETS grindforce_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+target_sources(grindforce_cli PRIVATE calibrate.cpp)

@@ -22,6 +22,8 @@ Command add_compare(CLI::App& app);
 Command add_stability(CLI::App& app);
 //! Adds `plot` to the app and returns its body.
 Command add_plot(CLI::App& app);
+//! Adds `calibrate` (gravity and zero-drift identification, synthetic poses, pose suggestions) and returns its body.
+Command add_calibrate(CLI::App& app);
 
 //! The controller named `name` of the scenario; throws std::invalid_argument listing the ones it has.
 const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name);

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   const auto compare = grindforce::cli::add_compare(app);
   const auto stability = grindforce::cli::add_stability(app);
   const auto plot = grindforce::cli::add_plot(app);
+  const auto calibrate = grindforce::cli::add_calibrate(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("compare")) return compare();
     if (app.got_subcommand("stability")) return stability();
     if (app.got_subcommand("plot")) return plot();
+    if (app.got_subcommand("calibrate")) return calibrate();
   } catch (const std::exception& e) {
     fmt::print(stderr, "grindforce: error: {}\n", e.what());
     return 1;

@@ -1,0 +1,142 @@
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "commands.hpp"
+#include "grindforce/core/gravity_identification.hpp"
+#include "grindforce/sim/output.hpp"
+#include "grindforce/sim/pose_io.hpp"
+
+namespace grindforce::cli {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct CalibrateOptions {
+  std::string poses;
+  std::string out;
+  std::size_t synthesize{0};
+  std::size_t suggest{0};
+  std::uint64_t seed{1};
+  double force_noise{0.05};
+  double torque_noise{0.002};
+  double max_tilt{60.0};
+  std::string truth;
+};
+
+// a whole file's bytes; throws naming it
+std::string read_file(const std::string& path) {
+  if (std::filesystem::is_directory(path)) throw std::invalid_argument(path + ": is a directory, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot read the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::invalid_argument(path + ": read error");
+  return text.str();
+}
+
+// one file written whole or not at all
+void write_whole(const std::string& path, const std::string& content) {
+  sim::OutputBatch batch;
+  batch.add(path, content);
+  batch.commit();
+}
+
+// "(a, b, c)" with the given decimals
+std::string triple(const Eigen::Vector3d& v, int decimals) {
+  return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v.x(), decimals, v.y(), decimals, v.z(), decimals);
+}
+
+// the summary of a calibration, as the YAML holds it
+void print_summary(const GravityIdentification& c, const std::string& source) {
+  const GravityParams& p = c.params;
+  fmt::print("calibration from {}: {} poses\n", source, c.poses);
+  fmt::print("  weight G             {:.4f} N\n", p.weight);
+  fmt::print("  centre of mass r     {} m\n", triple(p.com, 5));
+  fmt::print("  base tilt th1, th2   {:.4f}, {:.4f} deg\n", p.tilt_x / kDeg, p.tilt_y / kDeg);
+  fmt::print("  force bias F0        {} N\n", triple(p.force_bias, 4));
+  fmt::print("  torque bias M0       {} N*m\n", triple(p.torque_bias, 5));
+  fmt::print("  residual RMS         force {} N, torque {} N*m\n", triple(c.force_rms, 4), triple(c.torque_rms, 5));
+  fmt::print("  condition            torque step {:.3g}, force step {:.3g}\n", c.torque_condition, c.force_condition);
+  std::string outliers;
+  for (const auto i : c.outliers) outliers += fmt::format("{}pose {} (row {})", outliers.empty() ? "" : ", ", i + 1, i + 1);
+  fmt::print("  outliers             {}\n", outliers.empty() ? "none" : outliers);
+}
+
+// calibrate POSES.csv: identify, print, write the YAML
+int run_identify(const CalibrateOptions& o) {
+  const auto poses = sim::parse_poses_csv(read_file(o.poses), o.poses);
+  const GravityIdentification c = identify_gravity(poses);
+  const std::string out = o.out.empty() ? "calib.yaml" : o.out;
+  write_whole(out, sim::calibration_yaml(c));
+  print_summary(c, o.poses);
+  fmt::print("wrote {}\n", out);
+  return 0;
+}
+
+// calibrate --synthesize N: noisy poses of a known tool at suggested orientations
+int run_synthesize(const CalibrateOptions& o) {
+  const GravityParams truth = o.truth.empty() ? GravityParams::paper() : sim::parse_calibration_yaml(read_file(o.truth), o.truth);
+  const auto orientations = suggest_poses(o.synthesize, o.max_tilt);
+  RandomEngine rng(o.seed);
+  const auto poses = synthesize_poses(truth, orientations, o.force_noise, o.torque_noise, rng);
+  const std::string out = o.out.empty() ? "poses.csv" : o.out;
+  write_whole(out, sim::poses_csv(poses));
+  fmt::print("wrote {} poses to {}: truth {}, tilt cone {} deg, seed {}, noise {} N and {} N*m per axis\n", poses.size(), out,
+             o.truth.empty() ? "the paper's Tables 1 and 2" : o.truth, o.max_tilt, o.seed, o.force_noise, o.torque_noise);
+  return 0;
+}
+
+// calibrate --suggest-poses N: orientations to drive the robot to, and how well they condition
+int run_suggest(const CalibrateOptions& o) {
+  const auto orientations = suggest_poses(o.suggest, o.max_tilt);
+  const auto [torque, force] = pose_set_condition(orientations, GravityParams::paper());
+  const std::string summary = fmt::format(
+      "{} orientations within {} deg of the tool hanging straight down; condition (for the paper's tool) "
+      "torque step {:.3g}, force step {:.3g}\n", orientations.size(), o.max_tilt, torque, force);
+  if (o.out.empty()) {
+    fmt::print("{}", sim::orientations_csv(orientations));
+    fmt::print(stderr, "{}", summary);
+    return 0;
+  }
+  write_whole(o.out, sim::orientations_csv(orientations));
+  fmt::print("{}wrote {}\n", summary, o.out);
+  return 0;
+}
+
+int run_calibrate(const CalibrateOptions& o) {
+  // exactly one of the three modes
+  const int modes = (o.poses.empty() ? 0 : 1) + (o.synthesize > 0 ? 1 : 0) + (o.suggest > 0 ? 1 : 0);
+  if (modes != 1) throw std::invalid_argument("calibrate: give exactly one of POSES.csv, --synthesize N or --suggest-poses N");
+  if (o.synthesize > 0) return run_synthesize(o);
+  if (o.suggest > 0) return run_suggest(o);
+  return run_identify(o);
+}
+
+}  // namespace
+
+Command add_calibrate(CLI::App& app) {
+  auto o = std::make_shared<CalibrateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Identify the tool's weight, centre of mass, base tilt and sensor zero drift from static poses");
+  cmd->add_option("poses", o->poses, "Pose CSV: qw,qx,qy,qz,fx,fy,fz,mx,my,mz (sensor in the base frame; raw wrench)");
+  cmd->add_option("--out", o->out, "Output file (calib.yaml; --synthesize: poses.csv; --suggest-poses: stdout)");
+  cmd->add_option("--synthesize", o->synthesize, "Write N synthetic noisy poses of a known tool instead")->type_name("N");
+  cmd->add_option("--suggest-poses", o->suggest, "Print N well-conditioned orientations to drive the robot to")->type_name("N");
+  cmd->add_option("--seed", o->seed, "Seed of the synthetic noise")->capture_default_str();
+  cmd->add_option("--force-noise", o->force_noise, "Synthetic force noise per axis [N]")->capture_default_str()->type_name("N");
+  cmd->add_option("--torque-noise", o->torque_noise, "Synthetic torque noise per axis [N*m]")->capture_default_str()->type_name("NM");
+  cmd->add_option("--truth", o->truth, "Calibration YAML of the tool to synthesize (default: the paper's Tables 1 and 2)");
+  cmd->add_option("--max-tilt", o->max_tilt, "Tilt cone of suggested or synthetic poses [deg]")->capture_default_str()->type_name("DEG");
+  cmd->footer("Writes YAML keys weight_N, com_m, tilt_deg, force_bias_N, torque_bias_Nm, residual_rms {force_N,\n"
+              "torque_Nm}, condition {torque_step, force_step}, poses, outliers; a bad file writes nothing.");
+  return [o] { return run_calibrate(*o); };
+}
+
+}  // namespace grindforce::cli
