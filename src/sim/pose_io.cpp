@@ -41,7 +41,7 @@ std::vector<std::string_view> cells_of(std::string_view line) {
 }
 
 // "'fz'" for a column index, "(none)" past the last
-std::string column_name(std::size_t c) { return c < kColumns.size() ? "'" + std::string(kColumns[c]) + "'" : "(none)"; }
+std::string column_name(std::size_t c) { return c < kColumns.size() ? fmt::format("'{}'", kColumns[c]) : "(none)"; }
 
 // the header: exactly the ten names, in order
 void check_header(std::string_view line, const std::string& src) {
@@ -80,7 +80,7 @@ std::string list(const V& v) {
 // a YAML list of exactly n finite numbers under `key`
 Eigen::VectorXd yaml_numbers(const YAML::Node& root, const std::string& key, Eigen::Index n, const std::string& src) {
   const YAML::Node node = root[key];
-  const std::string where = src + ": key '" + key + "'";
+  const std::string where = fmt::format("{}: key '{}'", src, key);
   if (!node) throw std::invalid_argument(where + ": missing (required)");
   if (n == 1 ? !node.IsScalar() : !(node.IsSequence() && node.size() == static_cast<std::size_t>(n)))
     throw std::invalid_argument(where + ": expected " + (n == 1 ? std::string("a number") : fmt::format("a list of {} numbers", n)));
@@ -90,7 +90,7 @@ Eigen::VectorXd yaml_numbers(const YAML::Node& root, const std::string& key, Eig
     try {
       out[i] = item.as<double>();
     } catch (const YAML::Exception&) {
-      throw std::invalid_argument(where + ": expected a number, got '" + (item.IsScalar() ? item.Scalar() : "a list") + "'");
+      throw std::invalid_argument(fmt::format("{}: expected a number, got '{}'", where, item.IsScalar() ? item.Scalar() : "a list"));
     }
     if (!std::isfinite(out[i])) throw std::invalid_argument(where + ": expected a finite number");
   }
