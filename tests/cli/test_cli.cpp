@@ -1,21 +1,16 @@
 // the grindforce command line, run as a real process: help, simulate, compare, and every kind of bad input.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <functional>
-#include <initializer_list>
 #include <optional>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "grindforce/sim/scenario.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -26,96 +21,19 @@ constexpr std::string_view kTraceHeader = "t,f_desired,f_reference,f_measured,f_
 constexpr std::string_view kCompareHeader =
     "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,paper_overshoot_pct,paper_error_N";
 
-// the path of the grindforce binary, from ctest's environment
-std::string exe() {
-  const char* path = std::getenv("GRINDFORCE_EXE");
-  if (path == nullptr || *path == '\0') throw std::runtime_error("GRINDFORCE_EXE is not set (ctest sets it)");
-  return path;
-}
-
-// a word for /bin/sh, single-quoted
-std::string quote(std::string_view word) {
-  std::string out = "'";
-  for (const char c : word) {
-    if (c == '\'') {
-      out.append("'\\''");
-    } else {
-      out.push_back(c);
-    }
-  }
-  out.push_back('\'');
-  return out;
-}
-
-// a file's bytes, exactly
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// a file with exactly these bytes
-void write_bytes(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw std::runtime_error(path.string() + ": cannot write");
-}
-
-// the lines of a text, without their newlines
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
-
-// the comma-separated cells of one line, empty ones included
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return cells;
-    start = comma + 1;
-  }
-}
-
-// how many times `needle` occurs in `text`
-std::size_t count_of(const std::string& text, std::string_view needle) {
-  std::size_t n = 0;
-  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
-  return n;
-}
-
-// the text with its one occurrence of `from` replaced by `to`; throws unless it occurs exactly once
-std::string replaced(std::string text, std::string_view from, std::string_view to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
-    throw std::logic_error("expected exactly one '" + std::string(from) + "' in the scenario text");
-  text.replace(at, from.size(), to);
-  return text;
-}
-
-// the 1-based line of the one occurrence of `needle` in `text`
-int line_of(const std::string& text, std::string_view needle) {
-  const auto at = text.find(needle);
-  if (at == std::string::npos) throw std::logic_error("'" + std::string(needle) + "' not in the text");
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
-}
-
-// the flat-surface scenario the error cases modify
-std::string flat_text() { return std::string(*grindforce::sim::builtin_scenario_text("paper-6.1-flat")); }
-
-// a text holds every expected part
-::testing::AssertionResult has_all(const std::string& text, std::initializer_list<std::string_view> parts) {
-  for (const auto part : parts)
-    if (text.find(part) == std::string::npos)
-      return ::testing::AssertionFailure() << "'" << part << "' is not in: " << text;
-  return ::testing::AssertionSuccess();
-}
+using grindforce::test::cells_of;
+using grindforce::test::count_of;
+using grindforce::test::flat_text;
+using grindforce::test::has_all;
+using grindforce::test::line_of;
+using grindforce::test::lines_of;
+using grindforce::test::Outcome;
+using grindforce::test::quote;
+using grindforce::test::read_bytes;
+using grindforce::test::replaced;
+using grindforce::test::run_grindforce;
+using grindforce::test::TempDir;
+using grindforce::test::write_bytes;
 
 // a directory is absent, or present and empty
 ::testing::AssertionResult absent_or_empty(const fs::path& dir) {
@@ -126,54 +44,25 @@ std::string flat_text() { return std::string(*grindforce::sim::builtin_scenario_
   return ::testing::AssertionFailure() << dir << " holds:" << names;
 }
 
-// what one run of the binary gave back
-struct Outcome {
-  int code{-1};
-  std::string out;
-  std::string err;
-};
-
 // a fresh working directory per test under the system temp directory, removed afterwards
 class CliTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    static int counter = 0;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("grindforce-cli-" + std::string(info->name()) + "-" + std::to_string(++counter) + "-" +
-            std::to_string(std::hash<std::string>{}(fs::current_path().string())));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_ / "work");
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
+  void SetUp() override { fs::create_directories(work()); }
 
   // the working directory the binary runs in
-  fs::path work() const { return dir_ / "work"; }
+  fs::path work() const { return dir_.path() / "work"; }
   // a path inside the working directory
   fs::path at(std::string_view name) const { return work() / name; }
 
   // runs `grindforce ARGS` in the working directory; stdout and stderr go to files outside it
   Outcome run(const std::vector<std::string>& args) const {
-    std::string cmd = "cd " + quote(work().string()) + " && " + quote(exe());
-    for (const auto& a : args) cmd.append(" ").append(quote(a));
-    const fs::path out = dir_ / "stdout.txt";
-    const fs::path err = dir_ / "stderr.txt";
-    cmd += " >" + quote(out.string()) + " 2>" + quote(err.string()) + " </dev/null";
-    const int status = std::system(cmd.c_str());
-    Outcome r;
-    r.code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_bytes(out);
-    r.err = read_bytes(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
+    std::string words;
+    for (const auto& a : args) words.append(words.empty() ? "" : " ").append(quote(a));
+    return run_grindforce(work(), dir_.path(), words);
   }
 
  private:
-  fs::path dir_;
+  TempDir dir_{"grindforce-cli-"};
 };
 
 // one suite name per area, all with the same fresh directory

@@ -2,13 +2,11 @@
 // redraw from a saved run, the message without gnuplot, the progress bar, and the report's summary.
 #include <gtest/gtest.h>
 #include <png.h>
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+#include <optional>
 #include <regex>
 #include <string>
 #include <vector>
@@ -16,16 +14,16 @@
 #include "grindforce/report/figures.hpp"
 #include "grindforce/report/report.hpp"
 #include "grindforce/sim/scenario.hpp"
+#include "support/test_support.hpp"
 
 namespace grindforce::report {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
+using grindforce::test::Outcome;
+using grindforce::test::read_text;
+using grindforce::test::run_grindforce;
+using grindforce::test::TempDir;
 
 // a decoded PNG: its size, how many pixels are not the white background, and how many of those are
 // coloured (curves and the band; axes, grid and text are grey)
@@ -56,35 +54,16 @@ PngInfo decode_png(const fs::path& path) {
   return info;
 }
 
-// runs a shell command line; its exit code, with stdout and stderr kept apart
-struct Outcome {
-  int code{-1};
-  std::string out, err;
-};
-
+// each test in a fresh directory under the system temp directory, removed afterwards; the binary runs there
 class ReportTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("grindforce-report-" + std::string(info->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  // `prefix` goes before the binary (an environment change, or a wrapper)
+  // runs `grindforce ARGS` (shell text) in the directory; `prefix` goes before it (an environment change, a wrapper)
   Outcome run(const std::string& args, const std::string& prefix = "") const {
-    const char* exe = std::getenv("GRINDFORCE_EXE");
-    if (exe == nullptr) throw std::runtime_error("GRINDFORCE_EXE is not set (ctest sets it)");
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + "'" + exe + "' " + args + " >'" + out.string() +
-                            "' 2>'" + err.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(out), read_text(err)};
+    return run_grindforce(dir_, dir_, args, prefix);
   }
-  fs::path dir_;
+
+  TempDir tmp_{"grindforce-report-"};
+  const fs::path dir_ = tmp_.path();
 };
 
 // every expected figure exists, decodes as a 1400x800 PNG and is not blank; the SVGs are SVG

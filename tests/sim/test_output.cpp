@@ -9,17 +9,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "grindforce/sim/output.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -30,37 +29,18 @@ using grindforce::sim::ControllerSpec;
 using grindforce::sim::OutputBatch;
 using grindforce::sim::Scenario;
 using grindforce::sim::Trace;
+using grindforce::test::cells_of;
+using grindforce::test::count_of;
+using grindforce::test::lines_of;
+using grindforce::test::read_bytes;
+
+// this file's temp directories are named grindforce-output-TEST-...
+struct TempDir : grindforce::test::TempDir {
+  TempDir() : grindforce::test::TempDir("grindforce-output-") {}
+};
 
 // what a never-settled settling time is
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// the lines of a text, without their newlines; a text not ending in '\n' keeps its last piece
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const auto end = text.find('\n', start);
-    if (end == std::string::npos) {
-      lines.push_back(text.substr(start));
-      break;
-    }
-    lines.push_back(text.substr(start, end - start));
-    start = end + 1;
-  }
-  return lines;
-}
-
-// the comma-separated cells of one line, empty ones included
-std::vector<std::string> cells_of(const std::string& line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  while (true) {
-    const auto comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return cells;
-    start = comma + 1;
-  }
-}
 
 // a CSV cell read back as a double; fails the test unless the whole cell is one number
 double number_of(const std::string& cell) {
@@ -192,52 +172,12 @@ class JsonObject {
   std::map<std::string, std::string> values_;
 };
 
-// how many times `needle` occurs in `text`
-std::size_t count_of(const std::string& text, std::string_view needle) {
-  std::size_t n = 0;
-  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + needle.size())) ++n;
-  return n;
-}
-
-// a directory of its own under the system temp directory, removed with everything in it
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("grindforce-output-" + std::string(info->name()) + "-" + std::to_string(++counter) + "-" +
-             std::to_string(std::hash<std::string>{}(fs::current_path().string())));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
 // the names of the entries of a directory, sorted
 std::vector<std::string> entries_of(const fs::path& dir) {
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   return names;
-}
-
-// a file's bytes, exactly
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // a hand-filled trace of awkward values: thirds, extremes, subnormals, a negative zero

@@ -7,13 +7,13 @@
 #include <fstream>
 #include <initializer_list>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "grindforce/sim/scenario.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -28,38 +28,20 @@ using grindforce::sim::builtin_scenario_text;
 using grindforce::sim::load_scenario;
 using grindforce::sim::parse_override;
 using grindforce::sim::parse_scenario;
+using grindforce::test::builtin_text;
+using grindforce::test::flat_text;
+using grindforce::test::has_all;
+using grindforce::test::line_of;
+using grindforce::test::read_bytes;
+using grindforce::test::replaced;
+
+// this file's temp directories are named grindforce-scenario-TEST-...
+struct TempDir : grindforce::test::TempDir {
+  TempDir() : grindforce::test::TempDir("grindforce-scenario-") {}
+};
 
 // the source name the error tests give their modified scenario text
 constexpr std::string_view kSource = "scenarios/bad-plant.yaml";
-
-// the YAML text of a built-in scenario; throws if there is none
-std::string builtin_text(std::string_view name) {
-  const auto text = builtin_scenario_text(name);
-  if (!text) throw std::logic_error("no built-in scenario " + std::string(name));
-  return std::string(*text);
-}
-
-// the text with its one occurrence of `from` replaced by `to`; throws unless it occurs exactly once
-std::string replaced(std::string text, std::string_view from, std::string_view to) {
-  const auto at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
-    throw std::logic_error("expected exactly one '" + std::string(from) + "' in the scenario text");
-  text.replace(at, from.size(), to);
-  return text;
-}
-
-// the 1-based line of the one occurrence of `needle` in `text`
-int line_of(const std::string& text, std::string_view needle) {
-  const auto at = text.find(needle);
-  if (at == std::string::npos) throw std::logic_error("'" + std::string(needle) + "' not in the text");
-  int line = 1;
-  for (std::size_t i = 0; i < at; ++i)
-    if (text[i] == '\n') ++line;
-  return line;
-}
-
-// the flat-surface scenario every error test modifies
-std::string flat_text() { return builtin_text("paper-6.1-flat"); }
 
 // the message of the std::invalid_argument that parsing throws; a failure when it throws nothing
 ::testing::AssertionResult parse_fails(const std::string& yaml, std::string& message,
@@ -71,14 +53,6 @@ std::string flat_text() { return builtin_text("paper-6.1-flat"); }
     return ::testing::AssertionSuccess();
   }
   return ::testing::AssertionFailure() << "parse_scenario accepted the scenario";
-}
-
-// a message holds every expected part
-::testing::AssertionResult has_all(const std::string& message, std::initializer_list<std::string_view> parts) {
-  for (const auto part : parts)
-    if (message.find(part) == std::string::npos)
-      return ::testing::AssertionFailure() << "'" << part << "' is not in the message: " << message;
-  return ::testing::AssertionSuccess();
 }
 
 // a message holds at least one of the parts
@@ -111,39 +85,6 @@ std::vector<std::string> controller_names(const Scenario& s) {
   for (const auto& c : s.controllers) names.push_back(c.name);
   return names;
 }
-
-// a file's bytes, exactly
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// a directory of its own under the system temp directory, removed with everything in it
-class TempDir {
- public:
-  TempDir() {
-    static int counter = 0;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() /
-            ("grindforce-scenario-" + std::string(info->name()) + "-" + std::to_string(++counter) + "-" +
-             std::to_string(std::hash<std::string>{}(fs::current_path().string())));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // the built-in scenarios are the paper's six, in canonical order
 TEST(ScenarioBuiltins, NamesAreThePapersSixInOrder) {
