@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "grindforce/core/gravity_identification.hpp"
+#include "grindforce/report/figures.hpp"
 #include "grindforce/sim/output.hpp"
 #include "grindforce/sim/pose_io.hpp"
 
@@ -28,6 +29,7 @@ struct CalibrateOptions {
   double torque_noise{0.002};
   double max_tilt{60.0};
   std::string truth;
+  bool plot{false};
 };
 
 // a whole file's bytes; throws naming it
@@ -77,6 +79,14 @@ int run_identify(const CalibrateOptions& o) {
   write_whole(out, sim::calibration_yaml(c));
   print_summary(c, o.poses);
   fmt::print("wrote {}\n", out);
+  // the paper's Figure 8: each pose's wrench before and after compensation, data then figure
+  if (o.plot) {
+    const std::filesystem::path dir = std::filesystem::absolute(out).parent_path();
+    const std::filesystem::path csv = dir / "calibration-wrench.csv";
+    write_whole(csv.string(), sim::calibration_wrench_csv(poses, c.params));
+    report::plot_calibration(csv, dir, std::filesystem::path(o.poses).filename().string());
+    fmt::print("wrote {} and calibration-wrench.png, .svg beside it\n", csv.string());
+  }
   return 0;
 }
 
@@ -114,6 +124,7 @@ int run_calibrate(const CalibrateOptions& o) {
   // exactly one of the three modes
   const int modes = (o.poses.empty() ? 0 : 1) + (o.synthesize > 0 ? 1 : 0) + (o.suggest > 0 ? 1 : 0);
   if (modes != 1) throw std::invalid_argument("calibrate: give exactly one of POSES.csv, --synthesize N or --suggest-poses N");
+  if (o.plot && o.poses.empty()) throw std::invalid_argument("calibrate: --plot goes with POSES.csv");
   if (o.synthesize > 0) return run_synthesize(o);
   if (o.suggest > 0) return run_suggest(o);
   return run_identify(o);
@@ -134,6 +145,9 @@ Command add_calibrate(CLI::App& app) {
   cmd->add_option("--torque-noise", o->torque_noise, "Synthetic torque noise per axis [N*m]")->capture_default_str()->type_name("NM");
   cmd->add_option("--truth", o->truth, "Calibration YAML of the tool to synthesize (default: the paper's Tables 1 and 2)");
   cmd->add_option("--max-tilt", o->max_tilt, "Tilt cone of suggested or synthetic poses [deg]")->capture_default_str()->type_name("DEG");
+  cmd->add_flag("--plot", o->plot,
+                "With POSES.csv: draw each pose's wrench before and after compensation (calibration-wrench.png/.svg, "
+                "needs gnuplot) beside the YAML");
   cmd->footer("Writes YAML keys weight_N, com_m, tilt_deg, force_bias_N, torque_bias_Nm, residual_rms {force_N,\n"
               "torque_Nm}, condition {torque_step, force_step}, poses, outliers; a bad file writes nothing.");
   return [o] { return run_calibrate(*o); };

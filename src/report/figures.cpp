@@ -68,6 +68,63 @@ void run_gnuplot(const fs::path& script) {
     throw std::runtime_error("gnuplot failed on " + path);
 }
 
+// one figure: its file stem, size and the gnuplot commands that draw it (run once per terminal)
+struct GpFigure {
+  std::string stem;
+  int width{1400}, height{800};
+  std::string commands;
+};
+
+// the files a list of figures produces: each as .png and .svg
+std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+  std::vector<fs::path> files;
+  for (const auto& f : figures)
+    for (const char* ext : {".png", ".svg"}) files.push_back(out_dir / (f.stem + ext));
+  return files;
+}
+
+// renders figures through one gnuplot script: each to a staged PNG and SVG, moved into place only
+// when gnuplot succeeds, removed otherwise
+void require_gnuplot() {
+  if (!gnuplot_available())
+    throw std::runtime_error(
+        "--plot needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
+        "(or run scripts/install-deps.sh); the run's data were written");
+}
+
+std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+  require_gnuplot();
+  const std::string stage = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
+  std::string script = "set encoding utf8\n";
+  for (const auto& f : figures) {
+    const fs::path png = out_dir / (f.stem + ".png" + stage), svg = out_dir / (f.stem + ".svg" + stage);
+    script += fmt::format(
+        "reset\nset datafile separator ','\nset grid\nset key top right box opaque\n"
+        "set terminal pngcairo size {0},{1} enhanced font 'Sans,13'\nset output {2}\n{4}\nunset multiplot\n"
+        "set terminal svg size {0},{1} dynamic enhanced font 'Sans,13'\nset output {3}\n{4}\nunset multiplot\n"
+        "unset output\n",
+        f.width, f.height, gp_quote(png), gp_quote(svg), f.commands);
+  }
+  const fs::path script_path = out_dir / ("figures.gp" + stage);
+  {
+    std::ofstream out(script_path);
+    out << script;
+    if (!out) throw std::runtime_error(script_path.string() + ": cannot write the gnuplot script");
+  }
+  const auto files = outputs_of(out_dir, figures);
+  try {
+    run_gnuplot(script_path);
+    for (const auto& target : files) fs::rename(target.string() + stage, target);
+  } catch (...) {
+    std::error_code ec;
+    for (const auto& target : files) fs::remove(target.string() + stage, ec);
+    fs::remove(script_path, ec);
+    throw;
+  }
+  fs::remove(script_path);
+  return files;
+}
+
 }  // namespace
 
 std::vector<fs::path> figure_files(const fs::path& out_dir) {
@@ -91,10 +148,7 @@ bool gnuplot_available() {
 }
 
 std::vector<fs::path> plot_runs(const FigureRequest& rq) {
-  if (!gnuplot_available())
-    throw std::runtime_error(
-        "--plot needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
-        "(or run scripts/install-deps.sh); the run's data were written");
+  require_gnuplot();
   if (rq.runs.empty()) throw std::runtime_error(rq.out_dir.string() + ": no runs to plot");
 
   // the contact transient: from just before the first touch, 1.5 s or 30 % of the run
@@ -108,65 +162,55 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
   for (const auto& tr : traces)
     for (const double v : tr.gamma) gamma_peak = std::max(gamma_peak, std::abs(v));
 
-  // one plot command per figure: the band and f_d under every controller's curve
+  // the curves of every controller, and the band and f_d under them
   const std::string first = gp_quote(rq.runs.front().trace_csv);
   auto curves = [&](const std::string& column) {
     std::string out;
     for (std::size_t i = 0; i < rq.runs.size(); ++i)
-      out += fmt::format(", \\\n  {} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title '{}' noenhanced",
-                         gp_quote(rq.runs[i].trace_csv), column, colour(rq.runs[i].label, i), rq.runs[i].label);
+      out += fmt::format("{}{} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title '{}' noenhanced",
+                         i == 0 ? "" : ", \\\n  ", gp_quote(rq.runs[i].trace_csv), column,
+                         colour(rq.runs[i].label, i), rq.runs[i].label);
     return out;
   };
   const std::string band = fmt::format(
       "{0} skip 1 using 1:($2-{1}):($2+{1}) with filledcurves fc rgb '#bfe3bf' fs solid 0.5 noborder "
-      "title '±{1} N band', \\\n  {0} skip 1 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)'",
+      "title '±{1} N band', \\\n  {0} skip 1 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)', \\\n  ",
       first, rq.band);
-  struct Figure {
-    const char* stem;
-    std::string title, ylabel, range, plot;
+  auto figure = [&](const char* stem, const char* what, const char* ylabel, const std::string& range,
+                    const std::string& plot) {
+    return GpFigure{stem, 1400, 800,
+                    fmt::format("set title '{}: {}' noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}",
+                                rq.title, what, ylabel, range, plot)};
   };
-  const Figure figures[] = {
-      {"force", "contact force", "contact force f_e [N]", "set autoscale x", band + curves("5")},
-      {"force-transient", "contact transient", "contact force f_e [N]",
-       fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi), band + curves("5")},
-      {"dx", "compensation displacement", "δx, pressing-positive [mm]", "set autoscale x",
-       curves("($8*1000)").substr(6)},
-      {"gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "set autoscale x" : "set autoscale x\nset yrange [-1:1]",
-       curves("($9*1000)").substr(6)},
+  return render(rq.out_dir,
+                {figure("force", "contact force", "contact force f_e [N]", "", band + curves("5")),
+                 figure("force-transient", "contact transient", "contact force f_e [N]",
+                        fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi), band + curves("5")),
+                 figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("($8*1000)")),
+                 figure("gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "" : "set yrange [-1:1]",
+                        curves("($9*1000)"))});
+}
+
+std::vector<fs::path> plot_calibration(const fs::path& csv, const fs::path& out_dir, const std::string& title) {
+  // four panels: force and torque, before and after compensation, against the pose
+  const std::string data = gp_quote(csv);
+  auto panel = [&](const char* what, int first_column) {
+    std::string plot;
+    const char* axes[] = {"x", "y", "z"};
+    const char* colours[] = {"#d62728", "#2ca02c", "#1f77b4"};
+    for (int i = 0; i < 3; ++i)
+      plot += fmt::format("{}{} skip 1 using 1:{} with linespoints lw 2 pt 7 ps 0.6 lc rgb '{}' title '{}_{}'",
+                          i == 0 ? "" : ", ", data, first_column + i, colours[i], what[0] == 'f' ? "F" : "M", axes[i]);
+    return plot;
   };
-
-  // the script: each figure to a staged PNG and SVG
-  const std::string stage = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
-  std::string script = "set encoding utf8\nset datafile separator ','\nset grid\nset key top right box opaque\n";
-  for (const auto& f : figures) {
-    const fs::path png = rq.out_dir / (std::string(f.stem) + ".png" + stage);
-    const fs::path svg = rq.out_dir / (std::string(f.stem) + ".svg" + stage);
-    script += fmt::format(
-        "set terminal pngcairo size 1400,800 enhanced font 'Sans,13'\nset output {}\n"
-        "set title '{}: {}' noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}\n"
-        "set terminal svg size 1400,800 dynamic enhanced font 'Sans,13'\nset output {}\nreplot\nunset output\n",
-        gp_quote(png), rq.title, f.title, f.ylabel, f.range, f.plot, gp_quote(svg));
-  }
-  const fs::path script_path = rq.out_dir / ("figures.gp" + stage);
-  {
-    std::ofstream out(script_path);
-    out << script;
-    if (!out) throw std::runtime_error(script_path.string() + ": cannot write the gnuplot script");
-  }
-
-  // render, then move every figure into place (or remove the staged ones)
-  const auto files = figure_files(rq.out_dir);
-  try {
-    run_gnuplot(script_path);
-    for (const auto& target : files) fs::rename(target.string() + stage, target);
-  } catch (...) {
-    std::error_code ec;
-    for (const auto& target : files) fs::remove(target.string() + stage, ec);
-    fs::remove(script_path, ec);
-    throw;
-  }
-  fs::remove(script_path);
-  return files;
+  const std::string commands = fmt::format(
+      "set multiplot layout 2,2 title '{0}: the wrench before and after gravity and zero-drift compensation' noenhanced\n"
+      "set xlabel 'pose'\nset ylabel 'force [N]'\nset title 'raw force'\nplot {1}\n"
+      "set title 'compensated force'\nplot {2}\n"
+      "set ylabel 'torque [N m]'\nset title 'raw torque'\nplot {3}\n"
+      "set title 'compensated torque'\nplot {4}",
+      title, panel("force", 2), panel("force", 8), panel("torque", 5), panel("torque", 11));
+  return render(out_dir, {GpFigure{"calibration-wrench", 1400, 900, commands}});
 }
 
 std::vector<fs::path> plot_saved(const fs::path& dir) {

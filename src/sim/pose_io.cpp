@@ -201,4 +201,22 @@ GravityParams parse_calibration_yaml(std::string_view text, std::string_view sou
   return p;
 }
 
+std::string calibration_wrench_csv(std::span<const GravityPose> poses, const GravityParams& params) {
+  GravityCompensator compensator;
+  compensator.configure(params);
+  std::string out(kCalibrationWrenchCsvHeader);
+  out += '\n';
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    // the raw wrench, then what compensation leaves of it
+    Wrench left;
+    if (compensator.compensate(poses[i].orientation, poses[i].wrench, left) != Status::ok)
+      throw std::invalid_argument(fmt::format("pose {}: cannot be compensated (non-finite or non-unit)", i + 1));
+    const Wrench& raw = poses[i].wrench;
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", i + 1, raw.force.x(), raw.force.y(), raw.force.z(),
+                       raw.torque.x(), raw.torque.y(), raw.torque.z(), left.force.x(), left.force.y(),
+                       left.force.z(), left.torque.x(), left.torque.y(), left.torque.z());
+  }
+  return out;
+}
+
 }  // namespace grindforce::sim

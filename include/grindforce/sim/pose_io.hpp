@@ -33,6 +33,15 @@ std::string poses_csv(std::span<const GravityPose> poses);
 //! Orientations as CSV with the header kOrientationCsvHeader.
 std::string orientations_csv(std::span<const Eigen::Quaterniond> orientations);
 
+//! The exact header of a calibration-wrench CSV (without the newline).
+inline constexpr std::string_view kCalibrationWrenchCsvHeader =
+    "pose,fx,fy,fz,mx,my,mz,fx_compensated,fy_compensated,fz_compensated,mx_compensated,my_compensated,mz_compensated";
+
+//! Each pose's raw wrench and the wrench left after compensating it with `params` (zero, up to
+//! noise, for a good calibration of contact-free poses), as CSV with kCalibrationWrenchCsvHeader;
+//! poses numbered from 1.
+std::string calibration_wrench_csv(std::span<const GravityPose> poses, const GravityParams& params);
+
 //! The calibration as YAML: weight_N, com_m (3), tilt_deg (theta1, theta2), force_bias_N (3),
 //! torque_bias_Nm (3), residual_rms {force_N (3), torque_Nm (3)}, condition {torque_step,
 //! force_step}, poses, outliers (1-based pose numbers, i.e. CSV data rows).
