@@ -43,8 +43,10 @@ std::string read_file(const std::string& path) {
   return text.str();
 }
 
-// one file written whole or not at all
+// one file written whole or not at all, its directory made if needed
 void write_whole(const std::string& path, const std::string& content) {
+  const auto dir = std::filesystem::path(path).parent_path();
+  if (!dir.empty()) ensure_directory(dir.string());
   sim::OutputBatch batch;
   batch.add(path, content);
   batch.commit();

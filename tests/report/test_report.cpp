@@ -4,10 +4,12 @@
 #include <png.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -169,6 +171,42 @@ TEST_F(ReportTest, ProgressBarOnATerminalOnly) {
   EXPECT_NE(text.find("paper-6.2-slope"), std::string::npos);
   EXPECT_NE(text.find("s left"), std::string::npos) << text.substr(0, 400);
   EXPECT_NE(text.find("/6 "), std::string::npos);
+}
+
+// calibrate --plot: the paper's Figure 8, raw and compensated wrench per pose; the compensated one
+// is the noise left after a good calibration
+TEST_F(ReportTest, CalibratePlotDrawsTheWrenchBeforeAndAfter) {
+  ASSERT_EQ(run("calibrate --synthesize 10 --seed 3 --out poses.csv").code, 0);
+  const Outcome r = run("calibrate poses.csv --out cal/calib.yaml --plot");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PngInfo png = decode_png(dir_ / "cal" / "calibration-wrench.png");
+  ASSERT_TRUE(png.ok);
+  EXPECT_EQ(png.width, 1400u);
+  EXPECT_EQ(png.height, 900u);
+  EXPECT_GT(png.coloured, 2000u);
+  EXPECT_NE(read_text(dir_ / "cal" / "calibration-wrench.svg").find("<svg"), std::string::npos);
+  // the data behind it: the raw force is newtons of weight, the compensated only noise
+  const std::string csv = read_text(dir_ / "cal" / "calibration-wrench.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line.rfind("pose,fx,fy,fz,mx,my,mz,fx_compensated", 0), 0u) << line;
+  double raw_peak = 0.0, left_peak = 0.0;
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    std::vector<double> v;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 13u);
+    for (int i = 1; i <= 3; ++i) raw_peak = std::max(raw_peak, std::abs(v[static_cast<std::size_t>(i)]));
+    for (int i = 7; i <= 9; ++i) left_peak = std::max(left_peak, std::abs(v[static_cast<std::size_t>(i)]));
+    ++rows;
+  }
+  EXPECT_EQ(rows, 10);
+  EXPECT_GT(raw_peak, 5.0);
+  EXPECT_LT(left_peak, 0.2);
+  // --plot belongs to identification only
+  EXPECT_NE(run("calibrate --synthesize 10 --plot --out p2.csv").code, 0);
 }
 
 // the summary's verdicts follow the rows
