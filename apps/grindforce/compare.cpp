@@ -37,6 +37,12 @@ int run_compare(const CompareOptions& o) {
   const auto overrides = parse_overrides(o.sets);
   std::vector<sim::Scenario> scenarios;
   for (const auto& name : names) scenarios.push_back(sim::load_scenario(name, overrides));
+  // each scenario gets a folder of its own, so names must differ
+  for (std::size_t i = 0; i < scenarios.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (scenarios[i].name == scenarios[j].name)
+        throw std::invalid_argument(fmt::format("{} and {}: both scenarios are named '{}'; compare each once", names[j],
+                                                names[i], scenarios[i].name));
   if (!o.allow_unstable)
     for (const auto& s : scenarios)
       for (const auto& c : s.controllers) refuse_unstable(s, c);
@@ -59,7 +65,7 @@ int run_compare(const CompareOptions& o) {
         files.emplace_back(dir / "trace.csv", std::move(csv));
         files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults));
         progress.advance();
-        progress.start(s.name + "/" + c.name);
+        progress.start(s.name + "/" + c.name + " done");
       });
       rows.insert(rows.end(), part.begin(), part.end());
     }

@@ -173,11 +173,11 @@ void LoopModel::validate() const {
     v::require_greater("plant.robot.natural_frequency_hz", robot_natural_frequency_hz, 0.0);
     v::require_greater("plant.robot.damping_ratio", robot_damping_ratio, 0.0);
   }
-  v::require_closed_interval("plant.robot.delay_samples", robot_delay_samples, 0.0, kMaxStates - 12.0);
+  v::require_closed_interval("plant.robot.delay_samples", robot_delay_samples, 0.0, kMaxStates - 10.0);
   v::require_at_least("sensor.cutoff_hz", sensor_cutoff_hz, 0.0);
-  v::require_closed_interval("sensor.delay_samples", sensor_delay_samples, 0.0, kMaxStates - 12.0);
+  v::require_closed_interval("sensor.delay_samples", sensor_delay_samples, 0.0, kMaxStates - 10.0);
   v::require_closed_interval("plant.robot.delay_samples + sensor.delay_samples",
-                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 12.0);
+                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 10.0);
 }
 
 StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopModel& loop) noexcept {
@@ -215,7 +215,8 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopMode
     out.poles[static_cast<std::size_t>(i)] = z(i);
     const double r = std::abs(z(i));
     if (r > radius) radius = r, dominant = z(i);
-    if (z(i).imag() > 0.0) {
+    // a complex pair, or a negative real pole (which rings at half the sample rate)
+    if (z(i).imag() > 0.0 || (z(i).imag() == 0.0 && z(i).real() < 0.0)) {
       double zeta = 0.0, freq = 0.0;
       equivalent(z(i), zeta, freq);
       if (!(zeta >= out.least_damping_ratio)) out.least_damping_ratio = zeta, out.least_damped_frequency_hz = freq;
@@ -248,7 +249,8 @@ RouthVerdict paper_routh_verdict(const ImpedanceParams& p, double ke) noexcept {
     c[3] = p.sigma * kp * ke;
     c[4] = p.sigma * ki * ke;
     degree = 4;
-    // a root at s = 0 (no integral gain) is the integrator that feeds nothing: divide it out
+    // without integral gain the constant term vanishes; its root s = 0 comes from multiplying the
+    // characteristic equation by s^2, not from the loop: divide it out
     if (c[4] == 0.0) degree = 3;
   }
   out.degree = degree;
@@ -334,13 +336,14 @@ std::optional<double> smallest_stable_damping(const ImpedanceParams& params, con
     return analyze_stability(p, loop).stable;
   };
   if (stable_at(params.b)) return params.b;
+  // the explicit integration itself diverges once ts*b/m > 2, so the search stays below that
+  const double ceiling = std::min(1000.0 * params.b, 2.0 * params.m / params.ts);
   double bad = params.b, good = params.b;
-  for (int i = 0; i < 10; ++i) {
-    good *= 2.0;
-    if (good > 1000.0 * params.b) return std::nullopt;
+  while (true) {
+    good = std::min(2.0 * good, ceiling);
     if (stable_at(good)) break;
+    if (good >= ceiling) return std::nullopt;
     bad = good;
-    if (i == 9) return std::nullopt;
   }
   while ((good - bad) > 1e-6 * good) {
     const double mid = 0.5 * (good + bad);

@@ -30,6 +30,13 @@ std::string gp_quote(const fs::path& p) {
   return out + "'";
 }
 
+// text as a gnuplot single-quoted string: quotes doubled, line breaks as spaces
+std::string gp_string(std::string_view text) {
+  std::string out = "'";
+  for (const char c : text) out += c == '\'' ? std::string("''") : std::string(1, c == '\n' ? ' ' : c);
+  return out + "'";
+}
+
 // the colour of a controller's curve: the three laws fixed, others from a palette
 std::string colour(const std::string& label, std::size_t index) {
   if (label.rfind("dpavic", 0) == 0) return "#2ca02c";
@@ -88,8 +95,8 @@ std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFi
 void require_gnuplot() {
   if (!gnuplot_available())
     throw std::runtime_error(
-        "--plot needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
-        "(or run scripts/install-deps.sh); the run's data were written");
+        "drawing figures needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
+        "(or run scripts/install-deps.sh); no figure was drawn, the data files are as written");
 }
 
 std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
@@ -167,9 +174,9 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
   auto curves = [&](const std::string& column) {
     std::string out;
     for (std::size_t i = 0; i < rq.runs.size(); ++i)
-      out += fmt::format("{}{} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title '{}' noenhanced",
+      out += fmt::format("{}{} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title {} noenhanced",
                          i == 0 ? "" : ", \\\n  ", gp_quote(rq.runs[i].trace_csv), column,
-                         colour(rq.runs[i].label, i), rq.runs[i].label);
+                         colour(rq.runs[i].label, i), gp_string(rq.runs[i].label));
     return out;
   };
   const std::string band = fmt::format(
@@ -179,13 +186,13 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
   auto figure = [&](const char* stem, const char* what, const char* ylabel, const std::string& range,
                     const std::string& plot) {
     return GpFigure{stem, 1400, 800,
-                    fmt::format("set title '{}: {}' noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}",
-                                rq.title, what, ylabel, range, plot)};
+                    fmt::format("set title {} noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}",
+                                gp_string(rq.title + ": " + what), ylabel, range, plot)};
   };
   return render(rq.out_dir,
                 {figure("force", "contact force", "contact force f_e [N]", "", band + curves("5")),
                  figure("force-transient", "contact transient", "contact force f_e [N]",
-                        fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi), band + curves("5")),
+                        zoom_hi > zoom_lo ? fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi) : "", band + curves("5")),
                  figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("($8*1000)")),
                  figure("gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "" : "set yrange [-1:1]",
                         curves("($9*1000)"))});
@@ -204,12 +211,12 @@ std::vector<fs::path> plot_calibration(const fs::path& csv, const fs::path& out_
     return plot;
   };
   const std::string commands = fmt::format(
-      "set multiplot layout 2,2 title '{0}: the wrench before and after gravity and zero-drift compensation' noenhanced\n"
+      "set multiplot layout 2,2 title {0} noenhanced\n"
       "set xlabel 'pose'\nset ylabel 'force [N]'\nset title 'raw force'\nplot {1}\n"
       "set title 'compensated force'\nplot {2}\n"
       "set ylabel 'torque [N m]'\nset title 'raw torque'\nplot {3}\n"
       "set title 'compensated torque'\nplot {4}",
-      title, panel("force", 2), panel("force", 8), panel("torque", 5), panel("torque", 11));
+      gp_string(title + ": the wrench before and after gravity and zero-drift compensation"), panel("force", 2), panel("force", 8), panel("torque", 5), panel("torque", 11));
   return render(out_dir, {GpFigure{"calibration-wrench", 1400, 900, commands}});
 }
 

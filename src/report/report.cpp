@@ -81,9 +81,11 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
       {"stiffness disturbance", disturbance},
       {"sensor", sensor.model == sim::SensorModelKind::ideal
                      ? std::string("ideal")
-                     : fmt::format("noise {:g} N, bias {:g} N, {} bits over ±{:g} N, low-pass {:g} Hz, {} samples of "
-                                   "delay, seed {}",
-                                   sensor.noise_std, sensor.bias, sensor.bits, sensor.range, sensor.cutoff_hz,
+                     : fmt::format("noise {:g} N, bias {:g} N, {}, low-pass {}, {} samples of delay, seed {}",
+                                   sensor.noise_std, sensor.bias,
+                                   sensor.bits > 0 ? fmt::format("{} bits over ±{:g} N", sensor.bits, sensor.range)
+                                                   : std::string("no quantisation"),
+                                   sensor.cutoff_hz > 0.0 ? fmt::format("{:g} Hz", sensor.cutoff_hz) : std::string("off"),
                                    sensor.delay_samples, s.seed)},
   };
 }
@@ -96,7 +98,8 @@ std::vector<std::vector<std::string>> controller_rows(const sim::Scenario& s) {
     const bool adaptive = p.law != ImpedanceLaw::cic, dp = p.law == ImpedanceLaw::dpavic;
     rows.push_back({c.name, std::string(to_string(p.law)), g(p.m), g(p.b), g(p.k), adaptive ? g(p.sigma) : "",
                     dp ? g(p.kp) : "", dp ? g(p.kd) : "", dp ? g(p.ki) : "",
-                    p.use_ntd ? fmt::format("r = {:g}, h = {:g}", p.r, p.h) : "off"});
+                    p.use_ntd ? fmt::format("r = {:g}, h = {:g}", p.r, p.h) : "off",
+                    adaptive ? (p.adaptation == DampingAdaptation::product ? "product" : "literal λ") : ""});
   }
   return rows;
 }
@@ -151,10 +154,17 @@ std::vector<Block> document(const ReportInput& in) {
     }
     doc.push_back(heading(3, "Plant and parameters"));
     doc.push_back(table({"", ""}, plant_rows(s)));
-    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "NTD"},
+    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "NTD", "adaptation"},
                         controller_rows(s)));
   }
   return doc;
+}
+
+// a Markdown table cell: a bar would end the cell
+std::string md_cell(const std::string& s) {
+  std::string out;
+  for (const char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
 }
 
 std::string html_escape(std::string_view s) {
@@ -193,21 +203,25 @@ std::vector<Finding> summarize(const ReportInput& in) {
       out.push_back({s.name, "DPAVIC overshoots less than CIC", dpavic->metrics.overshoot_pct < cic->metrics.overshoot_pct,
                      fmt::format("ours {:.2f} % against {:.2f} %", dpavic->metrics.overshoot_pct, cic->metrics.overshoot_pct)});
     // the full ordering
+    // an ordering holds only where each figure exceeds the next by 10 %: closer is a tie, which
+    // sensor noise alone can turn either way
+    auto clearly_above = [](double x, double y) { return x > 1.1 * y; };
     if (cic && avic && dpavic && avic->paper_overshoot_pct) {
       const double c = cic->metrics.overshoot_pct, a = avic->metrics.overshoot_pct, d = dpavic->metrics.overshoot_pct;
-      out.push_back({s.name, "overshoot CIC > AVIC > DPAVIC", c > a && a > d,
+      out.push_back({s.name, "overshoot CIC > AVIC > DPAVIC", clearly_above(c, a) && clearly_above(a, d),
                      fmt::format("ours CIC {:.2f} %, AVIC {:.2f} %, DPAVIC {:.2f} %", c, a, d)});
     }
     if (cic && avic && dpavic && avic->paper_error_N) {
       const double c = cic->metrics.max_abs_error, a = avic->metrics.max_abs_error, d = dpavic->metrics.max_abs_error;
-      out.push_back({s.name, "force error CIC > AVIC > DPAVIC", c > a && a > d,
-                     fmt::format("ours CIC {:.3f} N, AVIC {:.3f} N, DPAVIC {:.3f} N", c, a, d)});
+      out.push_back({s.name, "force error CIC > AVIC > DPAVIC (each by more than 10 %)",
+                     clearly_above(c, a) && clearly_above(a, d),
+                     fmt::format("ours CIC {:.4f} N, AVIC {:.4f} N, DPAVIC {:.4f} N", c, a, d)});
     }
     // DPAVIC in the band
     if (dpavic && dpavic->paper_error_N) {
       const bool in_band = dpavic->metrics.settled && dpavic->metrics.max_abs_error <= s.metrics.band;
       out.push_back({s.name, fmt::format("DPAVIC stays within ±{:g} N", s.metrics.band), in_band,
-                     fmt::format("ours max |error| {:.3f} N after settling", dpavic->metrics.max_abs_error)});
+                     fmt::format("ours max |error| {:.3f} N over the steady window", dpavic->metrics.max_abs_error)});
     }
     // the NTD against the plain step, step by step
     for (const auto& [label, plain] : rows) {
@@ -240,7 +254,7 @@ std::string report_markdown(const ReportInput& in) {
         out += "\n";
         for (const auto& r : b.rows) {
           out += "|";
-          for (const auto& c : r) out += " " + c + " |";
+          for (const auto& c : r) out.append(" ").append(md_cell(c)).append(" |");
           out += "\n";
         }
         out += "\n";

@@ -13,12 +13,8 @@
 #include <system_error>
 
 namespace grindforce::sim {
-namespace {
-
-// a JSON number, or null for NaN and infinities
 std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
 
-// a JSON string with the characters JSON requires escaped
 std::string json_string(std::string_view s) {
   std::string out = "\"";
   for (const char ch : s) {
@@ -34,6 +30,8 @@ std::string json_string(std::string_view s) {
   }
   return out + "\"";
 }
+
+namespace {
 
 std::string step_json(const StepMetrics& m, std::string_view indent) {
   return fmt::format(
@@ -193,6 +191,9 @@ OutputBatch::~OutputBatch() {
 }
 
 void OutputBatch::add(const std::filesystem::path& path, std::string_view content) {
+  // one target, one content
+  for (const auto& [temp, target] : staged_)
+    if (target == path) throw std::runtime_error(path.string() + ": staged twice in one batch");
   // stage beside the target, so the final rename stays on one file system
   const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", static_cast<long>(::getpid()));
   std::FILE* f = std::fopen(temp.c_str(), "wb");

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -316,6 +317,18 @@ void Scenario::validate() const {
   }
   metrics.validate();
   if (controllers.empty()) throw std::invalid_argument("controllers: at least one controller is required");
+  // names become output folders: plain, portable file names only
+  auto check_name = [](const std::string& key, const std::string& value) {
+    const bool plain = !value.empty() && value != "." && value != ".." &&
+                       std::all_of(value.begin(), value.end(), [](char c) {
+                         return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+                       });
+    if (!plain)
+      throw std::invalid_argument(key + " = '" + value +
+                                  "' is not a plain name: use letters, digits, '.', '_' and '-' (it names output folders)");
+  };
+  check_name("name", name);
+  for (const auto& c : controllers) check_name("controllers." + c.name, c.name);
   for (const auto& c : controllers) c.params.validate("controllers." + c.name);
 }
 

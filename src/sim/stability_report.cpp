@@ -2,13 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "grindforce/sim/output.hpp"
 
 namespace grindforce::sim {
 namespace {
 
-std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
-std::string json_number(const std::optional<double>& v) { return v ? json_number(*v) : "null"; }
+std::string json_number(const std::optional<double>& v) { return v ? sim::json_number(*v) : "null"; }
 
 // the change to suggest for an unstable loop, as text
 std::string nearest_change(const StabilityReport& r) {
@@ -42,6 +45,7 @@ StabilityReport stability_report(const Scenario& scenario, const ControllerSpec&
   p.ts = scenario.sample_time;
   StabilityReport r;
   r.controller = controller.name;
+  r.adaptation = controller.params.adaptation;
   r.stiffness = loop.stiffness;
   r.search_lo = lo;
   r.search_hi = hi;
@@ -57,18 +61,48 @@ StabilityReport stability_report(const Scenario& scenario, const ControllerSpec&
   return r;
 }
 
+std::pair<double, double> stiffness_extremes(const Scenario& s) {
+  const EnvironmentParams& env = s.plant.environment;
+  const double k = env.stiffness;
+  switch (env.disturbance.kind) {
+    case DisturbanceKind::none: return {k, k};
+    case DisturbanceKind::step: return {std::min(k, k + env.disturbance.delta), std::max(k, k + env.disturbance.delta)};
+    case DisturbanceKind::sinusoid:
+      return {k - std::abs(env.disturbance.amplitude), k + std::abs(env.disturbance.amplitude)};
+  }
+  return {k, k};
+}
+
 std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller) {
-  const LoopModel loop = loop_model(scenario);
-  loop.validate();
+  LoopModel loop = loop_model(scenario);
+  // a loop too large for the fixed-size analysis cannot be judged: say so rather than guess
+  try {
+    loop.validate();
+  } catch (const std::invalid_argument& e) {
+    return fmt::format("{}: the stability of controller '{}' cannot be checked ({}). Use --allow-unstable to run it "
+                       "unchecked.",
+                       scenario.name, controller.name, e.what());
+  }
+  // the literal lambda form is nonlinear in Gamma: its linearisation at rest decides nothing
+  if (controller.params.adaptation == DampingAdaptation::literal_lambda) return std::nullopt;
   ImpedanceParams p = controller.params;
   p.ts = scenario.sample_time;
-  if (analyze_stability(p, loop).stable) return std::nullopt;
-  const double k = loop.stiffness;
-  const StabilityReport r = stability_report(scenario, controller, k / 100.0, k * 100.0);
-  return fmt::format(
-      "{}: controller '{}' is unstable on this plant (spectral radius {:.6f} >= 1 at k_e = {} N/m); "
-      "{}. Use --allow-unstable to run it anyway.",
-      scenario.name, controller.name, r.verdict.spectral_radius, k, nearest_change(r));
+  // the nominal stiffness, and the extremes a stiffness disturbance reaches
+  const auto [k_min, k_max] = stiffness_extremes(scenario);
+  for (const double k : {loop.stiffness, k_min, k_max}) {
+    loop.stiffness = k;
+    if (analyze_stability(p, loop).stable) continue;
+    Scenario at = scenario;
+    at.plant.environment.stiffness = k;
+    at.plant.environment.disturbance = StiffnessDisturbance{};
+    const StabilityReport r = stability_report(at, controller, k / 100.0, k * 100.0);
+    return fmt::format(
+        "{}: controller '{}' is unstable on this plant (spectral radius {:.6f} >= 1 at k_e = {} N/m{}); "
+        "{}. Use --allow-unstable to run it anyway.",
+        scenario.name, controller.name, r.verdict.spectral_radius, k,
+        k == scenario.plant.environment.stiffness ? "" : ", which the stiffness disturbance reaches", nearest_change(r));
+  }
+  return std::nullopt;
 }
 
 std::string stability_text(const Scenario& scenario, const std::vector<StabilityReport>& reports) {
@@ -77,8 +111,11 @@ std::string stability_text(const Scenario& scenario, const std::vector<Stability
                                 scenario.sample_time);
   for (const auto& r : reports) {
     const StabilityVerdict& v = r.verdict;
-    out += fmt::format("\n  {}: {} (exact discrete test: spectral radius {:.6f}, {} states)\n", r.controller,
-                       v.stable ? "STABLE" : "UNSTABLE", v.spectral_radius, v.states);
+    const bool literal = r.adaptation == DampingAdaptation::literal_lambda;
+    out += fmt::format("\n  {}: {} ({}: spectral radius {:.6f}, {} states)\n", r.controller,
+                       v.stable ? "STABLE" : "UNSTABLE",
+                       literal ? "literal-lambda form, linearised at Gamma = 0 only: approximate" : "exact discrete test",
+                       v.spectral_radius, v.states);
     out += fmt::format("    dominant pole: z = {:.6f}{:+.6f}i, {:.3f} Hz, damping ratio {:.3f}, ",
                        v.dominant_pole.real(), v.dominant_pole.imag(), v.dominant_frequency_hz, v.dominant_damping_ratio);
     out += std::isfinite(v.slowest_time_constant_s)
@@ -106,12 +143,13 @@ std::string stability_json(const Scenario& scenario, const std::vector<Stability
     const std::string margin =
         r.margin ? fmt::format("[{}, {}]", json_number(r.margin->lo), json_number(r.margin->hi)) : "null";
     out += fmt::format(
-        "{}\n  {{\"scenario\": \"{}\", \"controller\": \"{}\", \"stable\": {}, \"spectral_radius\": {}, "
+        "{}\n  {{\"scenario\": {}, \"controller\": {}, \"stable\": {}, \"exact\": {}, \"spectral_radius\": {}, "
         "\"states\": {}, \"dominant_damping_ratio\": {}, \"dominant_frequency_hz\": {}, "
         "\"least_damping_ratio\": {}, \"least_damped_frequency_hz\": {}, "
         "\"slowest_time_constant_s\": {}, \"stiffness_N_per_m\": {}, \"stiffness_margin_N_per_m\": {}, "
         "\"routh_stable\": {}, \"largest_stable_sigma\": {}, \"smallest_stable_damping\": {}}}",
-        i == 0 ? "" : ",", scenario.name, r.controller, v.stable ? "true" : "false", json_number(v.spectral_radius),
+        i == 0 ? "" : ",", json_string(scenario.name), json_string(r.controller), v.stable ? "true" : "false",
+        r.adaptation == DampingAdaptation::literal_lambda ? "false" : "true", json_number(v.spectral_radius),
         v.states, json_number(v.dominant_damping_ratio), json_number(v.dominant_frequency_hz),
         json_number(v.least_damping_ratio), json_number(v.least_damped_frequency_hz),
         json_number(v.slowest_time_constant_s), json_number(r.stiffness), margin, r.routh.stable ? "true" : "false",

@@ -218,6 +218,15 @@ TEST_F(CliCompare, BadScenarioAmongGoodOnesWritesNothing) {
   EXPECT_EQ(r.out.find("## paper-2-ntd"), std::string::npos);
 }
 
+// the same scenario twice would share its output folders: refused before anything is written
+TEST_F(CliCompare, SameScenarioTwiceIsRefused) {
+  const fs::path out = at("dup");
+  const Outcome r = run({"compare", "paper-2-ntd", "paper-2-ntd", "--out", out.string()});
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has_all(r.err, {"paper-2-ntd", "both scenarios are named"}));
+  EXPECT_TRUE(absent_or_empty(out));
+}
+
 // every kind of bad input fails, names the file, the key and the problem, and writes nothing
 TEST_F(CliErrors, BadScenarioFailsWithoutOutput) {
   struct Case {

@@ -124,6 +124,15 @@ TEST(Stability, DominantPoleMatchesTheContinuousSecondOrder) {
   EXPECT_NEAR(v.slowest_time_constant_s, 1.0 / (zeta * wn), 0.05 / (zeta * wn));
 }
 
+// a negative real pole rings at half the sample rate: it counts as the least-damped oscillation
+TEST(Stability, NegativeRealPoleIsAnOscillation) {
+  const StabilityVerdict v = analyze_stability(ImpedanceParams::cic(1.0, 1990.0, 50.0), ideal_loop(20.0));
+  ASSERT_TRUE(v.stable);
+  ASSERT_TRUE(std::isfinite(v.least_damping_ratio));
+  EXPECT_LT(v.least_damping_ratio, 0.01);
+  EXPECT_NEAR(v.least_damped_frequency_hz, 500.0, 5.0);
+}
+
 // the paper's Routh approximation: it recovers AVIC's sigma < ts b/m, and knows nothing of delay
 TEST(Stability, PaperRouthApproximation) {
   const double bound = 0.001 * 8.0 / 1.0;

@@ -233,6 +233,9 @@ TEST(ReportSummary, FindingsFollowTheFigures) {
   };
   EXPECT_TRUE(holds("overshoot CIC > AVIC > DPAVIC"));
   EXPECT_TRUE(holds("DPAVIC stays within ±0.2 N"));
+  // a difference within 10 % is a tie, not an ordering
+  in.rows[1].metrics.overshoot_pct = 2.1;
+  EXPECT_FALSE(holds("overshoot CIC > AVIC > DPAVIC"));
   in.rows[1].metrics.overshoot_pct = 40.0;
   in.rows[2].metrics.max_abs_error = 0.3;
   EXPECT_FALSE(holds("overshoot CIC > AVIC > DPAVIC"));

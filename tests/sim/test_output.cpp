@@ -474,4 +474,15 @@ TEST(OutputBatchFiles, DirectoryTargetIsRefusedBeforeAnyRename) {
   EXPECT_EQ(entries_of(dir.path()).size(), 1u);
 }
 
+// one target cannot be staged twice in a batch
+TEST(OutputBatchFiles, SameTargetTwiceIsRefused) {
+  const TempDir dir;
+  {
+    OutputBatch batch;
+    batch.add(dir.path() / "a.csv", "1\n");
+    EXPECT_THROW(batch.add(dir.path() / "a.csv", "2\n"), std::runtime_error);
+  }
+  EXPECT_TRUE(entries_of(dir.path()).empty());
+}
+
 }  // namespace

@@ -671,3 +671,20 @@ TEST(ScenarioLoad, DirectoryIsNotAScenario) {
 }
 
 }  // namespace
+
+namespace {
+
+// names become output folders, so only plain file names pass
+TEST(ScenarioErrors, NamesMustBePlainFileNames) {
+  for (const char* bad : {"\"../../escaped\"", "\"my run\"", "\"..\"", "\"a/b\""}) {
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), "name: paper-6.1-flat\n", std::string("name: ") + bad + "\n"), message))
+        << bad;
+    EXPECT_TRUE(has_all(message, {kSource, "not a plain name"})) << message;
+  }
+  std::string message;
+  ASSERT_TRUE(parse_fails(replaced(flat_text(), "  cic:\n", "  \"c i c\":\n    law: cic\n"), message));
+  EXPECT_TRUE(has_all(message, {kSource, "controllers.c i c", "not a plain name"})) << message;
+}
+
+}  // namespace

@@ -115,5 +115,27 @@ TEST(StabilityAgreement, BuiltinScenariosAreStable) {
   EXPECT_NE(refusal->find("largest stable sigma"), std::string::npos) << *refusal;
 }
 
+// the refusal also checks the stiffness a disturbance reaches, says when a loop is too large to
+// check, and leaves the literal-lambda form (which the linearisation at rest cannot judge) alone
+TEST(StabilityAgreement, RefusalCoversDisturbanceSizeAndForm) {
+  const Scenario calm = load_scenario("paper-5-stiffness");
+  EXPECT_FALSE(stability_refusal(calm, *calm.find_controller("dpavic")).has_value());
+  const Scenario jump = load_scenario("paper-5-stiffness", {{"plant.environment.disturbance.kind", "step"},
+                                                            {"plant.environment.disturbance.delta", "20000"}});
+  const auto refusal = stability_refusal(jump, *jump.find_controller("dpavic"));
+  ASSERT_TRUE(refusal.has_value());
+  EXPECT_NE(refusal->find("22000"), std::string::npos) << *refusal;
+  EXPECT_NE(refusal->find("disturbance"), std::string::npos) << *refusal;
+  const Scenario late = load_scenario("paper-6.1-flat", {{"plant.robot.delay_samples", "40"}});
+  const auto unchecked = stability_refusal(late, *late.find_controller("cic"));
+  ASSERT_TRUE(unchecked.has_value());
+  EXPECT_NE(unchecked->find("cannot be checked"), std::string::npos) << *unchecked;
+  const Scenario literal = load_scenario(
+      "paper-6.1-flat", {{"plant.environment.stiffness", "20000"}, {"controllers.dpavic.adaptation", "literal_lambda"}});
+  EXPECT_FALSE(stability_refusal(literal, *literal.find_controller("dpavic")).has_value());
+  const auto report = stability_report(literal, *literal.find_controller("dpavic"), 10.0, 1e5);
+  EXPECT_NE(stability_json(literal, {report}).find("\"exact\": false"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace grindforce::sim

@@ -9,8 +9,12 @@
 //! delay, all sampled in the simulator's order. Around any equilibrium this is a linear
 //! time-invariant discrete system s(k+1) = A s(k); it is stable exactly when every eigenvalue of A
 //! lies inside the unit circle. The NTD is a prefilter outside the loop and does not enter A.
-//! States that feed nothing but themselves (CIC's Gamma, AVIC's integral, a zero-gain derivative
-//! memory) are not part of the loop and are removed before the eigenvalues are taken.
+//! Only the states a law uses are built (CIC has no Gamma, AVIC no integral); of those, a state that
+//! feeds nothing but itself (an integral with ki = 0, a derivative memory with kd = 0) is not part
+//! of the loop and is removed before the eigenvalues are taken.
+//! Accuracy: the eigenvalues are taken without balancing; for stiff contact with high kd and several
+//! samples of delay the spectral radius can be off by about 1e-4, so a radius within 1e-3 of 1 is
+//! a marginal verdict.
 //! The literal-lambda option is analysed as its linearisation at rest (dx' = 0, Gamma = 0), where
 //! the adaptation has no first-order effect.
 
@@ -34,7 +38,8 @@ struct LoopModel {
   double sensor_cutoff_hz{0.0};      //!< sensor low-pass cutoff [Hz]; 0 = none
   int sensor_delay_samples{0};       //!< sensor delay [samples]; >= 0
 
-  //! Largest loop the analysis handles [states]; delays cost one state per sample.
+  //! Largest loop the analysis handles [states]: 10 for the law and the plant, plus one per sample
+  //! of robot and sensor delay (so at most 30 delay samples in all).
   static constexpr int kMaxStates = 40;
 
   //! Throws std::invalid_argument naming the field, the value and the allowed range.
@@ -52,7 +57,8 @@ struct StabilityVerdict {
   double dominant_damping_ratio{0.0};
   //! equivalent continuous natural frequency |s|/(2 pi) of the dominant pole [Hz]
   double dominant_frequency_hz{0.0};
-  //! the smallest equivalent damping ratio among the oscillatory poles [-]; NaN when all are real
+  //! the smallest equivalent damping ratio among the oscillatory poles (complex pairs and negative
+  //! real poles, which ring at half the sample rate) [-]; NaN when there are none
   double least_damping_ratio{0.0};
   //! the natural frequency of that least-damped pole [Hz]; NaN when all are real
   double least_damped_frequency_hz{0.0};
@@ -62,8 +68,10 @@ struct StabilityVerdict {
   std::array<std::complex<double>, LoopModel::kMaxStates> poles{};
 };
 
-//! The exact verdict. Real-time safe (fixed-size storage, no allocation, no exceptions); the
-//! inputs must have been validated. A loop larger than kMaxStates gives spectral_radius = NaN.
+//! The exact verdict. Real-time safe (fixed-size storage, no allocation, no exceptions), but it
+//! needs about 100 KB of stack for its fixed-size eigen-solver: give a real-time thread that runs it
+//! at least 256 KB. The inputs must have been validated. A loop larger than kMaxStates gives
+//! spectral_radius = NaN.
 StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopModel& loop) noexcept;
 
 //! The paper's approximation (Eq. 27-31), re-derived for the law as it runs: the adaptation's sum of
@@ -97,8 +105,9 @@ std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params,
 //! found by bisection to 1e-6 relative; std::nullopt when even the smallest tried is unstable.
 std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopModel& loop);
 
-//! The smallest damping b >= params.b (up to 1000 times it) for which the loop is stable;
-//! std::nullopt when none is.
+//! The smallest damping b >= params.b for which the loop is stable, searched by doubling then
+//! bisection up to min(1000 b, 2 m/ts) (beyond 2 m/ts the explicit integration itself diverges);
+//! std::nullopt when none is. Assumes stability is monotone in b over that range.
 std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopModel& loop);
 
 }  // namespace grindforce

@@ -15,6 +15,11 @@
 
 namespace grindforce::sim {
 
+//! A JSON number, or null for NaN and the infinities.
+std::string json_number(double v);
+//! A JSON string literal, quoted, with the characters JSON requires escaped.
+std::string json_string(std::string_view s);
+
 //! The exact header line of trace.csv (without the newline).
 inline constexpr std::string_view kTraceCsvHeader =
     "t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma";
@@ -65,7 +70,8 @@ class OutputBatch {
   OutputBatch& operator=(const OutputBatch&) = delete;
   //! Removes staged files that were never committed.
   ~OutputBatch();
-  //! Stages `content` for `path`; throws std::runtime_error naming the path if it cannot be written.
+  //! Stages `content` for `path`; throws std::runtime_error naming the path if it cannot be written
+  //! or is already staged in this batch.
   void add(const std::filesystem::path& path, std::string_view content);
   //! Renames every staged file into place; throws std::runtime_error naming the path on failure.
   void commit();

@@ -18,6 +18,8 @@ LoopModel loop_model(const Scenario& scenario);
 //! Everything `grindforce stability` reports for one controller.
 struct StabilityReport {
   std::string controller;           //!< controller name
+  //! the adaptation form; the verdict is exact for the product form, approximate for literal_lambda
+  DampingAdaptation adaptation{DampingAdaptation::product};
   StabilityVerdict verdict{};       //!< the exact discrete verdict at the nominal stiffness
   RouthVerdict routh{};             //!< the paper's approximation at the nominal stiffness
   double stiffness{0.0};            //!< the nominal stiffness [N/m]
@@ -31,14 +33,20 @@ struct StabilityReport {
 //! The report for one controller, searching the stiffness margin over [lo, hi] N/m.
 StabilityReport stability_report(const Scenario& scenario, const ControllerSpec& controller, double lo, double hi);
 
-//! std::nullopt when the nominal loop is stable; otherwise the message that refuses to run it,
-//! with the spectral radius and the nearest stable change.
+//! The lowest and the highest contact stiffness the scenario's disturbance reaches [N/m].
+std::pair<double, double> stiffness_extremes(const Scenario& scenario);
+
+//! std::nullopt when the loop is stable at the nominal stiffness and at the extremes a stiffness
+//! disturbance reaches; otherwise the message that refuses to run it, with the spectral radius and
+//! the nearest stable change. A loop too large to analyse is refused as unchecked; the
+//! literal-lambda form, whose linearisation at rest decides nothing, is never refused.
 std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller);
 
 //! A human-readable block per report.
 std::string stability_text(const Scenario& scenario, const std::vector<StabilityReport>& reports);
 
-//! A JSON array with an object per report: controller, stable, spectral_radius, states,
+//! A JSON array with an object per report: scenario, controller, stable, exact (false for the
+//! literal-lambda form), spectral_radius, states,
 //! dominant_damping_ratio, dominant_frequency_hz, least_damping_ratio, least_damped_frequency_hz,
 //! slowest_time_constant_s,
 //! stiffness_margin_N_per_m ([lo, hi] or null), routh_stable, largest_stable_sigma,
