@@ -6,3 +6,8 @@ grindforce_set_warnings(grindforce_bench)
 
 # gravity compensation (issue 3)
 target_sources(grindforce_bench PRIVATE bench_gravity.cpp)
+
+# the Panda arm (issue 5)
+if(GRINDFORCE_WITH_MUJOCO)
+  target_sources(grindforce_bench PRIVATE bench_panda.cpp)
+endif()

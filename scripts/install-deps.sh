@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox libpng-dev
+  libmujoco-dev libqhull-dev liborocos-kdl-dev
 )
 
 missing=()

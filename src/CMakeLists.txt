@@ -19,7 +19,8 @@ grindforce_set_warnings(grindforce_core)
 
 # the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
 set(GRINDFORCE_SCENARIOS
-  paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature)
+  paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature
+  panda-6.1-flat panda-6.2-slope)
 set(scenario_files "")
 foreach(name IN LISTS GRINDFORCE_SCENARIOS)
   list(APPEND scenario_files ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
@@ -42,10 +43,19 @@ add_library(grindforce_sim
   sim/stability_report.cpp
   sim/sensor_gravity.cpp
   sim/pose_io.cpp
+  sim/panda_model.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
 target_link_libraries(grindforce_sim PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
+# the arm in MuJoCo, or a stand-in that says the build has none
+if(GRINDFORCE_WITH_MUJOCO)
+  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp)
+  target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)
+  target_compile_definitions(grindforce_sim PUBLIC GRINDFORCE_WITH_MUJOCO=1)
+else()
+  target_sources(grindforce_sim PRIVATE sim/panda_unavailable.cpp)
+endif()
 grindforce_set_warnings(grindforce_sim)
 
 # grindforce::grindforce: everything a user links against

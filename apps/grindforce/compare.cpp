@@ -63,6 +63,11 @@ int run_compare(const CompareOptions& o) {
         std::string csv;
         sim::append_trace_csv(trace, csv);
         files.emplace_back(dir / "trace.csv", std::move(csv));
+        if (!trace.arm.empty()) {
+          std::string joints;
+          sim::append_joints_csv(trace, joints);
+          files.emplace_back(dir / "joints.csv", std::move(joints));
+        }
         files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults));
         progress.advance();
         progress.start(s.name + "/" + c.name + " done");

@@ -40,6 +40,11 @@ int run_simulate(const SimulateOptions& o) {
   sim::OutputBatch batch;
   batch.add(std::filesystem::path(o.out) / "trace.csv", csv);
   batch.add(std::filesystem::path(o.out) / "metrics.json", sim::metrics_json(scenario, *controller, steps, trace.faults));
+  if (!trace.arm.empty()) {
+    std::string joints;
+    sim::append_joints_csv(trace, joints);
+    batch.add(std::filesystem::path(o.out) / "joints.csv", joints);
+  }
   batch.commit();
 
   // a short summary
@@ -48,7 +53,7 @@ int run_simulate(const SimulateOptions& o) {
              scenario.name, controller->name, trace.size(), m.overshoot_pct,
              m.settled ? fmt::format("{:.3f} s", m.settling_time) : std::string("never"), m.max_abs_error,
              m.rms_error, trace.faults > 0 ? fmt::format(", {} faulty samples", trace.faults) : "");
-  fmt::print("wrote {}/trace.csv and {}/metrics.json\n", o.out, o.out);
+  fmt::print("wrote {}/trace.csv{} and {}/metrics.json\n", o.out, trace.arm.empty() ? "" : ", joints.csv", o.out);
   // the figures, from the data just written
   if (o.plot) {
     report::plot_runs({scenario.name, {{controller->name, std::filesystem::path(o.out) / "trace.csv"}},

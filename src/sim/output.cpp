@@ -79,6 +79,29 @@ void append_trace_csv(const Trace& tr, std::string& out) {
   out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
+void append_joints_csv(const Trace& tr, std::string& out) {
+  // the header: time, joints, velocities, torques, then the tool's pose
+  std::string header = "t";
+  for (const char* name : {"q", "qd", "tau"})
+    for (int j = 1; j <= kPandaJoints; ++j) header.append(",").append(name).append(std::to_string(j));
+  header += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz\n";
+  constexpr std::size_t kMaxRow = (1 + 3 * kPandaJoints + 7) * 25;
+  const std::size_t start = out.size();
+  out.resize(start + header.size() + tr.arm.size() * kMaxRow);
+  char* p = std::copy(header.begin(), header.end(), out.data() + start);
+  char* const end = out.data() + out.size();
+  // one row per sample, shortest round-trip decimals
+  for (std::size_t k = 0; k < tr.arm.size(); ++k) {
+    const ArmSample& a = tr.arm[k];
+    p = std::to_chars(p, end, tr.t[k]).ptr;
+    for (const auto* v : {&a.q, &a.qd, &a.tau})
+      for (double x : *v) *p++ = ',', p = std::to_chars(p, end, x).ptr;
+    for (double x : a.tool) *p++ = ',', p = std::to_chars(p, end, x).ptr;
+    *p++ = '\n';
+  }
+  out.resize(static_cast<std::size_t>(p - out.data()));
+}
+
 Trace read_trace_csv(const std::filesystem::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) throw std::runtime_error(path.string() + ": cannot read");

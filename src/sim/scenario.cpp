@@ -304,6 +304,7 @@ void Scenario::validate() const {
   v::require_finite("force.step_value", force.step_value);
   v::require_at_least("plant.gap", plant.gap, 0.0);
   plant.robot.validate("plant.robot");
+  plant.panda.validate("plant.panda");
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
   sensor.gravity.validate("sensor.gravity");
@@ -330,6 +331,14 @@ void Scenario::validate() const {
   check_name("name", name);
   for (const auto& c : controllers) check_name("controllers." + c.name, c.name);
   for (const auto& c : controllers) c.params.validate("controllers." + c.name);
+}
+
+void PandaPlantParams::validate(std::string_view prefix) const {
+  namespace v = grindforce::validation;
+  const std::string p = std::string(prefix) + ".";
+  for (double x : path_start) v::require_finite(p + "path_start", x);
+  v::require_closed_interval(p + "friction_ratio", friction_ratio, 0.0, 1.0);
+  v::require_closed_interval(p + "physics_substeps", physics_substeps, 1.0, 20.0);
 }
 
 Override parse_override(std::string_view text) {
@@ -364,6 +373,17 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   s.force.desired = in.number("force.desired");
   s.force.step_time = in.number("force.step_time", s.force.step_time);
   s.force.step_value = in.number("force.step_value", s.force.desired);
+
+  // the plant model: the 1-D plant, or the Panda arm and its parameters
+  s.plant.model = static_cast<PlantModel>(in.choice("plant.model", {"1d", "panda"}, 0));
+  PandaPlantParams& panda = s.plant.panda;
+  if (in.has("plant.panda.path_start")) {
+    const auto start = in.numbers("plant.panda.path_start");
+    if (start.size() != 3) in.fail("plant.panda.path_start", "expected a list of 3 numbers [x, y, z]");
+    std::copy(start.begin(), start.end(), panda.path_start.begin());
+  }
+  panda.friction_ratio = in.number("plant.panda.friction_ratio", panda.friction_ratio);
+  panda.physics_substeps = static_cast<int>(in.integer("plant.panda.physics_substeps", panda.physics_substeps, 1, 20));
 
   // the robot
   RobotModelParams& robot = s.plant.robot;

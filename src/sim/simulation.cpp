@@ -18,13 +18,28 @@ Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controlle
   environment_.configure(scenario.plant.environment, scenario.sample_time);
   sensor_.configure(scenario.sensor, scenario.sample_time);
   gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
+  // the arm replaces the 1-D robot, contact and sensor gravity
+  if (scenario.plant.model == PlantModel::panda) {
+    if (!panda_available())
+      throw std::invalid_argument(scenario.name + ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
+    panda_ = std::make_unique<PandaRun>(scenario, params);
+  }
 }
 
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+
 void Simulation::run(Trace& trace) {
+  if (panda_) {
+    panda_->run(trace);
+    return;
+  }
   const Scenario& s = scenario_;
   const std::size_t n = s.samples();
   if (trace.size() != n) trace.resize(n);
   trace.faults = 0;
+  trace.arm.clear();
+  trace.saturations = 0;
 
   // start at rest, the path at the tool, the surface `gap` beyond it
   const double x_reference = 0.0 - s.plant.gap;  // +0.0, not -0.0, without a gap

@@ -86,10 +86,11 @@ std::vector<std::string> controller_names(const Scenario& s) {
   return names;
 }
 
-// the built-in scenarios are the paper's six, in canonical order
-TEST(ScenarioBuiltins, NamesAreThePapersSixInOrder) {
+// the built-in scenarios are the paper's six, then the Panda arm's, in canonical order
+TEST(ScenarioBuiltins, NamesAreThePapersSixThenThePandasInOrder) {
   const std::vector<std::string> expected{"paper-2-ntd",    "paper-5-curved",  "paper-5-stiffness",
-                                          "paper-6.1-flat", "paper-6.2-slope", "paper-6.3-curvature"};
+                                          "paper-6.1-flat", "paper-6.2-slope", "paper-6.3-curvature",
+                                          "panda-6.1-flat", "panda-6.2-slope"};
   EXPECT_EQ(builtin_scenario_names(), expected);
   EXPECT_FALSE(builtin_scenario_text("paper-7-none").has_value());
   EXPECT_FALSE(builtin_scenario_text("").has_value());

@@ -6,6 +6,7 @@
 //! Loading is strict: every key must be known, every value of the right type and range, and every
 //! error names the file, the key and the problem.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -31,8 +32,26 @@ struct ForceProfile {
   double at(double t) const noexcept { return t < step_time ? desired : step_value; }
 };
 
+//! Which plant a scenario runs on.
+enum class PlantModel : std::uint8_t {
+  one_d,  //!< the 1-D plant: position-loop model, spring contact (`plant.model: 1d`, the default)
+  panda,  //!< the Panda arm in MuJoCo (`plant.model: panda`), see panda_arm.hpp
+};
+
+//! Parameters of the Panda plant (`plant.panda.*`).
+struct PandaPlantParams {
+  std::array<double, 3> path_start{0.4, 0.0, 0.2};  //!< where the path starts on the surface, base frame [m]
+  double friction_ratio{0.3};  //!< tangential grinding force over normal force [-]; 0..1
+  int physics_substeps{2};     //!< physics steps per control sample; 1..20
+
+  //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
+  void validate(std::string_view prefix = "plant.panda") const;
+};
+
 //! The plant: robot position loop, contact environment and the initial gap.
 struct PlantParams {
+  PlantModel model{PlantModel::one_d};  //!< the 1-D plant or the Panda arm
+  PandaPlantParams panda{};             //!< the arm's parameters (`plant.model: panda`)
   RobotModelParams robot{};              //!< the robot's position loop (`plant.robot.*`)
   EnvironmentParams environment{};       //!< the contact (`plant.environment.*`)
   double gap{0.0};  //!< free distance from the tool's start to the surface [m]; >= 0

@@ -12,12 +12,14 @@
 //! sensor_gravity.hpp); the trace's f_measured is then that corrected force.
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/robot_model.hpp"
 #include "grindforce/sim/scenario.hpp"
 
@@ -36,6 +38,8 @@ struct Trace {
   std::vector<double> gamma;        //!< adaptation state Gamma [m/s]
   std::vector<double> delta_b;      //!< logged damping change Delta b [N*s/m] (not in trace.csv)
   std::size_t faults{0};            //!< samples whose control step reported a fault
+  std::vector<ArmSample> arm;       //!< the arm's joints and tool pose per sample (`plant.model: panda` only)
+  std::size_t saturations{0};       //!< physics steps whose joint torque saturated (`plant.model: panda` only)
 
   //! Sizes every column to n samples (allocates only when growing).
   void resize(std::size_t n);
@@ -48,7 +52,12 @@ class Simulation {
  public:
   //! Copies the scenario and configures plant, sensor and controller; throws std::invalid_argument
   //! on bad parameters.
+  //! With `plant.model: panda` it runs the arm in MuJoCo (panda_arm.hpp); without MuJoCo in the
+  //! build that throws std::invalid_argument.
   Simulation(const Scenario& scenario, const ControllerSpec& controller);
+  ~Simulation();
+  //! Moves the simulation.
+  Simulation(Simulation&&) noexcept;
   //! Runs the whole scenario from rest into `trace` (resized to the run's length). Deterministic;
   //! allocates nothing when `trace` already has the run's length.
   void run(Trace& trace);
@@ -62,6 +71,7 @@ class Simulation {
   Environment environment_{};
   ForceSensor sensor_{};
   SensorGravity gravity_{};
+  std::unique_ptr<PandaRun> panda_;  // the arm, for plant.model: panda
 };
 
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the

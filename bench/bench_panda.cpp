@@ -1,0 +1,26 @@
+// the 10 s panda-6.1-flat DPAVIC run on the arm in MuJoCo; real time is 10 s per iteration
+#include <benchmark/benchmark.h>
+
+#include "grindforce/sim/simulation.hpp"
+
+namespace {
+
+using grindforce::sim::Simulation;
+using grindforce::sim::Trace;
+
+// one whole run, the arm built once (calibration and start pose are configuration)
+void BM_PandaFlat10s(benchmark::State& state) {
+  const auto scenario = grindforce::sim::load_scenario("panda-6.1-flat");
+  Simulation sim(scenario, *scenario.find_controller("dpavic"));
+  Trace trace;
+  sim.run(trace);
+  for (auto _ : state) {
+    sim.run(trace);
+    benchmark::DoNotOptimize(trace.f_contact.data());
+  }
+  state.counters["real_time_factor"] =
+      benchmark::Counter(scenario.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PandaFlat10s)->Unit(benchmark::kMillisecond);
+
+}  // namespace

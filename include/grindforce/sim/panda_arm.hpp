@@ -1,0 +1,150 @@
+#pragma once
+//! \file panda_arm.hpp
+//! \brief The Panda in MuJoCo grinding a workpiece, with the force controller in the loop.
+//!
+//! The robot side is an industrial arm that opens only a position loop: every control sample
+//! (scenario `sample_time`) the force controller's command x_c = x_r + dx*n becomes joint targets
+//! by damped-least-squares differential IK on MuJoCo's site Jacobian (with a null-space posture
+//! term and joint-limit avoidance), and a joint PD with gravity compensation tracks them at the
+//! physics rate (`plant.panda.physics_substeps` steps per control sample; 2 by default, 0.5 ms).
+//! The tool-workpiece contact is an explicit penalty force along the surface normal (k_e, c_e of
+//! `plant.environment`) plus a tangential grinding force `friction_ratio` times the normal force
+//! against the tool's sliding direction, applied to the tool body through `xfrc_applied` (so the
+//! F/T sensor between flange and tool feels it). The workpiece follows `plant.environment.surface`:
+//! `flat` a plate, `slope` an inclined plane, `arc` a cylinder of radius R (axis along y).
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "grindforce/core/gravity_compensation.hpp"
+#include "grindforce/core/gravity_identification.hpp"
+#include "grindforce/core/impedance_controller.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/panda_model.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::sim {
+
+struct Trace;
+
+//! One control sample of the arm: joints, commanded torques and the tool's pose.
+struct ArmSample {
+  PandaVector q{};    //!< joint positions [rad]
+  PandaVector qd{};   //!< joint velocities [rad/s]
+  PandaVector tau{};  //!< commanded joint torques (PD + gravity compensation) [N*m]
+  std::array<double, 7> tool{};  //!< disc centre x, y, z [m] and orientation w, x, y, z in the base
+};
+
+//! The workpiece's surface in the base frame, parametrised by the path length s along the feed.
+struct Workpiece {
+  SurfaceProfile profile{SurfaceProfile::flat};  //!< flat plate, slope (inclined plane) or arc (cylinder)
+  Eigen::Vector3d start{0.4, 0.0, 0.2};  //!< the path's start on the surface [m]
+  double angle{0.0};   //!< slope angle [rad]; positive recedes from the tool along the feed
+  double radius{0.5};  //!< cylinder radius [m]
+  double center{0.15};  //!< path length of the cylinder's apex [m]
+
+  //! The surface point at path length s [m].
+  Eigen::Vector3d point(double s) const noexcept;
+  //! The outward unit normal at path length s.
+  Eigen::Vector3d normal(double s) const noexcept;
+  //! Signed distance of p above the surface [m] and the outward normal at its nearest point.
+  double distance(const Eigen::Vector3d& p, Eigen::Vector3d& n) const noexcept;
+};
+
+//! The Panda in MuJoCo with its position-controlled joints, the F/T sensor, the tool and the
+//! workpiece. configure-time code allocates and may throw; step() is allocation-free.
+class PandaArm {
+ public:
+  //! Loads the project's MJCF (panda_mjcf) at physics timestep `timestep`; throws std::runtime_error.
+  explicit PandaArm(double timestep, const PandaToolParams& tool = {});
+  ~PandaArm();
+  PandaArm(const PandaArm&) = delete;
+  PandaArm& operator=(const PandaArm&) = delete;
+
+  //! Puts the arm at rest at q (velocities zero, targets q) and recomputes the kinematics.
+  void set_configuration(const PandaVector& q) noexcept;
+  //! The flange body's pose in the base frame.
+  Eigen::Isometry3d flange_pose() const noexcept;
+  //! The disc centre (site `tcp`) pose in the base frame.
+  Eigen::Isometry3d tcp_pose() const noexcept;
+  //! The F/T site's orientation in the base frame.
+  Eigen::Quaterniond sensor_orientation() const noexcept;
+  //! The gravity torques at the current configuration from MuJoCo's inverse dynamics (mj_rne).
+  PandaVector gravity_torques() noexcept;
+  //! The raw 6-axis wrench the tool exerts on the sensor, in {S}, for the arm held static by
+  //! gravity compensation at the current configuration (no contact).
+  Wrench static_sensor_wrench() noexcept;
+  //! Solves the IK for a TCP pose from the current configuration (many DLS iterations); returns
+  //! the position error left [m].
+  double solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, int iterations) noexcept;
+  //! One differential-IK step of the joint targets towards the TCP pose (p, R) over `dt` [s].
+  void ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept;
+  //! Advances the physics one timestep with the joint PD tracking the targets and the penalty
+  //! contact on `workpiece` of stiffness `ke` [N/m], damping `ce` [N*s/m], friction ratio `mu`.
+  //! Returns the normal contact force [N] at the start of the step.
+  double physics_step(const Workpiece& workpiece, double ke, double ce, double mu) noexcept;
+  //! The raw wrench the tool exerts on the sensor in {S}, as of the last physics step.
+  Wrench sensor_wrench() const noexcept;
+  //! Current joint positions, velocities and last commanded torques, and the tool pose.
+  void sample(ArmSample& out) const noexcept;
+  //! Joint targets of the position loop [rad].
+  const PandaVector& targets() const noexcept { return q_ref_; }
+  //! Number of physics steps whose commanded torque exceeded a limit (then saturated).
+  std::size_t saturations() const noexcept { return saturations_; }
+  //! The PD gains per joint: stiffness [N*m/rad] and damping [N*m*s/rad].
+  static PandaVector stiffness();
+  //! The joint damping (derivative gain) per joint [N*m*s/rad].
+  static PandaVector damping();
+  //! The posture the null-space term pulls towards (the Panda's "ready" pose) [rad].
+  static PandaVector rest_posture();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  PandaVector q_ref_{};
+  PandaVector qd_ref_{};
+  std::size_t saturations_{0};
+};
+
+//! Runs a `plant.model: panda` scenario with one controller: calibration of the sensor on the
+//! arm, the start pose by IK, then the 1 kHz loop. Configure-time code allocates and may throw.
+class PandaRun {
+ public:
+  //! Builds the arm and the workpiece, calibrates the sensor and solves the start pose; throws
+  //! std::invalid_argument or std::runtime_error.
+  PandaRun(const Scenario& scenario, const ImpedanceParams& params);
+  ~PandaRun();
+  //! Runs the scenario from rest into `trace` (trace.arm holds the arm's samples).
+  void run(Trace& trace);
+  //! The sensor calibration run on the arm (empty unless `identified`).
+  const std::optional<GravityIdentification>& calibration() const noexcept { return calibration_; }
+  //! The workpiece.
+  const Workpiece& workpiece() const noexcept { return workpiece_; }
+  //! The arm (after run(): in its final state).
+  PandaArm& arm() noexcept { return *arm_; }
+
+ private:
+  Scenario scenario_;
+  ImpedanceParams params_;
+  ImpedanceController controller_{};
+  ForceSensor sensor_{};
+  Workpiece workpiece_{};
+  std::unique_ptr<PandaArm> arm_;
+  PandaVector q_start_{};
+  Eigen::Matrix3d R_start_{Eigen::Matrix3d::Identity()};
+  GravityParams truth_{};
+  GravityCompensator compensator_{};
+  std::optional<GravityIdentification> calibration_{};
+  double tare_{0.0};
+};
+
+//! True when the library was built with MuJoCo (GRINDFORCE_WITH_MUJOCO).
+bool panda_available() noexcept;
+
+}  // namespace grindforce::sim

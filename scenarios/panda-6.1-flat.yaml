@@ -1,0 +1,77 @@
+# Paper Section 6.1 on the Panda arm in MuJoCo: a flat plate, 5 N for 10 s, 0.3 m along x.
+#
+# The contact, the sensor chain and the controllers' parameter sets are those of paper-6.1-flat (see
+# its header for the reasons); here the robot is the simulated arm instead of a 1-D position loop:
+# - The force controller's command x_c = x_r + dx*n goes through damped-least-squares differential
+#   IK to joint targets, tracked by a joint PD with gravity compensation at 2 kHz (two physics steps
+#   per 1 ms control sample).
+# - The contact is a penalty spring-damper along the plate's normal (300 N/m, 5 N s/m) at the
+#   Ø50 mm disc's centre, plus a grinding friction of 0.3 times the normal force against the feed.
+# - The F/T sensor between flange and tool feels the 8.542 N tool and the paper's zero drift
+#   (Table 2); the controller sees the reading compensated by a GravityCompensator identified from
+#   10 static wrist poses of the simulated arm. The sensor chain low-passes at 20 Hz (not 100 Hz as
+#   in paper-6.1-flat): at 100 Hz the tool's inertial force at the wrist's ~200 Hz joint-loop
+#   resonance reaches the controller and closes an unstable loop (try --set sensor.cutoff_hz=100).
+# - The plate's surface is 0.2 m above the base; the path starts at x = 0.4 m, 2 mm below the disc.
+# The stability check before a run judges the nominal 1-D loop (plant.robot: ideal) on this contact.
+name: panda-6.1-flat
+description: >-
+  Section 6.1 on the Panda arm (MuJoCo): 5 N for 10 s on a flat plate while feeding 0.3 m along x;
+  the paper's CIC, AVIC and DPAVIC sets, differential IK and joint PD, penalty contact with friction,
+  the tool's weight and the sensor's drift compensated.
+duration: 10.0
+sample_time: 0.001
+seed: 61
+force:
+  desired: 5.0
+plant:
+  model: panda
+  gap: 0.002
+  panda:
+    path_start: [0.4, 0.0, 0.2]
+    friction_ratio: 0.3
+    physics_substeps: 2
+  environment:
+    stiffness: 300.0
+    damping: 5.0
+    surface:
+      profile: flat
+      feed_speed: 0.03
+sensor:
+  model: realistic
+  noise_std: 0.03
+  bias: 0.0
+  bits: 16
+  range: 200.0
+  cutoff_hz: 20.0
+  delay_samples: 1
+  gravity:
+    enabled: true
+    compensation: identified
+    calibration_poses: 10
+metrics:
+  band: 0.2
+  steady_after: 3.0
+controllers:
+  cic:
+    m: 1.0
+    b: 10.0
+    k: 0.0
+    paper: {overshoot_pct: 34.31, error_N: 0.409}
+  avic:
+    m: 1.0
+    b: 8.0
+    k: 0.0
+    sigma: 0.003
+    paper: {overshoot_pct: 13.54, error_N: 0.25}
+  dpavic:
+    m: 1.0
+    b: 5.0
+    k: 0.0
+    sigma: 0.003
+    kp: 0.4
+    kd: 0.1
+    ki: 0.001
+    r: 100.0
+    h: 0.01
+    paper: {overshoot_pct: 1.35, error_N: 0.2}  # "within +-0.2 N"
