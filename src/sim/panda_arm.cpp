@@ -17,21 +17,30 @@ bool panda_available() noexcept { return true; }
 // ---------------------------------------------------------------------------------------------
 // the workpiece
 
+namespace {
+
+// a vector of the workpiece's frame (x along the feed, z up) in the base frame
+Eigen::Vector3d to_base(double heading, const Eigen::Vector3d& v) noexcept {
+  return Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) * v;
+}
+
+}  // namespace
+
 Eigen::Vector3d Workpiece::point(double s) const noexcept {
-  // a plate and a slope: a straight path along x, descending by the slope angle
+  // a plate and a slope: a straight path along the feed, descending by the slope angle
   if (profile != SurfaceProfile::arc)
-    return start + Eigen::Vector3d(std::cos(angle) * s, 0.0, -std::sin(angle) * s);
-  // a cylinder along y whose apex is `center` along the path: the path is an arc of radius R
+    return start + to_base(heading, Eigen::Vector3d(std::cos(angle) * s, 0.0, -std::sin(angle) * s));
+  // a cylinder across the feed whose apex is `center` along the path: the path is an arc of radius R
   const double phi0 = -center / radius;
-  const Eigen::Vector3d axis = start - radius * Eigen::Vector3d(std::sin(phi0), 0.0, std::cos(phi0));
   const double phi = (s - center) / radius;
-  return axis + radius * Eigen::Vector3d(std::sin(phi), 0.0, std::cos(phi));
+  const Eigen::Vector3d local(std::sin(phi) - std::sin(phi0), 0.0, std::cos(phi) - std::cos(phi0));
+  return start + to_base(heading, radius * local);
 }
 
 Eigen::Vector3d Workpiece::normal(double s) const noexcept {
-  if (profile != SurfaceProfile::arc) return {std::sin(angle), 0.0, std::cos(angle)};
+  if (profile != SurfaceProfile::arc) return to_base(heading, Eigen::Vector3d(std::sin(angle), 0.0, std::cos(angle)));
   const double phi = (s - center) / radius;
-  return {std::sin(phi), 0.0, std::cos(phi)};
+  return to_base(heading, Eigen::Vector3d(std::sin(phi), 0.0, std::cos(phi)));
 }
 
 double Workpiece::distance(const Eigen::Vector3d& p, Eigen::Vector3d& n) const noexcept {
@@ -40,10 +49,11 @@ double Workpiece::distance(const Eigen::Vector3d& p, Eigen::Vector3d& n) const n
     n = normal(0.0);
     return n.dot(p - start);
   }
-  // the cylinder: radial distance in the xz plane
+  // the cylinder: radial distance from its axis
   const Eigen::Vector3d c = point(center) - radius * normal(center);
+  const Eigen::Vector3d axis = to_base(heading, Eigen::Vector3d::UnitY());
   Eigen::Vector3d r = p - c;
-  r.y() = 0.0;
+  r -= axis.dot(r) * axis;
   const double rho = r.norm();
   n = rho > 0.0 ? Eigen::Vector3d(r / rho) : Eigen::Vector3d::UnitZ();
   return rho - radius;
@@ -304,6 +314,7 @@ PandaRun::PandaRun(const Scenario& scenario, const ImpedanceParams& params) : sc
   workpiece_.angle = surf.profile == SurfaceProfile::slope ? surf.angle_deg * 3.14159265358979323846 / 180.0 : 0.0;
   workpiece_.radius = surf.radius;
   workpiece_.center = surf.center;
+  workpiece_.heading = plant.panda.feed_heading_deg * 3.14159265358979323846 / 180.0;
   // the start pose: the disc `gap` above the path's start, tool axis along the inward normal
   const Eigen::Vector3d n0 = workpiece_.normal(0.0);
   const Eigen::Matrix3d down = arm_->tcp_pose().linear();

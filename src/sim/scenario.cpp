@@ -339,6 +339,7 @@ void PandaPlantParams::validate(std::string_view prefix) const {
   for (double x : path_start) v::require_finite(p + "path_start", x);
   v::require_closed_interval(p + "friction_ratio", friction_ratio, 0.0, 1.0);
   v::require_closed_interval(p + "physics_substeps", physics_substeps, 1.0, 20.0);
+  v::require_closed_interval(p + "feed_heading_deg", feed_heading_deg, -180.0, 180.0);
 }
 
 Override parse_override(std::string_view text) {
@@ -384,6 +385,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   }
   panda.friction_ratio = in.number("plant.panda.friction_ratio", panda.friction_ratio);
   panda.physics_substeps = static_cast<int>(in.integer("plant.panda.physics_substeps", panda.physics_substeps, 1, 20));
+  panda.feed_heading_deg = in.number("plant.panda.feed_heading_deg", panda.feed_heading_deg);
 
   // the robot
   RobotModelParams& robot = s.plant.robot;

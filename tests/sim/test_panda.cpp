@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "grindforce/core/gravity_compensation.hpp"
@@ -166,10 +167,37 @@ TEST(PandaScenario, DpavicOnTheFlatPlateSettlesAndStaysWithinTheBand) {
   EXPECT_NEAR(trace.arm.back().tool[0] - trace.arm.front().tool[0], 0.3, 0.01);
 }
 
+// on the cylinder DPAVIC settles at 5 N and stays within +-0.2 N while the tool turns with the normal
+TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
+  const Scenario s = load_scenario("panda-6.3-curvature");
+  Simulation sim(s, *s.find_controller("dpavic"));
+  Trace trace;
+  sim.run(trace);
+  const auto steps = evaluate(s, trace);
+  std::printf("panda-6.3-curvature dpavic: overshoot %.2f %%, settling %.3f s, max |error| %.3f N, RMS %.3f N\n",
+              steps[0].overshoot_pct, steps[0].settling_time, steps[0].max_abs_error, steps[0].rms_error);
+  ASSERT_TRUE(steps[0].settled);
+  EXPECT_LT(steps[0].settling_time, 3.0);
+  EXPECT_LT(steps[0].max_abs_error, 0.2);
+  EXPECT_NEAR(trace.f_contact.back(), 5.0, 0.2);
+  EXPECT_EQ(trace.faults, 0u);
+  expect_within_limits(trace);
+  // the tool axis rolled with the normal by 34 degrees each way: its y component went from sin to -sin
+  const auto axis_y = [](const ArmSample& a) {
+    const Eigen::Quaterniond q(a.tool[3], a.tool[4], a.tool[5], a.tool[6]);
+    return (q * Eigen::Vector3d::UnitZ()).y();
+  };
+  EXPECT_NEAR(axis_y(trace.arm.front()), std::sin(0.6), 0.01);
+  EXPECT_NEAR(axis_y(trace.arm.back()), -std::sin(0.6), 0.01);
+}
+
 // every controller of every built-in Panda scenario keeps the arm inside its limits
 TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
-  for (const char* name : {"panda-6.1-flat", "panda-6.2-slope"}) {
+  std::size_t scenarios = 0;
+  for (const std::string& name : builtin_scenario_names()) {
     const Scenario s = load_scenario(name);
+    if (s.plant.model != PlantModel::panda) continue;
+    ++scenarios;
     for (const auto& c : s.controllers) {
       SCOPED_TRACE(std::string(name) + " " + c.name);
       Simulation sim(s, c);
@@ -178,6 +206,7 @@ TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
       expect_within_limits(trace);
     }
   }
+  EXPECT_EQ(scenarios, 6u);
 }
 
 // the same scenario and seed give bit-identical runs

@@ -11,7 +11,7 @@
 //! `plant.environment`) plus a tangential grinding force `friction_ratio` times the normal force
 //! against the tool's sliding direction, applied to the tool body through `xfrc_applied` (so the
 //! F/T sensor between flange and tool feels it). The workpiece follows `plant.environment.surface`:
-//! `flat` a plate, `slope` an inclined plane, `arc` a cylinder of radius R (axis along y).
+//! `flat` a plate, `slope` an inclined plane, `arc` a cylinder of radius R (axis horizontal, across the feed).
 
 #include <array>
 #include <cstddef>
@@ -48,6 +48,7 @@ struct Workpiece {
   double angle{0.0};   //!< slope angle [rad]; positive recedes from the tool along the feed
   double radius{0.5};  //!< cylinder radius [m]
   double center{0.15};  //!< path length of the cylinder's apex [m]
+  double heading{0.0};  //!< the feed's direction in the base's xy plane, from +x towards +y [rad]
 
   //! The surface point at path length s [m].
   Eigen::Vector3d point(double s) const noexcept;

@@ -43,6 +43,7 @@ struct PandaPlantParams {
   std::array<double, 3> path_start{0.4, 0.0, 0.2};  //!< where the path starts on the surface, base frame [m]
   double friction_ratio{0.3};  //!< tangential grinding force over normal force [-]; 0..1
   int physics_substeps{2};     //!< physics steps per control sample; 1..20
+  double feed_heading_deg{0.0};  //!< the feed's direction in the base's xy plane, from +x towards +y [deg]; -180..180
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "plant.panda") const;

@@ -1,0 +1,72 @@
+# Paper Section 6.4 on the Panda arm in MuJoCo: constant-force grinding with Table 4's process parameters.
+#
+# The sensor chain and the arm side are those of panda-6.1-flat (see its header): differential IK and a
+# joint PD with gravity compensation at 2 kHz, penalty contact at the disc centre with a grinding friction,
+# the 8.542 N tool and Table 2's drift compensated by a GravityCompensator identified on the arm, a 20 Hz
+# sensor low-pass (the wrist's ~200 Hz joint-loop resonance must not reach the controller).
+# - Table 4: desired force 5 N, feed 15 mm/s (0.15 m in 10 s), a Ø50 mm tool (the model's disc); the
+#   controllers use the flat-surface sets, as the paper says ("set to the same as the flat force control
+#   parameters"), on the flat-surface contact (300 N/m, 5 N s/m).
+# - Grinding with 100-grit paper at 3000 rpm: the tangential force is taken as 0.4 times the normal force
+#   (the top of the 0.3-0.5 range the project assumes for sanding; the paper gives no figure).
+# - The workpiece is modelled as a rigid flat plate: the 7050 aluminium part's thin-wall compliance and
+#   resonance are not in this scenario.
+# The stability check before a run judges the nominal 1-D loop (plant.robot: ideal) on this contact.
+name: panda-6.4-grinding
+description: >-
+  Section 6.4 on the Panda arm (MuJoCo): constant-force grinding at Table 4's 5 N and 15 mm/s with the
+  Ø50 mm disc on a flat plate, grinding friction 0.4; the flat-surface CIC, AVIC and DPAVIC sets.
+duration: 10.0
+sample_time: 0.001
+seed: 64
+force:
+  desired: 5.0
+plant:
+  model: panda
+  gap: 0.002
+  panda:
+    path_start: [0.4, 0.0, 0.2]
+    friction_ratio: 0.4
+    physics_substeps: 2
+  environment:
+    stiffness: 300.0
+    damping: 5.0
+    surface:
+      profile: flat
+      feed_speed: 0.015
+sensor:
+  model: realistic
+  noise_std: 0.03
+  bias: 0.0
+  bits: 16
+  range: 200.0
+  cutoff_hz: 20.0
+  delay_samples: 1
+  gravity:
+    enabled: true
+    compensation: identified
+    calibration_poses: 10
+metrics:
+  band: 0.2
+  steady_after: 3.0
+controllers:
+  cic:
+    m: 1.0
+    b: 10.0
+    k: 0.0
+  avic:
+    m: 1.0
+    b: 8.0
+    k: 0.0
+    sigma: 0.003
+  dpavic:
+    m: 1.0
+    b: 5.0
+    k: 0.0
+    sigma: 0.003
+    kp: 0.4
+    kd: 0.1
+    ki: 0.001
+    r: 100.0
+    h: 0.01
+    paper: {error_N: 0.2}  # "the error of the DPAVIC method stays within +-0.2 N"
