@@ -8,7 +8,8 @@ add_library(grindforce_core
   core/second_order_lag.cpp
   core/stability.cpp
   core/gravity_compensation.cpp
-  core/gravity_identification.cpp)
+  core/gravity_identification.cpp
+  core/safety_supervisor.cpp)
 add_library(grindforce::core ALIAS grindforce_core)
 set_target_properties(grindforce_core PROPERTIES EXPORT_NAME core OUTPUT_NAME grindforce_core)
 target_include_directories(grindforce_core PUBLIC
@@ -76,5 +77,18 @@ target_link_libraries(grindforce_report PUBLIC grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_report)
 target_link_libraries(grindforce INTERFACE grindforce_report)
 install(TARGETS grindforce_report EXPORT grindforceTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# runtime: the 1 kHz loop over UDP, the safety-checked command, the ring-buffer log, the sim-server
+add_library(grindforce_runtime runtime/protocol.cpp runtime/udp.cpp runtime/trace_writer.cpp runtime/loop.cpp
+  runtime/config.cpp)
+add_library(grindforce::runtime ALIAS grindforce_runtime)
+set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)
+find_package(Threads REQUIRED)
+target_link_libraries(grindforce_runtime PUBLIC grindforce_sim Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+grindforce_set_warnings(grindforce_runtime)
+target_link_libraries(grindforce INTERFACE grindforce_runtime)
+install(TARGETS grindforce_runtime EXPORT grindforceTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -62,3 +62,10 @@ if(GRINDFORCE_WITH_MUJOCO)
     target_compile_definitions(test_panda PRIVATE GRINDFORCE_HAVE_KDL=1)
   endif()
 endif()
+
+# the real-time runtime (issue 7): protocols, ring buffer, supervisor, the loop over loopback UDP
+grindforce_add_test(test_runtime
+  runtime/test_protocol.cpp
+  runtime/test_ring.cpp
+  runtime/test_safety.cpp
+  runtime/test_loop.cpp)

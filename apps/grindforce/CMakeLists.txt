@@ -6,3 +6,4 @@ target_link_libraries(grindforce_cli PRIVATE grindforce::grindforce CLI11::CLI11
 grindforce_set_warnings(grindforce_cli)
 install(TARGETS grindforce_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 target_sources(grindforce_cli PRIVATE calibrate.cpp)
+target_sources(grindforce_cli PRIVATE run.cpp)

@@ -25,6 +25,11 @@ Command add_plot(CLI::App& app);
 //! Adds `calibrate` (gravity and zero-drift identification, synthetic poses, pose suggestions) and returns its body.
 Command add_calibrate(CLI::App& app);
 
+//! Adds `run` (the 1 kHz loop over UDP) and returns its body.
+Command add_run(CLI::App& app);
+//! Adds `sim-server` (the simulated sensor and robot over UDP) and returns its body.
+Command add_sim_server(CLI::App& app);
+
 //! The controller named `name` of the scenario; throws std::invalid_argument listing the ones it has.
 const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name);
 

@@ -2,18 +2,23 @@
 // count every heap allocation made while `counting` is set.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/core/stability.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/stability_report.hpp"
+#include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/trace_writer.hpp"
 
 namespace {
 std::atomic<long> allocations{0};
@@ -139,6 +144,57 @@ TEST(Realtime, GravityCompensateAllocatesNothing) {
   EXPECT_EQ(n, 0);
   EXPECT_EQ(faults, 100);
   EXPECT_TRUE(std::isfinite(sum));
+}
+
+// the supervisor's step allocates nothing, through every state
+TEST(Realtime, SafetySupervisorAllocatesNothing) {
+  SafetySupervisor s;
+  s.configure(SafetyParams{});
+  s.reset(0.0);
+  SafetyInput in;
+  in.f_measured = 5.0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 1000; ++k) {
+      in.fresh = k < 500;
+      s.step(in);
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(s.state(), SafetyState::retract);
+}
+
+// one runtime cycle (receive and decode a wrench, control step, supervisor, encode and send the
+// command, push the log record) allocates nothing; 200 cycles with packets waiting and without
+TEST(Realtime, RuntimeCycleAllocatesNothing) {
+  using namespace grindforce::runtime;
+  RuntimeConfig c;
+  c.realtime = false;
+  c.duration = 1.0;
+  const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
+  UdpSocket server(Endpoint{"127.0.0.1", 0});
+  UdpSocket socket(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in loop_address = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
+  RuntimeLoop loop(c, scenario, std::move(socket), Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr());
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-realtime-trace.csv";
+  TraceWriter writer(path.string());
+  loop.set_writer(&writer);
+  std::array<std::uint8_t, kWrenchSize> bytes{};
+  WrenchPacket w;
+  // a first cycle outside the count, as the loop's own warm-up
+  loop.cycle(monotonic_ns());
+  const long n = allocations_in([&] {
+    for (std::uint32_t k = 0; k < 200; ++k) {
+      w.sequence = k;
+      w.wrench[2] = 1.0;
+      encode(w, bytes);
+      if (k % 3 != 0) server.send_to(bytes, loop_address);
+      loop.cycle(monotonic_ns());
+    }
+  });
+  writer.close();
+  std::filesystem::remove(path);
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(loop.stats().packets_received, 100u);
 }
 
 }  // namespace

@@ -1,0 +1,119 @@
+#include <fmt/format.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <thread>
+
+#include "commands.hpp"
+#include "grindforce/runtime/loop.hpp"
+
+namespace grindforce::cli {
+namespace {
+
+// set by SIGINT / SIGTERM: the loops end at their next cycle
+std::atomic<bool> g_stop{false};
+
+// the handler only sets the flag
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+// installs the handler for SIGINT and SIGTERM
+void catch_signals() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+// asks for real-time scheduling on the calling thread; throws when required and refused
+void realtime_or_warn(const runtime::RuntimeConfig& c, runtime::RunStats* stats) {
+  if (!c.realtime) return;
+  const runtime::RealtimeResult r = runtime::enable_realtime(c.priority);
+  if (stats != nullptr) {
+    stats->realtime_scheduling = r.scheduling;
+    stats->memory_locked = r.memory_locked;
+  }
+  if (r.warning.empty()) return;
+  if (c.require_realtime) throw std::runtime_error("real-time required but " + r.warning);
+  fmt::print(stderr, "grindforce: warning: {}continuing without\n", r.warning);
+}
+
+int run_run(const std::string& path) {
+  // config, scenario, socket and log, all before the loop
+  const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
+  const sim::Scenario scenario = sim::load_scenario(c.scenario);
+  ensure_directory(c.output);
+  runtime::RuntimeLoop loop(c, scenario, runtime::UdpSocket(c.controller_endpoint), c.server_endpoint.to_sockaddr());
+  runtime::TraceWriter writer((std::filesystem::path(c.output) / "trace.csv").string());
+  loop.set_writer(&writer);
+  catch_signals();
+  // the loop in a thread of its own, real-time when permitted
+  runtime::RunStats stats;
+  std::exception_ptr error;
+  std::thread rt([&] {
+    try {
+      runtime::RunStats granted;
+      realtime_or_warn(c, &granted);
+      if (!loop.wait_for_sensor()) throw std::runtime_error(fmt::format(
+          "no wrench from {}:{} within {} s", c.server_endpoint.address, c.server_endpoint.port, c.startup_timeout));
+      stats = loop.run(&g_stop);
+      stats.realtime_scheduling = granted.realtime_scheduling;
+      stats.memory_locked = granted.memory_locked;
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  rt.join();
+  writer.close();
+  if (error) std::rethrow_exception(error);
+  // the statistics, printed and saved
+  stats.log_overflows = writer.overflows();
+  const auto json_path = std::filesystem::path(c.output) / "stats.json";
+  std::ofstream(json_path) << runtime::stats_json(stats);
+  fmt::print("{} / {} over UDP: {}", scenario.name, c.controller, runtime::stats_text(stats));
+  fmt::print("wrote {}/trace.csv and {}\n", c.output, json_path.string());
+  return stats.fault == FaultCause::none ? 0 : 2;
+}
+
+int run_sim_server(const std::string& path) {
+  // config, scenario and socket, then the plant's loop until the controller goes quiet
+  const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
+  const sim::Scenario scenario = sim::load_scenario(c.scenario);
+  runtime::SimServer server(c, scenario, runtime::UdpSocket(c.server_endpoint), c.controller_endpoint.to_sockaddr());
+  catch_signals();
+  std::exception_ptr error;
+  std::thread rt([&] {
+    try {
+      realtime_or_warn(c, nullptr);
+      server.run(&g_stop);
+    } catch (...) {
+      error = std::current_exception();
+    }
+  });
+  fmt::print("sim-server: {} on {}:{}, streaming to {}:{}\n", scenario.name, c.server_endpoint.address,
+             c.server_endpoint.port, c.controller_endpoint.address, c.controller_endpoint.port);
+  std::fflush(stdout);
+  rt.join();
+  if (error) std::rethrow_exception(error);
+  fmt::print("sim-server: {} commands applied, {} datagrams dropped\n", server.commands(), server.dropped());
+  return 0;
+}
+
+}  // namespace
+
+Command add_run(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("run", "Run the 1 kHz force loop against a sensor and robot over UDP");
+  cmd->add_option("config", *path, "Runtime YAML config (see docs/runtime.md)")->required();
+  cmd->footer("Writes OUTPUT/trace.csv (every cycle) and OUTPUT/stats.json (timing and packet counts).\n"
+              "Exit code 2 when the safety supervisor latched a fault.");
+  return [path] { return run_run(*path); };
+}
+
+Command add_sim_server(CLI::App& app) {
+  auto path = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("sim-server", "Serve the scenario's 1-D plant as a UDP sensor and robot");
+  cmd->add_option("config", *path, "Runtime YAML config (the same file `run` reads)")->required();
+  return [path] { return run_sim_server(*path); };
+}
+
+}  // namespace grindforce::cli

@@ -1,0 +1,74 @@
+#pragma once
+//! \file trace_writer.hpp
+//! \brief The runtime's log: cycle records go through an SPSC ring to a thread that appends CSV.
+//!
+//! Columns: `cycle,t,f_desired,f_reference,f_measured,x_reference,x_command,dx,gamma,period_ns,
+//! latency_ns,state,fault` — the trace.csv columns the runtime knows (the true contact force is
+//! the plant's, not the runtime's), the cycle's period and the last command's round-trip latency
+//! (-1 when none), the supervisor's state and latched cause. The file is flushed at least every
+//! `flush_interval`, so a killed process leaves whole lines up to its last flush.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "grindforce/core/safety_supervisor.hpp"
+#include "grindforce/runtime/spsc_ring.hpp"
+
+namespace grindforce::runtime {
+
+//! One cycle of the runtime, as logged.
+struct CycleRecord {
+  std::uint64_t cycle{0};     //!< cycle index
+  double t{0.0};              //!< time since the loop started [s]
+  double f_desired{0.0};      //!< desired force [N]
+  double f_reference{0.0};    //!< reference force [N]
+  double f_measured{0.0};     //!< measured force [N]
+  double x_reference{0.0};    //!< reference position [m]
+  double x_command{0.0};      //!< command sent [m]
+  double dx{0.0};             //!< compensation displacement [m]
+  double gamma{0.0};          //!< adaptation state [m/s]
+  std::int64_t period_ns{0};  //!< time since the previous cycle's start [ns]
+  std::int64_t latency_ns{-1};  //!< round trip of the last acknowledged command [ns]; -1 none
+  SafetyState state{SafetyState::active};  //!< supervisor state
+  FaultCause fault{FaultCause::none};      //!< latched cause
+};
+
+//! Owns the ring and the writer thread. push() is real-time safe (the producer side).
+class TraceWriter {
+ public:
+  //! Opens (truncates) `path`, writes the header and starts the thread; throws std::runtime_error
+  //! when the file cannot be opened.
+  TraceWriter(const std::string& path, std::size_t capacity = 16384,
+              std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
+  //! Stops the thread after it has written everything pushed, then closes the file.
+  ~TraceWriter();
+  //! Not copyable.
+  TraceWriter(const TraceWriter&) = delete;
+  //! Not assignable.
+  TraceWriter& operator=(const TraceWriter&) = delete;
+  //! Producer: queues a record; never blocks; false (and counted) when the ring is full.
+  bool push(const CycleRecord& r) noexcept { return ring_.push(r); }
+  //! Writes the rest and stops the thread; idempotent.
+  void close();
+  //! Records dropped because the ring was full.
+  std::uint64_t overflows() const noexcept { return ring_.overflows(); }
+  //! Records written so far.
+  std::uint64_t written() const noexcept { return written_.load(); }
+
+ private:
+  // the writer thread's body
+  void drain();
+
+  SpscRing<CycleRecord> ring_;
+  std::FILE* file_{nullptr};
+  std::chrono::milliseconds flush_interval_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> written_{0};
+  std::thread thread_;
+};
+
+}  // namespace grindforce::runtime
