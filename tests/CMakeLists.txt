@@ -69,3 +69,7 @@ grindforce_add_test(test_runtime
   runtime/test_ring.cpp
   runtime/test_safety.cpp
   runtime/test_loop.cpp)
+if(TARGET grindforce_cli)
+  grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp)
+  add_dependencies(test_cli_runtime grindforce_cli)
+endif()

@@ -20,6 +20,7 @@ void SafetyParams::validate() const {
   require(std::isfinite(ts) && ts > 0.0, "ts", ts, "(0, inf)");
   require(std::isfinite(force_limit) && force_limit > 0.0 && force_limit <= 200.0, "force_limit", force_limit, "(0, 200]");
   require(timeout_cycles >= 1, "timeout_cycles", timeout_cycles, "[1, inf)");
+  require(robot_timeout_cycles >= 1, "robot_timeout_cycles", robot_timeout_cycles, "[1, inf)");
   require(hold_cycles >= 0, "hold_cycles", hold_cycles, "[0, inf)");
   require(std::isfinite(displacement_limit) && displacement_limit > 0.0, "displacement_limit", displacement_limit, "(0, inf)");
   require(std::isfinite(displacement_rate_limit) && displacement_rate_limit > 0.0, "displacement_rate_limit",
@@ -49,6 +50,7 @@ std::string_view to_string(FaultCause c) noexcept {
     case FaultCause::controller_fault: return "controller_fault";
     case FaultCause::sensor_timeout: return "sensor_timeout";
     case FaultCause::sequence_gap: return "sequence_gap";
+    case FaultCause::robot_timeout: return "robot_timeout";
   }
   return "unknown";
 }
@@ -107,6 +109,8 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
       latch(FaultCause::sensor_timeout, SafetyState::hold);
     else if (in.fresh && in.sequence_gap > params_.max_sequence_gap)
       latch(FaultCause::sequence_gap, SafetyState::hold);
+    else if (in.robot_silent_cycles > static_cast<std::uint64_t>(params_.robot_timeout_cycles))
+      latch(FaultCause::robot_timeout, SafetyState::hold);
     if (finite) {
       dx_prev_ = in.dx;
       have_dx_ = true;

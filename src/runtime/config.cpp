@@ -82,12 +82,15 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   std::string controller = "127.0.0.1:49200", server = "127.0.0.1:49201";
   net.read("controller", controller);
   net.read("server", server);
-  try {
-    c.controller_endpoint = Endpoint::parse(controller);
-    c.server_endpoint = Endpoint::parse(server);
-  } catch (const std::invalid_argument& e) {
-    net.fail("", e.what());
-  }
+  const auto endpoint = [&](const std::string& key, const std::string& text) {
+    try {
+      return Endpoint::parse(text);
+    } catch (const std::invalid_argument& e) {
+      net.fail(key, e.what());
+    }
+  };
+  c.controller_endpoint = endpoint("controller", controller);
+  c.server_endpoint = endpoint("server", server);
   net.finish();
   // real-time scheduling
   MapReader rt(source, top.child("realtime"), "realtime.");
@@ -106,6 +109,7 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   s.number("force_limit", c.safety.force_limit, 0.0, 200.0);
   s.number("sensor_timeout_ms", c.sensor_timeout_ms, 1.0);
   s.number("hold_ms", c.hold_ms, 0.0);
+  s.number("robot_timeout_ms", c.robot_timeout_ms, 1.0);
   s.read("max_sequence_gap", c.safety.max_sequence_gap);
   s.number("displacement_limit", c.safety.displacement_limit, 0.0);
   s.number("displacement_rate_limit", c.safety.displacement_rate_limit, 0.0);

@@ -127,6 +127,7 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
   SafetyParams safety = config.safety;
   safety.ts = ts_;
   safety.timeout_cycles = std::max(1, static_cast<int>(std::lround(config.sensor_timeout_ms * 1e-3 / ts_)));
+  safety.robot_timeout_cycles = std::max(1, static_cast<int>(std::lround(config.robot_timeout_ms * 1e-3 / ts_)));
   safety.hold_cycles = std::max(0, static_cast<int>(std::lround(config.hold_ms * 1e-3 / ts_)));
   supervisor_.configure(safety);
   controller_.reset(0.0);
@@ -162,6 +163,7 @@ bool RuntimeLoop::drain() noexcept {
         ++stats_.packets_malformed;
         continue;
       }
+      state_seen_ = true;
       last_latency_ns_ = monotonic_ns() - static_cast<std::int64_t>(state.command_timestamp_ns);
       if (latencies_.size() < latencies_.capacity()) latencies_.push_back(last_latency_ns_);
       continue;
@@ -217,7 +219,9 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   const double t = static_cast<double>(cycle_) * ts_;
   // the newest force, then the control step on it
   gap_ = 0;
+  state_seen_ = false;
   const bool fresh = drain();
+  robot_silent_ = state_seen_ ? 0 : robot_silent_ + 1;
   if (!fresh) ++stats_.stale_cycles;
   const double f_measured = wrench_.wrench[2];
   const double f_desired = force_.at(t);
@@ -226,6 +230,7 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   SafetyInput in;
   in.fresh = fresh;
   in.sequence_gap = gap_;
+  in.robot_silent_cycles = robot_silent_;
   in.sensor_error = wrench_.status != 0;
   in.f_measured = f_measured;
   in.dx = controller_.state().dx;

@@ -33,14 +33,14 @@ void settle() { std::this_thread::sleep_for(std::chrono::microseconds(300)); }
 
 // a scripted server: sends chosen wrench records and junk, one cycle of the loop at a time
 struct Bench {
-  RuntimeConfig config = test_config();
+  RuntimeConfig config;
   sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
   UdpSocket server{Endpoint{"127.0.0.1", 0}};
   std::uint16_t loop_port{0};
   std::unique_ptr<RuntimeLoop> loop;
 
   // binds the loop's socket, then hands it to the loop with the server's address
-  Bench() {
+  explicit Bench(const RuntimeConfig& c = test_config()) : config(c) {
     UdpSocket socket(Endpoint{"127.0.0.1", 0});
     loop_port = socket.local_port();
     loop = std::make_unique<RuntimeLoop>(config, scenario, std::move(socket),
@@ -109,6 +109,37 @@ TEST(RuntimeLoop, SensorStopsHoldThenRetract) {
   // data coming back does not clear the latch
   for (std::uint32_t k = 10; k < 20; ++k) b.healthy(k);
   EXPECT_EQ(b.loop->supervisor().cause(), FaultCause::sensor_timeout);
+}
+
+// the robot stops answering (the displacement limits opened: the open loop drifts): with states every cycle nothing happens; 100 cycles without one are
+// tolerated (robot_timeout_ms), the 101st latches robot_timeout in hold
+TEST(RuntimeLoop, RobotStopsAnswering) {
+  RuntimeConfig c = test_config();
+  c.safety.displacement_limit = 1e3;
+  c.safety.displacement_rate_limit = 1e3;
+  c.safety.command_rate_limit = 1e3;
+  Bench b(c);
+  std::array<std::uint8_t, kStateSize> state{};
+  for (std::uint32_t k = 0; k < 150; ++k) {
+    RobotStatePacket s;
+    s.sequence = k;
+    s.command_timestamp_ns = static_cast<std::uint64_t>(monotonic_ns());
+    encode(s, state);
+    b.server.send_to(state, b.loop_address());
+    b.send(k, 1.0);
+    b.loop->cycle(monotonic_ns());
+  }
+  EXPECT_EQ(b.loop->supervisor().state(), SafetyState::active);
+  for (std::uint32_t k = 150; k < 250; ++k) {
+    b.send(k, 1.0);
+    b.loop->cycle(monotonic_ns());
+  }
+  EXPECT_EQ(b.loop->supervisor().state(), SafetyState::active);
+  b.send(250, 1.0);
+  b.loop->cycle(monotonic_ns());
+  EXPECT_EQ(b.loop->supervisor().cause(), FaultCause::robot_timeout);
+  EXPECT_EQ(b.loop->supervisor().fault_cycle(), 250u);
+  EXPECT_EQ(b.loop->supervisor().state(), SafetyState::hold);
 }
 
 // a force spike above the 50 N limit retracts on the cycle it arrives

@@ -126,7 +126,7 @@ TEST(SafetySupervisor, SequenceGap) {
 // dx beyond its limit, or moving faster than its rate limit, retracts at once
 TEST(SafetySupervisor, DisplacementLimits) {
   SafetySupervisor s = settled();
-  s.step(healthy(0.03));
+  s.step(healthy(0.06));
   EXPECT_EQ(s.cause(), FaultCause::displacement_limit);
   SafetySupervisor r = settled();
   r.step(healthy(0.001 + 0.2 * 0.001));

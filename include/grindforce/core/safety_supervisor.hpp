@@ -10,7 +10,8 @@
 //! - |dx| above `displacement_limit` or |d dx/dt| above `displacement_rate_limit` -> latched, retract;
 //! - a sensor status error, or a controller step that faulted -> latched, retract;
 //! - no fresh sensor sample for more than `timeout_cycles` cycles, or a sequence gap larger than
-//!   `max_sequence_gap` -> latched, hold the last command for `hold_cycles` cycles, then retract.
+//!   `max_sequence_gap`, or no robot state for more than `robot_timeout_cycles` cycles -> latched,
+//!   hold the last command for `hold_cycles` cycles (counting the latching one), then retract.
 //! Retracting moves the command away from the surface at `retract_speed` until it is
 //! `retract_distance` behind where the fault was latched, then stays there. A latched fault keeps
 //! its cause and cycle until reset(). The command never moves faster than `command_rate_limit`
@@ -30,7 +31,8 @@ struct SafetyParams {
   int timeout_cycles{20};                 //!< cycles without a fresh sample before the fault; >= 1
   int hold_cycles{50};                    //!< cycles the command is held before retracting; >= 0
   std::uint32_t max_sequence_gap{10};     //!< largest tolerated number of lost packets at once
-  double displacement_limit{0.02};        //!< largest allowed |dx| [m]; > 0
+  int robot_timeout_cycles{100};          //!< cycles without robot state before the fault; >= 1
+  double displacement_limit{0.05};        //!< largest allowed |dx| [m]; > 0
   double displacement_rate_limit{0.1};    //!< largest allowed |d dx/dt| [m/s]; > 0
   double command_rate_limit{0.1};         //!< largest command speed [m/s]; > 0
   double retract_distance{0.01};          //!< how far to retract [m]; >= 0
@@ -58,6 +60,7 @@ enum class FaultCause : std::uint8_t {
   controller_fault,         //!< the control step returned a fault
   sensor_timeout,           //!< no fresh sample for too long
   sequence_gap,             //!< too many packets lost at once
+  robot_timeout,            //!< the robot stopped answering
 };
 
 //! A short lowercase name for a state.
@@ -69,6 +72,7 @@ std::string_view to_string(FaultCause c) noexcept;
 struct SafetyInput {
   bool fresh{true};                   //!< a new sensor sample arrived this cycle
   std::uint32_t sequence_gap{0};      //!< packets lost just before this cycle's sample
+  std::uint64_t robot_silent_cycles{0};  //!< cycles since the robot's last state
   bool sensor_error{false};           //!< the sensor's status word is nonzero
   double f_measured{0.0};             //!< measured force [N]
   double dx{0.0};                     //!< the controller's command offset [m]

@@ -44,6 +44,7 @@ struct RuntimeConfig {
   SafetyParams safety{};         //!< the supervisor's limits (`safety.*`); ts and cycles come from the scenario
   double sensor_timeout_ms{20.0};  //!< silence before the fault (`safety.sensor_timeout_ms`) [ms]
   double hold_ms{50.0};            //!< hold before retracting (`safety.hold_ms`) [ms]
+  double robot_timeout_ms{100.0};  //!< robot silence before the fault (`safety.robot_timeout_ms`) [ms]
   std::string output{"out/run"};  //!< directory of trace.csv and stats.json
 };
 
@@ -148,6 +149,8 @@ class RuntimeLoop {
   bool have_wrench_{false};
   std::uint32_t last_sequence_{0};
   std::uint32_t gap_{0};
+  std::uint64_t robot_silent_{0};
+  bool state_seen_{false};
   WrenchPacket wrench_{};
 };
 

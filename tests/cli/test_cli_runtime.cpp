@@ -1,0 +1,102 @@
+// `grindforce run` against `grindforce sim-server` as two processes on loopback, and the config's checks
+#include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "support/test_support.hpp"
+
+namespace grindforce {
+namespace {
+
+using test::quote;
+
+// a loopback UDP port free right now (bound and released; the kernel does not hand it out again at once)
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+// a config for a short run on two fresh ports
+std::string config(double duration) {
+  const int controller = free_port();
+  int server = free_port();
+  while (server == controller) server = free_port();
+  return "scenario: paper-6.1-flat\ncontroller: dpavic\nduration: " + std::to_string(duration) +
+         "\noutput: out\nstartup_timeout: 20\nnetwork:\n  controller: 127.0.0.1:" + std::to_string(controller) +
+         "\n  server: 127.0.0.1:" + std::to_string(server) +
+         "\nrealtime:\n  enabled: true\n  require: false\nsim_server:\n  idle_timeout: 0.5\n  max_duration: 60\n";
+}
+
+// the number after `"key": ` in a JSON text
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\": ");
+  if (at == std::string::npos) return -1e300;
+  return std::strtod(json.c_str() + at + key.size() + 4, nullptr);
+}
+
+// 2 s of DPAVIC on paper-6.1-flat across two processes: no fault, every cycle logged, and the mean
+// measured force over the last 0.5 s within 0.3 N of the desired 5 N (offline it is within 0.02 N;
+// the margin is for a loaded machine's late cycles)
+TEST(CliRuntime, RunAgainstSimServer) {
+  test::TempDir dir("gf-cli-runtime-");
+  test::write_bytes(dir.path() / "loop.yaml", config(2.0));
+  const std::string exe = quote(test::exe());
+  const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
+                             " sim-server loop.yaml >server.txt 2>&1 & s=$!; " + exe +
+                             " run loop.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
+  const int status = std::system(script.c_str());
+  const std::string run = test::read_text(dir.path() / "run.txt");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
+  EXPECT_TRUE(test::has_all(run, {"cycles 2000", "period us: p50", "p99.9", "packets: received", "fault none"}));
+  const std::string json = test::read_text(dir.path() / "out" / "stats.json");
+  EXPECT_NEAR(json_number(json, "f_measured_final_mean_N"), 5.0, 0.3) << json;
+  EXPECT_EQ(json_number(json, "cycles"), 2000.0);
+  EXPECT_EQ(json_number(json, "malformed"), 0.0);
+  EXPECT_NE(json.find("\"fault\": \"none\""), std::string::npos) << json;
+  EXPECT_EQ(test::lines_of(test::read_text(dir.path() / "out" / "trace.csv")).size(), 2001u);
+  EXPECT_NE(test::read_text(dir.path() / "server.txt").find("commands applied"), std::string::npos);
+}
+
+// a config with an unknown key, or a force limit past the sensor's 200 N, is refused by name
+TEST(CliRuntime, BadConfigIsRefused) {
+  test::TempDir dir("gf-cli-runtime-");
+  test::write_bytes(dir.path() / "a.yaml", config(1.0) + "safety:\n  force_limt: 10\n");
+  auto r = test::run_grindforce(dir.path(), dir.path(), "run a.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("safety.force_limt"), std::string::npos) << r.err;
+  test::write_bytes(dir.path() / "b.yaml", config(1.0) + "safety:\n  force_limit: 500\n");
+  r = test::run_grindforce(dir.path(), dir.path(), "sim-server b.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("safety.force_limit"), std::string::npos) << r.err;
+  const std::string named = test::replaced(test::replaced(config(1.0), "  server: 127.0.0.1:", "  server: localhost #"),
+                                           "startup_timeout: 20", "startup_timeout: 0.1");
+  test::write_bytes(dir.path() / "c.yaml", named);
+  r = test::run_grindforce(dir.path(), dir.path(), "run c.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("key 'network.server': 'localhost' is not ADDRESS:PORT"), std::string::npos) << r.err;
+}
+
+// with no server, run gives up after the startup timeout with a message naming the address
+TEST(CliRuntime, NoServerTimesOut) {
+  test::TempDir dir("gf-cli-runtime-");
+  std::string c = config(1.0);
+  c = test::replaced(c, "startup_timeout: 20", "startup_timeout: 0.3");
+  test::write_bytes(dir.path() / "a.yaml", c);
+  const auto r = test::run_grindforce(dir.path(), dir.path(), "run a.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no wrench from 127.0.0.1:"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace grindforce
