@@ -11,3 +11,6 @@ target_sources(grindforce_bench PRIVATE bench_gravity.cpp)
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_bench PRIVATE bench_panda.cpp)
 endif()
+
+# the real-time runtime (issue 7)
+target_sources(grindforce_bench PRIVATE bench_runtime.cpp)

@@ -1,0 +1,71 @@
+// the runtime's per-cycle costs: one loop cycle over loopback UDP, and a raw UDP round trip
+#include <benchmark/benchmark.h>
+
+#include <array>
+
+#include "grindforce/runtime/loop.hpp"
+
+namespace {
+
+using namespace grindforce::runtime;
+
+// one RuntimeLoop cycle with a wrench waiting: receive, decode, control, supervise, encode, send
+void BM_RuntimeCycle(benchmark::State& state) {
+  RuntimeConfig c;
+  c.realtime = false;
+  c.duration = 1.0;
+  c.safety.displacement_limit = 1e3;
+  c.safety.displacement_rate_limit = 1e3;
+  c.safety.command_rate_limit = 1e3;
+  const auto scenario = grindforce::sim::load_scenario("paper-6.1-flat");
+  UdpSocket server(Endpoint{"127.0.0.1", 0});
+  UdpSocket socket(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in to = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
+  RuntimeLoop loop(c, scenario, std::move(socket), Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr());
+  std::array<std::uint8_t, kWrenchSize> bytes{};
+  std::array<std::uint8_t, 256> sink{};
+  sockaddr_in from{};
+  WrenchPacket w;
+  for (auto _ : state) {
+    w.sequence++;
+    w.wrench[2] = 5.0;
+    encode(w, bytes);
+    server.send_to(bytes, to);
+    loop.cycle(monotonic_ns());
+    while (server.receive(sink, from) >= 0) {
+    }
+  }
+}
+BENCHMARK(BM_RuntimeCycle);
+
+// a command out and a state back between two loopback sockets, encode and decode included
+void BM_UdpLoopbackRoundTrip(benchmark::State& state) {
+  UdpSocket a(Endpoint{"127.0.0.1", 0});
+  UdpSocket b(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in to_a = Endpoint{"127.0.0.1", a.local_port()}.to_sockaddr();
+  const sockaddr_in to_b = Endpoint{"127.0.0.1", b.local_port()}.to_sockaddr();
+  std::array<std::uint8_t, kCommandSize> command{};
+  std::array<std::uint8_t, kStateSize> reply{};
+  std::array<std::uint8_t, 256> buffer{};
+  sockaddr_in from{};
+  CommandPacket c;
+  RobotStatePacket s;
+  for (auto _ : state) {
+    c.sequence++;
+    encode(c, command);
+    a.send_to(command, to_b);
+    long n;
+    while ((n = b.receive(buffer, from)) < 0) {
+    }
+    decode(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)), c);
+    s.command_sequence = c.sequence;
+    encode(s, reply);
+    b.send_to(reply, to_a);
+    while ((n = a.receive(buffer, from)) < 0) {
+    }
+    benchmark::DoNotOptimize(decode(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)), s));
+  }
+}
+BENCHMARK(BM_UdpLoopbackRoundTrip);
+
+}  // namespace
