@@ -25,3 +25,5 @@ safety:
   command_rate_limit: 0.1       # command speed [m/s]
   retract_distance: 0.01        # [m]
   retract_speed: 0.02           # [m/s]
+  contact_force: 0.5            # force that counts as contact [N]
+  contact_loss_cycles: 50       # cycles below it after contact, while f_d is above it: a contact loss (reported)

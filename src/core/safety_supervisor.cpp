@@ -27,6 +27,8 @@ void SafetyParams::validate() const {
           displacement_rate_limit, "(0, inf)");
   require(std::isfinite(command_rate_limit) && command_rate_limit > 0.0, "command_rate_limit", command_rate_limit, "(0, inf)");
   require(std::isfinite(retract_distance) && retract_distance >= 0.0, "retract_distance", retract_distance, "[0, inf)");
+  require(std::isfinite(contact_force) && contact_force > 0.0, "contact_force", contact_force, "(0, inf)");
+  require(contact_loss_cycles >= 1, "contact_loss_cycles", contact_loss_cycles, "[1, inf)");
   require(std::isfinite(retract_speed) && retract_speed > 0.0, "retract_speed", retract_speed, "(0, inf)");
 }
 
@@ -72,6 +74,10 @@ void SafetySupervisor::reset(double x0) noexcept {
   retract_target_ = command_;
   dx_prev_ = 0.0;
   have_dx_ = false;
+  in_contact_ = false;
+  contact_lost_ = false;
+  below_contact_ = 0;
+  contact_losses_ = 0;
 }
 
 void SafetySupervisor::latch(FaultCause cause, SafetyState next) noexcept {
@@ -114,6 +120,19 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
     if (finite) {
       dx_prev_ = in.dx;
       have_dx_ = true;
+    }
+  }
+  // contact: gained, kept, or lost while force is wanted (reported, not a fault)
+  if (std::isfinite(in.f_measured)) {
+    if (std::abs(in.f_measured) >= params_.contact_force) {
+      in_contact_ = true;
+      contact_lost_ = false;
+      below_contact_ = 0;
+    } else if (in_contact_ && in.f_desired > params_.contact_force &&
+               ++below_contact_ > static_cast<std::uint64_t>(params_.contact_loss_cycles)) {
+      in_contact_ = false;
+      contact_lost_ = true;
+      ++contact_losses_;
     }
   }
   // hold for its cycles, then retract

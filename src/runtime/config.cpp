@@ -116,6 +116,8 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   s.number("command_rate_limit", c.safety.command_rate_limit, 0.0);
   s.number("retract_distance", c.safety.retract_distance, 0.0);
   s.number("retract_speed", c.safety.retract_speed, 0.0);
+  s.number("contact_force", c.safety.contact_force, 0.0);
+  s.read("contact_loss_cycles", c.safety.contact_loss_cycles);
   s.finish();
   top.finish();
   try {

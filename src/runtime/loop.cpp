@@ -89,10 +89,11 @@ std::string stats_json(const RunStats& s) {
       "{{\n  \"cycles\": {},\n  \"period\": {},\n  \"latency\": {},\n  \"deadline_misses\": {},\n"
       "  \"packets\": {{\"received\": {}, \"lost\": {}, \"late\": {}, \"malformed\": {}, \"foreign\": {}}},\n"
       "  \"stale_cycles\": {},\n  \"log_overflows\": {},\n  \"realtime_scheduling\": {},\n  \"memory_locked\": {},\n"
-      "  \"final_state\": \"{}\",\n  \"fault\": \"{}\",\n  \"fault_cycle\": {},\n  \"f_measured_final_mean_N\": {:.6f}\n}}\n",
+      "  \"contact_losses\": {},\n  \"final_state\": \"{}\",\n  \"fault\": \"{}\",\n  \"fault_cycle\": {},\n  \"f_measured_final_mean_N\": {:.6f}\n}}\n",
       s.cycles, timing_json(s.period), timing_json(s.latency), s.deadline_misses, s.packets_received, s.packets_lost,
       s.packets_late, s.packets_malformed, s.packets_foreign, s.stale_cycles, s.log_overflows, s.realtime_scheduling,
-      s.memory_locked, to_string(s.final_state), to_string(s.fault), s.fault_cycle, s.f_measured_final_mean);
+      s.memory_locked, s.contact_losses, to_string(s.final_state), to_string(s.fault), s.fault_cycle,
+      s.f_measured_final_mean);
 }
 
 std::string stats_text(const RunStats& s) {
@@ -102,13 +103,14 @@ std::string stats_text(const RunStats& s) {
       "period us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f}\n"
       "command round trip us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} ({} echoes)\n"
       "packets: received {}, lost {}, late {}, malformed {}, foreign {}; stale cycles {}; log overflows {}\n"
-      "realtime: SCHED_FIFO {}, mlockall {}; supervisor {} (fault {}{})\n"
+      "realtime: SCHED_FIFO {}, mlockall {}; supervisor {} (fault {}{}); contact losses {}\n"
       "mean measured force over the last 0.5 s: {:.3f} N\n",
       s.cycles, s.deadline_misses, us(s.period.p50), us(s.period.p99), us(s.period.p999), us(s.period.max),
       us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count, s.packets_received,
       s.packets_lost, s.packets_late, s.packets_malformed, s.packets_foreign, s.stale_cycles, s.log_overflows,
       s.realtime_scheduling ? "yes" : "no", s.memory_locked ? "yes" : "no", to_string(s.final_state), to_string(s.fault),
-      s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle), s.f_measured_final_mean);
+      s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle), s.contact_losses,
+      s.f_measured_final_mean);
 }
 
 RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scenario, UdpSocket socket,
@@ -233,6 +235,7 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   in.robot_silent_cycles = robot_silent_;
   in.sensor_error = wrench_.status != 0;
   in.f_measured = f_measured;
+  in.f_desired = f_desired;
   in.dx = controller_.state().dx;
   in.x_reference = x_reference_;
   in.controller_status = status;
@@ -278,6 +281,7 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
   stats_.final_state = supervisor_.state();
   stats_.fault = supervisor_.cause();
   stats_.fault_cycle = supervisor_.fault_cycle();
+  stats_.contact_losses = supervisor_.contact_losses();
   const std::size_t n = std::min<std::size_t>(forces_.size(), cycle_);
   double sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) sum += forces_[i];

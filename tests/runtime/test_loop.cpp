@@ -262,6 +262,7 @@ TEST(RuntimeLoop, LoopbackReachesDesiredForce) {
   double offline_mean = 0.0;
   for (std::size_t k = 1500; k < 2000; ++k) offline_mean += trace.f_measured[k] / 500.0;
   EXPECT_EQ(s.fault, FaultCause::none) << stats_text(s);
+  EXPECT_EQ(s.contact_losses, 0u);
   EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.3) << stats_text(s);
   EXPECT_NEAR(s.f_measured_final_mean, offline_mean, 0.3) << stats_text(s);
   EXPECT_GT(s.packets_received, 1000u);

@@ -166,6 +166,32 @@ TEST(SafetySupervisor, LatchedUntilReset) {
   EXPECT_EQ(s.cycles(), 0u);
 }
 
+// contact lost while force is wanted: detected after contact_loss_cycles (50) cycles below
+// contact_force, counted once, reported without a fault; regained contact clears the flag
+TEST(SafetySupervisor, ContactLossIsReported) {
+  SafetySupervisor s = settled();
+  SafetyInput in = healthy();
+  in.f_desired = 5.0;
+  s.step(in);
+  in.f_measured = 0.1;
+  run(s, in, 50);
+  EXPECT_FALSE(s.contact_lost());
+  s.step(in);
+  EXPECT_TRUE(s.contact_lost());
+  run(s, in, 100);
+  EXPECT_EQ(s.contact_losses(), 1u);
+  EXPECT_EQ(s.state(), SafetyState::active);
+  in.f_measured = 5.0;
+  s.step(in);
+  EXPECT_FALSE(s.contact_lost());
+  // without a wanted force, low force is no loss
+  SafetySupervisor idle = settled();
+  in.f_desired = 0.0;
+  in.f_measured = 0.0;
+  run(idle, in, 500);
+  EXPECT_EQ(idle.contact_losses(), 0u);
+}
+
 // a jump of the target is rate-limited: at most command_rate_limit * ts per cycle
 TEST(SafetySupervisor, CommandIsRateLimited) {
   SafetyParams p = params();

@@ -15,7 +15,9 @@
 //! Retracting moves the command away from the surface at `retract_speed` until it is
 //! `retract_distance` behind where the fault was latched, then stays there. A latched fault keeps
 //! its cause and cycle until reset(). The command never moves faster than `command_rate_limit`
-//! and is never non-finite.
+//! and is never non-finite. Loss of contact (after contact, |f_m| below `contact_force` for more
+//! than `contact_loss_cycles` while f_d is above it) is detected and counted, not latched: the
+//! controller goes on pressing toward the surface.
 
 #include <cstdint>
 #include <string_view>
@@ -37,6 +39,8 @@ struct SafetyParams {
   double command_rate_limit{0.1};         //!< largest command speed [m/s]; > 0
   double retract_distance{0.01};          //!< how far to retract [m]; >= 0
   double retract_speed{0.02};             //!< retract speed [m/s]; > 0 (capped by command_rate_limit)
+  double contact_force{0.5};              //!< force that counts as contact [N]; > 0
+  int contact_loss_cycles{50};            //!< cycles below it, after contact, that are a loss; >= 1
 
   //! Throws std::invalid_argument naming `safety.<field>`, its value and the allowed range.
   void validate() const;
@@ -75,6 +79,7 @@ struct SafetyInput {
   std::uint64_t robot_silent_cycles{0};  //!< cycles since the robot's last state
   bool sensor_error{false};           //!< the sensor's status word is nonzero
   double f_measured{0.0};             //!< measured force [N]
+  double f_desired{0.0};              //!< desired force [N]
   double dx{0.0};                     //!< the controller's command offset [m]
   double x_reference{0.0};            //!< reference position [m]
   Status controller_status{Status::ok};  //!< what the control step returned
@@ -98,6 +103,10 @@ class SafetySupervisor {
   std::uint64_t fault_cycle() const noexcept { return fault_cycle_; }
   //! Number of step() calls since reset.
   std::uint64_t cycles() const noexcept { return cycle_; }
+  //! True while contact is lost (see the file's description).
+  bool contact_lost() const noexcept { return contact_lost_; }
+  //! Number of contact losses since reset.
+  std::uint64_t contact_losses() const noexcept { return contact_losses_; }
   //! The last command [m].
   double command() const noexcept { return command_; }
   //! The limits.
@@ -120,6 +129,10 @@ class SafetySupervisor {
   double retract_target_{0.0};
   double dx_prev_{0.0};
   bool have_dx_{false};
+  bool in_contact_{false};
+  bool contact_lost_{false};
+  std::uint64_t below_contact_{0};
+  std::uint64_t contact_losses_{0};
 };
 
 }  // namespace grindforce

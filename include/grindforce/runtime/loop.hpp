@@ -84,6 +84,7 @@ struct RunStats {
   SafetyState final_state{SafetyState::active};  //!< supervisor state at the end
   FaultCause fault{FaultCause::none};            //!< latched cause, if any
   std::uint64_t fault_cycle{0};                  //!< when it was latched
+  std::uint64_t contact_losses{0};               //!< contact losses the supervisor detected
   double f_measured_final_mean{0.0};  //!< mean measured force over the last 0.5 s [N]
 };
 
