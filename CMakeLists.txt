@@ -7,6 +7,7 @@ option(GRINDFORCE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GRINDFORCE_BUILD_APPS "Build the grindforce command-line tool" ON)
 option(GRINDFORCE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRINDFORCE_WITH_MUJOCO "Build the Panda arm simulation (MuJoCo)" ON)
+option(GRINDFORCE_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -38,6 +39,9 @@ if(GRINDFORCE_BUILD_TESTS)
 endif()
 if(GRINDFORCE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(GRINDFORCE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # installation: headers, libraries and a package config so find_package(grindforce) works

@@ -1,0 +1,6 @@
+# libFuzzer targets (clang only): the packet decoders, with AddressSanitizer and UBSan
+add_executable(fuzz_protocol fuzz_protocol.cpp ${PROJECT_SOURCE_DIR}/src/runtime/protocol.cpp)
+target_include_directories(fuzz_protocol PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_compile_options(fuzz_protocol PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+target_link_options(fuzz_protocol PRIVATE -fsanitize=fuzzer,address,undefined)
+grindforce_set_warnings(fuzz_protocol)
