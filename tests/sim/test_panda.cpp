@@ -148,40 +148,37 @@ void expect_within_limits(const Trace& trace) {
     }
 }
 
-// on the flat plate DPAVIC settles at 5 N and stays within +-0.2 N, inside the joint limits
-TEST(PandaScenario, DpavicOnTheFlatPlateSettlesAndStaysWithinTheBand) {
-  const Scenario s = load_scenario("panda-6.1-flat");
+// runs a scenario's DPAVIC and checks it settles at 5 N within 3 s, stays within +-0.2 N, has no
+// fault and keeps inside the joint limits; returns the trace for the scenario's own checks
+Trace dpavic_settles_in_the_band(const char* name) {
+  const Scenario s = load_scenario(name);
   Simulation sim(s, *s.find_controller("dpavic"));
   Trace trace;
   sim.run(trace);
   const auto steps = evaluate(s, trace);
-  std::printf("panda-6.1-flat dpavic: overshoot %.2f %%, settling %.3f s, max |error| %.3f N, RMS %.3f N\n",
+  std::printf("%s dpavic: overshoot %.2f %%, settling %.3f s, max |error| %.3f N, RMS %.3f N\n", name,
               steps[0].overshoot_pct, steps[0].settling_time, steps[0].max_abs_error, steps[0].rms_error);
-  ASSERT_TRUE(steps[0].settled);
-  EXPECT_LT(steps[0].settling_time, 3.0);
-  EXPECT_LT(steps[0].max_abs_error, 0.2);
-  EXPECT_NEAR(trace.f_contact.back(), 5.0, 0.2);
-  EXPECT_EQ(trace.faults, 0u);
+  EXPECT_TRUE(steps[0].settled) << name;
+  EXPECT_LT(steps[0].settling_time, 3.0) << name;
+  EXPECT_LT(steps[0].max_abs_error, 0.2) << name;
+  EXPECT_NEAR(trace.f_contact.back(), 5.0, 0.2) << name;
+  EXPECT_EQ(trace.faults, 0u) << name;
   expect_within_limits(trace);
+  return trace;
+}
+
+// on the flat plate DPAVIC settles at 5 N and stays within +-0.2 N, inside the joint limits
+TEST(PandaScenario, DpavicOnTheFlatPlateSettlesAndStaysWithinTheBand) {
+  const Trace trace = dpavic_settles_in_the_band("panda-6.1-flat");
+  if (HasFailure()) return;
   // the tool travelled the 0.3 m along x
   EXPECT_NEAR(trace.arm.back().tool[0] - trace.arm.front().tool[0], 0.3, 0.01);
 }
 
 // on the cylinder DPAVIC settles at 5 N and stays within +-0.2 N while the tool turns with the normal
 TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
-  const Scenario s = load_scenario("panda-6.3-curvature");
-  Simulation sim(s, *s.find_controller("dpavic"));
-  Trace trace;
-  sim.run(trace);
-  const auto steps = evaluate(s, trace);
-  std::printf("panda-6.3-curvature dpavic: overshoot %.2f %%, settling %.3f s, max |error| %.3f N, RMS %.3f N\n",
-              steps[0].overshoot_pct, steps[0].settling_time, steps[0].max_abs_error, steps[0].rms_error);
-  ASSERT_TRUE(steps[0].settled);
-  EXPECT_LT(steps[0].settling_time, 3.0);
-  EXPECT_LT(steps[0].max_abs_error, 0.2);
-  EXPECT_NEAR(trace.f_contact.back(), 5.0, 0.2);
-  EXPECT_EQ(trace.faults, 0u);
-  expect_within_limits(trace);
+  const Trace trace = dpavic_settles_in_the_band("panda-6.3-curvature");
+  if (HasFailure()) return;
   // the tool axis rolled with the normal by 34 degrees each way: its y component went from sin to -sin
   const auto axis_y = [](const ArmSample& a) {
     const Eigen::Quaterniond q(a.tool[3], a.tool[4], a.tool[5], a.tool[6]);
