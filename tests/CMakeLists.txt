@@ -66,6 +66,7 @@ endif()
 # the real-time runtime (issue 7): protocols, ring buffer, supervisor, the loop over loopback UDP
 grindforce_add_test(test_runtime
   runtime/test_protocol.cpp
+  runtime/test_protocol_ati.cpp
   runtime/test_ring.cpp
   runtime/test_safety.cpp
   runtime/test_loop.cpp)
