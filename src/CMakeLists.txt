@@ -81,7 +81,7 @@ install(TARGETS grindforce_report EXPORT grindforceTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 
 # runtime: the 1 kHz loop over UDP, the safety-checked command, the ring-buffer log, the sim-server
-add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/udp.cpp
+add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
   runtime/trace_writer.cpp runtime/loop.cpp runtime/config.cpp)
 add_library(grindforce::runtime ALIAS grindforce_runtime)
 set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)

@@ -67,6 +67,7 @@ endif()
 grindforce_add_test(test_runtime
   runtime/test_protocol.cpp
   runtime/test_protocol_ati.cpp
+  runtime/test_protocol_rsi.cpp
   runtime/test_ring.cpp
   runtime/test_safety.cpp
   runtime/test_loop.cpp)
