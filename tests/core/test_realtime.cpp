@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <new>
+#include <string>
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/impedance_controller.hpp"
@@ -17,8 +18,11 @@
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/stability_report.hpp"
+#include "grindforce/runtime/ati_rdt.hpp"
+#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
+#include "support/rsi_messages.hpp"
 
 namespace {
 std::atomic<long> allocations{0};
@@ -195,6 +199,62 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   std::filesystem::remove(path);
   EXPECT_EQ(n, 0);
   EXPECT_GT(loop.stats().packets_received, 100u);
+}
+
+// decoding a long KUKA RSI message and answering it, 10^4 times, allocates nothing; nor do numbers
+// that std::from_chars finds hard (many digits, out of range, NaN)
+TEST(Realtime, KukaRsiCodecAllocatesNothing) {
+  using namespace grindforce::runtime;
+  std::string hard(test::kRsiRobLong);
+  hard.replace(hard.find("445.0312"), 8, std::string(300, '7').append(".").append(std::string(300, '1')));
+  std::string huge(test::kRsiRobLong);
+  huge.replace(huge.find("445.0312"), 8, "1e999");
+  std::string tiny(test::kRsiRobLong);
+  tiny.replace(tiny.find("445.0312"), 8, "-1e-999");
+  ASSERT_LE(hard.size(), kRsiMaxMessage);
+  std::array<char, kRsiMaxMessage> out{};
+  std::uint64_t sum = 0;
+  int refused = 0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 10000; ++k) {
+      RsiRobotMessage robot;
+      if (decode(test::datagram(test::kRsiRobLong), robot) != DecodeResult::ok) ++refused;
+      if (decode(test::datagram(hard), robot) != DecodeResult::ok) ++refused;
+      if (decode(test::datagram(tiny), robot) != DecodeResult::ok) ++refused;
+      if (decode(test::datagram(huge), robot) != DecodeResult::non_finite) ++refused;
+      robot.ipoc += static_cast<std::uint64_t>(k);
+      RsiSensorMessage answer{{0.0, 0.0, 1e-4 * k, 0.0, 0.0, 0.0}, robot.ipoc};
+      const std::size_t size = encode(answer, out);
+      if (decode(test::datagram({out.data(), size}), answer) != DecodeResult::ok) ++refused;
+      sum += size + encode(robot, out);
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(refused, 0);
+  EXPECT_GT(sum, 10000u * 300u);
+}
+
+// the ATI RDT codec and the counts conversion allocate nothing
+TEST(Realtime, AtiRdtCodecAllocatesNothing) {
+  using namespace grindforce::runtime;
+  std::array<std::uint8_t, kRdtRecordSize> bytes{};
+  std::array<std::uint8_t, kRdtRequestSize> request{};
+  double sum = 0.0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 10000; ++k) {
+      RdtRecord r;
+      r.rdt_sequence = static_cast<std::uint32_t>(k);
+      r.counts = rdt_counts({0.0, 0.0, 5.0 + 1e-3 * k, 0.0, 0.0, 0.0}, 1e6, 1e6);
+      encode(r, bytes);
+      encode(RdtRequest{}, request);
+      RdtRequest q;
+      if (decode(bytes, r) == DecodeResult::ok && decode(request, q) == DecodeResult::ok) {
+        sum += rdt_to_wrench(r, 1e6, 1e6)[2];
+      }
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(sum, 50000.0);
 }
 
 }  // namespace
