@@ -4,6 +4,7 @@
 #include <array>
 
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/protocol.hpp"
 
 namespace {
 
@@ -19,16 +20,19 @@ void BM_RuntimeCycle(benchmark::State& state) {
   c.safety.command_rate_limit = 1e3;
   const auto scenario = grindforce::sim::load_scenario("paper-6.1-flat");
   UdpSocket server(Endpoint{"127.0.0.1", 0});
-  UdpSocket socket(Endpoint{"127.0.0.1", 0});
-  const sockaddr_in to = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
-  RuntimeLoop loop(c, scenario, std::move(socket), Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr());
+  UdpSocket sensor(Endpoint{"127.0.0.1", 0});
+  UdpSocket robot(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in to = Endpoint{"127.0.0.1", sensor.local_port()}.to_sockaddr();
+  const sockaddr_in peer = Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr();
+  RuntimeLoop loop(c, scenario, std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
+                   std::make_unique<GrindforceRobotLink>(std::move(robot), peer));
   std::array<std::uint8_t, kWrenchSize> bytes{};
   std::array<std::uint8_t, 256> sink{};
   sockaddr_in from{};
   WrenchPacket w;
   for (auto _ : state) {
     w.sequence++;
-    w.wrench[2] = 5.0;
+    w.wrench[2] = -5.0;
     encode(w, bytes);
     server.send_to(bytes, to);
     loop.cycle(monotonic_ns());

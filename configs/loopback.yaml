@@ -1,12 +1,26 @@
-# grindforce run / sim-server on this machine: paper-6.1-flat with DPAVIC over loopback UDP
+# grindforce run / sim-server on this machine: paper-6.1-flat with DPAVIC over loopback UDP.
+# `run` binds the two `local` endpoints; `sim-server` plays the sensor and the robot on the two
+# `remote` ones (see docs/runtime.md). Everything binds to loopback unless an address is named.
 scenario: paper-6.1-flat
 controller: dpavic
 duration: 10.0
 output: out/run
 startup_timeout: 5.0
-network:
-  controller: 127.0.0.1:49200   # where `run` binds; `sim-server` sends wrench and state here
-  server: 127.0.0.1:49201       # where `sim-server` binds; `run` sends commands here
+sensor:
+  protocol: grindforce          # grindforce (wrench stream) | ati-rdt (ATI Net F/T RDT, port 49152 on a real sensor)
+  local: 127.0.0.1:49200        # where `run` receives the wrench
+  remote: 127.0.0.1:49201       # the sensor; datagrams from anywhere else are dropped and counted
+  counts_per_force: 1000000     # ati-rdt: the sensor's counts per N
+  counts_per_torque: 1000000    # ati-rdt: counts per N*m
+  pressing_sign: -1             # pressing force = pressing_sign * Fz in the sensor's frame
+robot:
+  protocol: grindforce          # grindforce (position commands, state back) | kuka-rsi (RSI XML, the robot sends first)
+  command: axis                 # axis (position along the force axis) | pose (the full TCP pose; arm scenarios)
+  local: 127.0.0.1:49202        # where `run` receives the robot's state
+  remote: 127.0.0.1:49203       # the robot
+  rsi_axis: [0, 0, -1]          # kuka-rsi: the pressing direction in RKorr's frame
+gravity:
+  calibration: ""               # a `grindforce calibrate` YAML: remove the tool's weight and drift; "" = none
 realtime:
   enabled: true     # try SCHED_FIFO and mlockall; warn and go on when not permitted
   require: false    # true: refuse to run without them
@@ -14,6 +28,9 @@ realtime:
 sim_server:
   idle_timeout: 1.0     # stop this long after the last command [s]
   max_duration: 600.0
+  rsi_cycle_ms: 4       # kuka-rsi: the robot's cycle [ms]
+  rsi_timeout_count: 10 # kuka-rsi: late answers in a row that stop the robot
+  calibration_out: ""   # arm scenarios: write the sensor calibration run on the arm here
 safety:
   force_limit: 50.0             # |f_m| above this retracts [N]; at most 200
   sensor_timeout_ms: 20.0       # silence longer than this latches sensor_timeout, holding

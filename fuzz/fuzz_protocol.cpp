@@ -88,6 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   peek_magic(bytes);
   check<kWrenchSize, WrenchPacket>(bytes);
   check<kCommandSize, CommandPacket>(bytes);
+  check<kPoseSize, PoseCommandPacket>(bytes);
   check<kStateSize, RobotStatePacket>(bytes);
   check<kRdtRequestSize, RdtRequest>(bytes);
   check<kRdtRecordSize, RdtRecord>(bytes);

@@ -82,7 +82,8 @@ install(TARGETS grindforce_report EXPORT grindforceTargets
 
 # runtime: the 1 kHz loop over UDP, the safety-checked command, the ring-buffer log, the sim-server
 add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
-  runtime/trace_writer.cpp runtime/loop.cpp runtime/config.cpp)
+  runtime/clock.cpp runtime/trace_writer.cpp runtime/config.cpp runtime/sensor_link.cpp runtime/robot_link.cpp
+  runtime/loop.cpp runtime/sim_server.cpp runtime/sim_panda.cpp)
 add_library(grindforce::runtime ALIAS grindforce_runtime)
 set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)
 find_package(Threads REQUIRED)

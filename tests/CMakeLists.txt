@@ -70,7 +70,9 @@ grindforce_add_test(test_runtime
   runtime/test_protocol_rsi.cpp
   runtime/test_ring.cpp
   runtime/test_safety.cpp
-  runtime/test_loop.cpp)
+  runtime/test_loop.cpp
+  runtime/test_links.cpp
+  runtime/test_system.cpp)
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp)
   add_dependencies(test_cli_runtime grindforce_cli)

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/sim_server.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -42,7 +43,10 @@ int run_run(const std::string& path) {
   const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
   const sim::Scenario scenario = sim::load_scenario(c.scenario);
   ensure_directory(c.output);
-  runtime::RuntimeLoop loop(c, scenario, runtime::UdpSocket(c.controller_endpoint), c.server_endpoint.to_sockaddr());
+  std::unique_ptr<runtime::PoseReference> pose;
+  if (c.robot.command == runtime::CommandMode::pose) pose = runtime::make_pose_reference(scenario);
+  runtime::RuntimeLoop loop(c, scenario, runtime::make_sensor_link(c.sensor),
+                            runtime::make_robot_link(c.robot, 0.0 - scenario.plant.gap), std::move(pose));
   runtime::TraceWriter writer((std::filesystem::path(c.output) / "trace.csv").string());
   loop.set_writer(&writer);
   catch_signals();
@@ -53,8 +57,7 @@ int run_run(const std::string& path) {
     try {
       runtime::RunStats granted;
       realtime_or_warn(c, &granted);
-      if (!loop.wait_for_sensor()) throw std::runtime_error(fmt::format(
-          "no wrench from {}:{} within {} s", c.server_endpoint.address, c.server_endpoint.port, c.startup_timeout));
+      if (const std::string missing = loop.wait_for_hardware(); !missing.empty()) throw std::runtime_error(missing);
       stats = loop.run(&g_stop);
       stats.realtime_scheduling = granted.realtime_scheduling;
       stats.memory_locked = granted.memory_locked;
@@ -69,7 +72,8 @@ int run_run(const std::string& path) {
   stats.log_overflows = writer.overflows();
   const auto json_path = std::filesystem::path(c.output) / "stats.json";
   std::ofstream(json_path) << runtime::stats_json(stats);
-  fmt::print("{} / {} over UDP: {}", scenario.name, c.controller, runtime::stats_text(stats));
+  fmt::print("{} / {} over UDP (sensor {}, robot {} {}): {}", scenario.name, c.controller, to_string(c.sensor.protocol),
+             to_string(c.robot.protocol), to_string(c.robot.command), runtime::stats_text(stats));
   fmt::print("wrote {}/trace.csv and {}\n", c.output, json_path.string());
   return stats.fault == FaultCause::none ? 0 : 2;
 }
@@ -78,7 +82,7 @@ int run_sim_server(const std::string& path) {
   // config, scenario and socket, then the plant's loop until the controller goes quiet
   const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
   const sim::Scenario scenario = sim::load_scenario(c.scenario);
-  runtime::SimServer server(c, scenario, runtime::UdpSocket(c.server_endpoint), c.controller_endpoint.to_sockaddr());
+  runtime::SimServer server(c, scenario);
   catch_signals();
   std::exception_ptr error;
   std::thread rt([&] {
@@ -89,12 +93,18 @@ int run_sim_server(const std::string& path) {
       error = std::current_exception();
     }
   });
-  fmt::print("sim-server: {} on {}:{}, streaming to {}:{}\n", scenario.name, c.server_endpoint.address,
-             c.server_endpoint.port, c.controller_endpoint.address, c.controller_endpoint.port);
+  fmt::print("sim-server: {} as a {} sensor on {}:{} and a {} robot on {}:{}, for the controller at {}:{} and {}:{}\n",
+             scenario.name, to_string(c.sensor.protocol), c.sensor.remote.address, c.sensor.remote.port,
+             to_string(c.robot.protocol), c.robot.remote.address, c.robot.remote.port, c.sensor.local.address,
+             c.sensor.local.port, c.robot.local.address, c.robot.local.port);
+  if (!c.server.calibration_out.empty()) fmt::print("sim-server: wrote the arm's sensor calibration to {}\n", c.server.calibration_out);
   std::fflush(stdout);
   rt.join();
   if (error) std::rethrow_exception(error);
-  fmt::print("sim-server: {} commands applied, {} datagrams dropped\n", server.commands(), server.dropped());
+  fmt::print("sim-server: {} commands applied, {} datagrams dropped", server.commands(), server.dropped());
+  if (c.robot.protocol == runtime::RobotProtocol::kuka_rsi)
+    fmt::print(", {} late RSI answers{}", server.rsi_late(), server.rsi_stopped() ? " (the robot stopped)" : "");
+  fmt::print("\n");
   return 0;
 }
 
@@ -111,7 +121,7 @@ Command add_run(CLI::App& app) {
 
 Command add_sim_server(CLI::App& app) {
   auto path = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("sim-server", "Serve the scenario's 1-D plant as a UDP sensor and robot");
+  CLI::App* cmd = app.add_subcommand("sim-server", "Serve the scenario's plant (1-D or the Panda arm) as a UDP sensor and robot");
   cmd->add_option("config", *path, "Runtime YAML config (the same file `run` reads)")->required();
   return [path] { return run_sim_server(*path); };
 }

@@ -1,3 +1,6 @@
+#include "grindforce/runtime/config.hpp"
+
+#include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -5,13 +8,12 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-
-#include "grindforce/runtime/loop.hpp"
+#include <vector>
 
 namespace grindforce::runtime {
 namespace {
 
-// strict reading of one YAML map: every key known, every value of its type
+// strict reading of one YAML map: every key known, every value of its type and range
 class MapReader {
  public:
   // a reader of `node` (a map or absent) whose keys are named `prefix.key` in errors
@@ -21,7 +23,7 @@ class MapReader {
   }
   // throws naming the source and key
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(source_ + ": key '" + prefix_ + key + "': " + what);
+    throw std::invalid_argument(fmt::format("{}: key '{}{}': {}", source_, prefix_, key, what));
   }
   // reads `key` into `out` when present
   template <class T>
@@ -34,10 +36,32 @@ class MapReader {
       fail(key, "has the wrong type");
     }
   }
-  // reads a finite number, at least `lo`
+  // reads a finite number within [lo, hi]
   void number(const std::string& key, double& out, double lo, double hi = INFINITY) {
     read(key, out);
-    if (!std::isfinite(out) || out < lo || out > hi) fail(key, std::to_string(out) + " is out of range");
+    if (!std::isfinite(out) || out < lo || out > hi) fail(key, fmt::format("{} is outside [{}, {}]", out, lo, hi));
+  }
+  // reads one of `names` into `out` (its index)
+  template <class E>
+  void choice(const std::string& key, E& out, const std::vector<std::string>& names) {
+    std::string text(to_string(out));
+    read(key, text);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == text) {
+        out = static_cast<E>(i);
+        return;
+      }
+    fail(key, fmt::format("'{}' is not one of {}", text, fmt::join(names, ", ")));
+  }
+  // reads an endpoint "A.B.C.D:PORT"
+  void endpoint(const std::string& key, Endpoint& out) {
+    std::string text = fmt::format("{}:{}", out.address, out.port);
+    read(key, text);
+    try {
+      out = Endpoint::parse(text);
+    } catch (const std::invalid_argument& e) {
+      fail(key, e.what());
+    }
   }
   // a sub-map
   YAML::Node child(const std::string& key) {
@@ -62,6 +86,10 @@ class MapReader {
 
 }  // namespace
 
+std::string_view to_string(SensorProtocol p) noexcept { return p == SensorProtocol::ati_rdt ? "ati-rdt" : "grindforce"; }
+std::string_view to_string(RobotProtocol p) noexcept { return p == RobotProtocol::kuka_rsi ? "kuka-rsi" : "grindforce"; }
+std::string_view to_string(CommandMode m) noexcept { return m == CommandMode::pose ? "pose" : "axis"; }
+
 RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& source) {
   YAML::Node root;
   try {
@@ -74,42 +102,62 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   MapReader top(source, root, "");
   top.read("scenario", c.scenario);
   top.read("controller", c.controller);
-  top.number("duration", c.duration, 1e-3);
+  top.number("duration", c.duration, 1e-3, 86400.0);
   top.read("output", c.output);
-  top.number("startup_timeout", c.startup_timeout, 0.0);
-  // network endpoints, loopback unless named
-  MapReader net(source, top.child("network"), "network.");
-  std::string controller = "127.0.0.1:49200", server = "127.0.0.1:49201";
-  net.read("controller", controller);
-  net.read("server", server);
-  const auto endpoint = [&](const std::string& key, const std::string& text) {
-    try {
-      return Endpoint::parse(text);
-    } catch (const std::invalid_argument& e) {
-      net.fail(key, e.what());
-    }
-  };
-  c.controller_endpoint = endpoint("controller", controller);
-  c.server_endpoint = endpoint("server", server);
-  net.finish();
+  top.number("startup_timeout", c.startup_timeout, 0.0, 3600.0);
+  // the force sensor
+  MapReader sensor(source, top.child("sensor"), "sensor.");
+  sensor.choice("protocol", c.sensor.protocol, {"grindforce", "ati-rdt"});
+  sensor.endpoint("local", c.sensor.local);
+  sensor.endpoint("remote", c.sensor.remote);
+  sensor.number("counts_per_force", c.sensor.counts_per_force, 1e-6, 1e12);
+  sensor.number("counts_per_torque", c.sensor.counts_per_torque, 1e-6, 1e12);
+  sensor.read("pressing_sign", c.sensor.pressing_sign);
+  if (c.sensor.pressing_sign != 1.0 && c.sensor.pressing_sign != -1.0)
+    sensor.fail("pressing_sign", fmt::format("{} is not -1 or 1", c.sensor.pressing_sign));
+  sensor.finish();
+  // the robot
+  MapReader robot(source, top.child("robot"), "robot.");
+  robot.choice("protocol", c.robot.protocol, {"grindforce", "kuka-rsi"});
+  robot.choice("command", c.robot.command, {"axis", "pose"});
+  robot.endpoint("local", c.robot.local);
+  robot.endpoint("remote", c.robot.remote);
+  std::vector<double> axis{c.robot.rsi_axis.x(), c.robot.rsi_axis.y(), c.robot.rsi_axis.z()};
+  robot.read("rsi_axis", axis);
+  if (axis.size() != 3) robot.fail("rsi_axis", fmt::format("has {} elements, needs 3", axis.size()));
+  c.robot.rsi_axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+  if (!c.robot.rsi_axis.allFinite() || std::abs(c.robot.rsi_axis.norm() - 1.0) > 1e-6)
+    robot.fail("rsi_axis", fmt::format("[{}] is not a unit vector", fmt::join(axis, ", ")));
+  if (c.robot.protocol == RobotProtocol::kuka_rsi && c.robot.command == CommandMode::pose)
+    robot.fail("command", "pose is not available with kuka-rsi (RSI takes a correction along rsi_axis)");
+  robot.finish();
+  // the weight and drift compensation
+  MapReader gravity(source, top.child("gravity"), "gravity.");
+  gravity.read("calibration", c.calibration);
+  gravity.finish();
   // real-time scheduling
   MapReader rt(source, top.child("realtime"), "realtime.");
   rt.read("enabled", c.realtime);
   rt.read("require", c.require_realtime);
   rt.read("priority", c.priority);
-  if (c.priority < 1 || c.priority > 99) rt.fail("priority", "must be 1..99");
+  if (c.priority < 1 || c.priority > 99) rt.fail("priority", fmt::format("{} is outside [1, 99]", c.priority));
   rt.finish();
-  // the simulated hardware's lifetime
+  // the simulated hardware
   MapReader srv(source, top.child("sim_server"), "sim_server.");
-  srv.number("idle_timeout", c.server_idle_timeout, 0.01);
-  srv.number("max_duration", c.server_max_duration, 0.01);
+  srv.number("idle_timeout", c.server.idle_timeout, 0.01, 3600.0);
+  srv.number("max_duration", c.server.max_duration, 0.01, 86400.0);
+  srv.number("rsi_cycle_ms", c.server.rsi_cycle_ms, 1.0, 100.0);
+  srv.read("rsi_timeout_count", c.server.rsi_timeout_count);
+  if (c.server.rsi_timeout_count < 1 || c.server.rsi_timeout_count > 10000)
+    srv.fail("rsi_timeout_count", fmt::format("{} is outside [1, 10000]", c.server.rsi_timeout_count));
+  srv.read("calibration_out", c.server.calibration_out);
   srv.finish();
   // the supervisor
   MapReader s(source, top.child("safety"), "safety.");
   s.number("force_limit", c.safety.force_limit, 0.0, 200.0);
-  s.number("sensor_timeout_ms", c.sensor_timeout_ms, 1.0);
-  s.number("hold_ms", c.hold_ms, 0.0);
-  s.number("robot_timeout_ms", c.robot_timeout_ms, 1.0);
+  s.number("sensor_timeout_ms", c.sensor_timeout_ms, 1.0, 10000.0);
+  s.number("hold_ms", c.hold_ms, 0.0, 10000.0);
+  s.number("robot_timeout_ms", c.robot_timeout_ms, 1.0, 10000.0);
   s.read("max_sequence_gap", c.safety.max_sequence_gap);
   s.number("displacement_limit", c.safety.displacement_limit, 0.0);
   s.number("displacement_rate_limit", c.safety.displacement_rate_limit, 0.0);

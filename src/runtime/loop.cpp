@@ -4,47 +4,21 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
+#include "grindforce/sim/pose_io.hpp"
+
 namespace grindforce::runtime {
-namespace {
-
-constexpr std::int64_t kNsPerS = 1000000000;
-
-// a CLOCK_MONOTONIC time in ns as a timespec
-timespec to_timespec(std::int64_t ns) noexcept {
-  timespec t{};
-  t.tv_sec = static_cast<time_t>(ns / kNsPerS);
-  t.tv_nsec = static_cast<long>(ns % kNsPerS);
-  return t;
-}
-
-// sleeps until the absolute monotonic time `ns`, resuming after signals
-void sleep_until(std::int64_t ns) noexcept {
-  const timespec t = to_timespec(ns);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
-  }
-}
-
-// the sample period in ns
-std::int64_t period_ns(double ts) { return static_cast<std::int64_t>(std::llround(ts * 1e9)); }
-
-}  // namespace
-
-std::int64_t monotonic_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * kNsPerS + t.tv_nsec;
-}
-
 RealtimeResult enable_realtime(int priority) noexcept {
   RealtimeResult r;
   // SCHED_FIFO for this thread
@@ -84,14 +58,27 @@ std::string timing_json(const TimingSummary& t) {
 }
 }  // namespace
 
+namespace {
+// one link's packet counts as a JSON object
+std::string counters_json(const LinkCounters& c) {
+  return fmt::format(R"({{"received": {}, "lost": {}, "late": {}, "malformed": {}, "foreign": {}}})", c.received,
+                     c.lost, c.late, c.malformed, c.foreign);
+}
+// one link's packet counts as text
+std::string counters_text(const LinkCounters& c) {
+  return fmt::format("received {}, lost {}, late {}, malformed {}, foreign {}", c.received, c.lost, c.late,
+                     c.malformed, c.foreign);
+}
+}  // namespace
+
 std::string stats_json(const RunStats& s) {
   return fmt::format(
       "{{\n  \"cycles\": {},\n  \"period\": {},\n  \"latency\": {},\n  \"deadline_misses\": {},\n"
-      "  \"packets\": {{\"received\": {}, \"lost\": {}, \"late\": {}, \"malformed\": {}, \"foreign\": {}}},\n"
+      "  \"packets\": {{\"sensor\": {}, \"robot\": {}}},\n  \"robot_late_answers\": {},\n"
       "  \"stale_cycles\": {},\n  \"log_overflows\": {},\n  \"realtime_scheduling\": {},\n  \"memory_locked\": {},\n"
       "  \"contact_losses\": {},\n  \"final_state\": \"{}\",\n  \"fault\": \"{}\",\n  \"fault_cycle\": {},\n  \"f_measured_final_mean_N\": {:.6f}\n}}\n",
-      s.cycles, timing_json(s.period), timing_json(s.latency), s.deadline_misses, s.packets_received, s.packets_lost,
-      s.packets_late, s.packets_malformed, s.packets_foreign, s.stale_cycles, s.log_overflows, s.realtime_scheduling,
+      s.cycles, timing_json(s.period), timing_json(s.latency), s.deadline_misses, counters_json(s.sensor_packets),
+      counters_json(s.robot_packets), s.robot_late_answers, s.stale_cycles, s.log_overflows, s.realtime_scheduling,
       s.memory_locked, s.contact_losses, to_string(s.final_state), to_string(s.fault), s.fault_cycle,
       s.f_measured_final_mean);
 }
@@ -101,21 +88,26 @@ std::string stats_text(const RunStats& s) {
   return fmt::format(
       "cycles {}, deadline misses {}\n"
       "period us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f}\n"
-      "command round trip us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} ({} echoes)\n"
-      "packets: received {}, lost {}, late {}, malformed {}, foreign {}; stale cycles {}; log overflows {}\n"
+      "robot latency us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} ({} reports)\n"
+      "sensor packets: {}; stale cycles {}\n"
+      "robot packets: {}; late answers the robot counted {}; log overflows {}\n"
       "realtime: SCHED_FIFO {}, mlockall {}; supervisor {} (fault {}{}); contact losses {}\n"
       "mean measured force over the last 0.5 s: {:.3f} N\n",
       s.cycles, s.deadline_misses, us(s.period.p50), us(s.period.p99), us(s.period.p999), us(s.period.max),
-      us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count, s.packets_received,
-      s.packets_lost, s.packets_late, s.packets_malformed, s.packets_foreign, s.stale_cycles, s.log_overflows,
-      s.realtime_scheduling ? "yes" : "no", s.memory_locked ? "yes" : "no", to_string(s.final_state), to_string(s.fault),
-      s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle), s.contact_losses,
-      s.f_measured_final_mean);
+      us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count,
+      counters_text(s.sensor_packets), s.stale_cycles, counters_text(s.robot_packets), s.robot_late_answers,
+      s.log_overflows, s.realtime_scheduling ? "yes" : "no", s.memory_locked ? "yes" : "no", to_string(s.final_state),
+      to_string(s.fault), s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle),
+      s.contact_losses, s.f_measured_final_mean);
 }
 
-RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scenario, UdpSocket socket,
-                         const sockaddr_in& server)
-    : config_(config), socket_(std::move(socket)), server_(server) {
+RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scenario, std::unique_ptr<SensorLink> sensor,
+                         std::unique_ptr<RobotLink> robot, std::unique_ptr<PoseReference> pose)
+    : config_(config), sensor_(std::move(sensor)), robot_(std::move(robot)), pose_(std::move(pose)) {
+  // the links
+  if (!sensor_ || !robot_) throw std::invalid_argument("the runtime needs a sensor link and a robot link");
+  if (config.robot.command == CommandMode::pose && !pose_)
+    throw std::invalid_argument("robot.command: pose needs the scenario's path as poses (an arm scenario)");
   // controller and supervisor at the scenario's sample time
   const sim::ControllerSpec* spec = scenario.find_controller(config.controller);
   if (spec == nullptr)
@@ -134,6 +126,15 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
   supervisor_.configure(safety);
   controller_.reset(0.0);
   supervisor_.reset(x_reference_);
+  // the weight and drift, from a `grindforce calibrate` file
+  if (!config.calibration.empty()) {
+    std::ifstream in(config.calibration);
+    if (!in) throw std::invalid_argument(fmt::format("gravity.calibration: cannot read {}", config.calibration));
+    std::ostringstream text;
+    text << in.rdbuf();
+    compensator_.emplace();
+    compensator_->configure(sim::parse_calibration_yaml(text.str(), config.calibration));
+  }
   // every per-cycle buffer sized once, here
   const auto cycles = static_cast<std::size_t>(std::ceil(config.duration / ts_)) + 16;
   periods_.reserve(cycles);
@@ -141,126 +142,118 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
   forces_.assign(static_cast<std::size_t>(std::llround(0.5 / ts_)), 0.0);
 }
 
-bool RuntimeLoop::drain() noexcept {
-  std::array<std::uint8_t, 256> buffer{};
-  sockaddr_in from{};
-  bool fresh = false;
-  for (;;) {
-    const long n = socket_.receive(buffer, from);
-    if (n < 0) return fresh;
-    // only the configured server may talk to us
-    if (!same_peer(from, server_)) {
-      ++stats_.packets_foreign;
-      continue;
-    }
-    // a datagram longer than the buffer is no record of ours
-    if (n > static_cast<long>(buffer.size())) {
-      ++stats_.packets_malformed;
-      continue;
-    }
-    const std::span<const std::uint8_t> datagram(buffer.data(), static_cast<std::size_t>(n));
-    if (peek_magic(datagram) == kStateMagic) {
-      RobotStatePacket state;
-      if (decode(datagram, state) != DecodeResult::ok) {
-        ++stats_.packets_malformed;
-        continue;
-      }
-      state_seen_ = true;
-      last_latency_ns_ = monotonic_ns() - static_cast<std::int64_t>(state.command_timestamp_ns);
-      if (latencies_.size() < latencies_.capacity()) latencies_.push_back(last_latency_ns_);
-      continue;
-    }
-    WrenchPacket w;
-    if (decode(datagram, w) != DecodeResult::ok) {
-      ++stats_.packets_malformed;
-      continue;
-    }
-    // sequence bookkeeping: newer ones are used, older or repeated ones are late
-    const auto ahead = static_cast<std::int32_t>(w.sequence - last_sequence_);
-    if (have_wrench_ && ahead <= 0) {
-      ++stats_.packets_late;
-      continue;
-    }
-    const std::uint32_t gap = have_wrench_ ? static_cast<std::uint32_t>(ahead) - 1 : 0;
-    stats_.packets_lost += gap;
-    gap_ = std::max(gap_, gap);
-    have_wrench_ = true;
-    last_sequence_ = w.sequence;
-    wrench_ = w;
-    ++stats_.packets_received;
-    fresh = true;
-  }
-}
-
-bool RuntimeLoop::wait_for_sensor() {
-  // poll at the loop's rate until the first wrench; not part of the real-time loop
+std::string RuntimeLoop::wait_for_hardware() {
+  // poll at the loop's rate, holding the start position, until both ends have spoken
+  sensor_->start();
   const std::int64_t until = monotonic_ns() + static_cast<std::int64_t>(config_.startup_timeout * 1e9);
+  bool wrench = false, report = false;
   while (monotonic_ns() < until) {
-    if (drain()) {
+    std::uint32_t gap = 0;
+    wrench = sensor_->poll(wrench_, gap) || wrench;
+    if (robot_->poll(feedback_)) report = report || feedback_.pose_valid || !compensator_;
+    have_pose_ = have_pose_ || feedback_.pose_valid;
+    command(0.0, x_reference_);
+    if (wrench && report) {
       // records the kernel dropped while nobody read count as the start's, not the run's
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      drain();
+      sensor_->poll(wrench_, gap);
+      robot_->poll(feedback_);
+      sensor_->clear_counters();
+      robot_->clear_counters();
       stats_ = RunStats{};
-      stats_.packets_received = 1;
-      return true;
+      return {};
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  return false;
+  if (!wrench)
+    return fmt::format("no wrench from {}:{} within {} s", config_.sensor.remote.address, config_.sensor.remote.port,
+                       config_.startup_timeout);
+  return fmt::format("no {} from the robot at {}:{} within {} s", compensator_ ? "pose" : "state",
+                     config_.robot.remote.address, config_.robot.remote.port, config_.startup_timeout);
+}
+
+Status RuntimeLoop::pressing_force(double& f) const noexcept {
+  // the raw reading, or the contact wrench at the orientation the robot last reported
+  const double sign = config_.sensor.pressing_sign;
+  if (!compensator_) {
+    f = sign * wrench_.wrench[2];
+    return Status::ok;
+  }
+  if (!have_pose_) return Status::not_configured;
+  Wrench raw;
+  raw.force = Eigen::Vector3d(wrench_.wrench[0], wrench_.wrench[1], wrench_.wrench[2]);
+  raw.torque = Eigen::Vector3d(wrench_.wrench[3], wrench_.wrench[4], wrench_.wrench[5]);
+  Wrench contact;
+  const Status status = compensator_->compensate(feedback_.sensor_orientation, raw, contact);
+  if (status == Status::ok) f = sign * contact.force.z();
+  return status;
+}
+
+void RuntimeLoop::command(double t, double x_command) noexcept {
+  // along the force axis, or as the pose on the path
+  RobotCommand c;
+  c.x_command = x_command;
+  if (config_.robot.command == CommandMode::pose) {
+    c.pose = true;
+    pose_->pose(t, x_command, c.position, c.orientation);
+  }
+  robot_->send(c);
 }
 
 void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   // timing of this cycle
-  if (cycle_ == 0) {
-    start_ns_ = now_ns;
-    last_start_ns_ = now_ns;
-  }
+  if (cycle_ == 0) last_start_ns_ = now_ns;
   const std::int64_t period = now_ns - last_start_ns_;
   last_start_ns_ = now_ns;
   if (cycle_ > 0 && periods_.size() < periods_.capacity()) periods_.push_back(period);
   const double t = static_cast<double>(cycle_) * ts_;
-  // the newest force, then the control step on it
-  gap_ = 0;
-  state_seen_ = false;
-  const bool fresh = drain();
-  robot_silent_ = state_seen_ ? 0 : robot_silent_ + 1;
+  // the newest wrench and robot report
+  std::uint32_t gap = 0;
+  const bool fresh = sensor_->poll(wrench_, gap);
+  const bool reported = robot_->poll(feedback_);
+  robot_silent_ = reported ? 0 : robot_silent_ + 1;
+  have_pose_ = have_pose_ || feedback_.pose_valid;
+  if (reported && feedback_.latency_ns >= 0 && latencies_.size() < latencies_.capacity())
+    latencies_.push_back(feedback_.latency_ns);
   if (!fresh) ++stats_.stale_cycles;
-  const double f_measured = wrench_.wrench[2];
+  stats_.sensor_packets = sensor_->counters();
+  stats_.robot_packets = robot_->counters();
+  // the pressing force, then the control step on it
+  double f_measured = 0.0;
+  const Status compensated = pressing_force(f_measured);
+  if (compensated != Status::ok) f_measured = std::numeric_limits<double>::quiet_NaN();
   const double f_desired = force_.at(t);
   const Status status = controller_.step(f_desired, f_measured);
   // the supervisor shapes the command
   SafetyInput in;
   in.fresh = fresh;
-  in.sequence_gap = gap_;
+  in.sequence_gap = gap;
   in.robot_silent_cycles = robot_silent_;
-  in.sensor_error = wrench_.status != 0;
-  in.f_measured = f_measured;
+  in.sensor_error = wrench_.error;
+  in.f_measured = compensated == Status::ok ? f_measured : 0.0;
   in.f_desired = f_desired;
   in.dx = controller_.state().dx;
   in.x_reference = x_reference_;
-  in.controller_status = status;
+  in.controller_status = compensated != Status::ok ? compensated : status;
   const double x_command = supervisor_.step(in);
-  // send it
-  CommandPacket command;
-  command.sequence = command_sequence_++;
-  command.timestamp_ns = static_cast<std::uint64_t>(monotonic_ns());
-  command.x_command = x_command;
-  std::array<std::uint8_t, kCommandSize> bytes{};
-  encode(command, bytes);
-  socket_.send_to(bytes, server_);
+  command(t, x_command);
+  f_measured_ = f_measured;
+  x_command_ = x_command;
   // log it
   forces_[cycle_ % forces_.size()] = f_measured;
   if (writer_ != nullptr) {
     const ImpedanceState& c = controller_.state();
-    writer_->push({cycle_, t, f_desired, c.f_reference, f_measured, x_reference_, x_command, c.dx, c.gamma,
-                   cycle_ == 0 ? 0 : period, last_latency_ns_, supervisor_.state(), supervisor_.cause()});
+    writer_->push({cycle_, t, f_desired, c.f_reference, f_measured,
+                   feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(),
+                   x_reference_, x_command, c.dx, c.gamma, cycle_ == 0 ? 0 : period,
+                   reported ? feedback_.latency_ns : -1, supervisor_.state(), supervisor_.cause()});
   }
   ++cycle_;
 }
 
 RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
   // absolute deadlines, one period apart; a late cycle skips the deadlines it missed
-  const std::int64_t period = period_ns(ts_);
+  const auto period = static_cast<std::int64_t>(std::llround(ts_ * 1e9));
   const auto cycles = static_cast<std::uint64_t>(std::llround(config_.duration / ts_));
   std::int64_t deadline = monotonic_ns();
   for (std::uint64_t k = 0; k < cycles; ++k) {
@@ -274,10 +267,14 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
       while (deadline < end) deadline += period;
     }
   }
+  sensor_->stop();
   // the summary
   stats_.cycles = cycle_;
   stats_.period = summarise(periods_);
   stats_.latency = summarise(latencies_);
+  stats_.sensor_packets = sensor_->counters();
+  stats_.robot_packets = robot_->counters();
+  stats_.robot_late_answers = feedback_.late_answers;
   stats_.final_state = supervisor_.state();
   stats_.fault = supervisor_.cause();
   stats_.fault_cycle = supervisor_.fault_cycle();
@@ -288,84 +285,6 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
   stats_.f_measured_final_mean = n > 0 ? sum / static_cast<double>(n) : 0.0;
   if (writer_ != nullptr) stats_.log_overflows = writer_->overflows();
   return stats_;
-}
-
-SimServer::SimServer(const RuntimeConfig& config, const sim::Scenario& scenario, UdpSocket socket,
-                     const sockaddr_in& controller)
-    : config_(config), socket_(std::move(socket)), controller_(controller) {
-  // the scenario's 1-D plant, at rest at the reference
-  if (scenario.plant.model != sim::PlantModel::one_d)
-    throw std::invalid_argument("sim-server serves the 1-D plant only (plant.model: 1d)");
-  ts_ = scenario.sample_time;
-  seed_ = scenario.seed;
-  robot_.configure(scenario.plant.robot, ts_);
-  environment_.configure(scenario.plant.environment, ts_);
-  sensor_.configure(scenario.sensor, ts_);
-  x_ = 0.0 - scenario.plant.gap;
-  x_command_ = x_;
-  robot_.reset(x_);
-  environment_.reset(x_);
-  sensor_.reset(seed_, 0.0);
-}
-
-void SimServer::cycle(std::int64_t now_ns) noexcept {
-  // the newest command from the controller; each one answered with the robot's state
-  std::array<std::uint8_t, 256> buffer{};
-  sockaddr_in from{};
-  for (;;) {
-    const long n = socket_.receive(buffer, from);
-    if (n < 0) break;
-    CommandPacket c;
-    if (!same_peer(from, controller_) || n > 256 ||
-        decode(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)), c) != DecodeResult::ok) {
-      ++dropped_;
-      continue;
-    }
-    if (have_command_ && static_cast<std::int32_t>(c.sequence - last_command_sequence_) <= 0) continue;
-    have_command_ = true;
-    last_command_sequence_ = c.sequence;
-    last_command_ns_ = now_ns;
-    x_command_ = c.x_command;
-    ++commands_;
-    RobotStatePacket s;
-    s.sequence = state_sequence_++;
-    s.timestamp_ns = static_cast<std::uint64_t>(monotonic_ns());
-    s.command_sequence = c.sequence;
-    s.command_timestamp_ns = c.timestamp_ns;
-    s.x_measured = x_;
-    std::array<std::uint8_t, kStateSize> bytes{};
-    encode(s, bytes);
-    socket_.send_to(bytes, controller_);
-  }
-  // the plant: move, touch, measure, stream
-  x_ = robot_.step(x_command_);
-  const double t = static_cast<double>(k_++) * ts_;
-  const double f_measured = sensor_.measure(environment_.contact_force(x_, t));
-  WrenchPacket w;
-  w.sequence = sequence_++;
-  w.timestamp_ns = static_cast<std::uint64_t>(monotonic_ns());
-  w.wrench[2] = f_measured;
-  std::array<std::uint8_t, kWrenchSize> bytes{};
-  encode(w, bytes);
-  socket_.send_to(bytes, controller_);
-}
-
-void SimServer::run(const std::atomic<bool>* stop) {
-  // absolute deadlines, until stopped, idle after the last command, or out of time
-  const std::int64_t period = period_ns(ts_);
-  const std::int64_t start = monotonic_ns();
-  const auto idle = static_cast<std::int64_t>(config_.server_idle_timeout * 1e9);
-  const auto limit = static_cast<std::int64_t>(config_.server_max_duration * 1e9);
-  std::int64_t deadline = start;
-  for (;;) {
-    if (stop != nullptr && stop->load(std::memory_order_relaxed)) return;
-    sleep_until(deadline);
-    const std::int64_t now = monotonic_ns();
-    cycle(now);
-    if (now - start > limit || (have_command_ && now - last_command_ns_ > idle)) return;
-    deadline += period;
-    while (deadline < monotonic_ns()) deadline += period;
-  }
 }
 
 }  // namespace grindforce::runtime

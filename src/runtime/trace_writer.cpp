@@ -1,6 +1,7 @@
 #include "grindforce/runtime/trace_writer.hpp"
 
 #include <array>
+#include <cmath>
 #include <stdexcept>
 
 namespace grindforce::runtime {
@@ -10,7 +11,7 @@ TraceWriter::TraceWriter(const std::string& path, std::size_t capacity, std::chr
   // the file and its header first, so an empty run still leaves a valid CSV
   file_ = std::fopen(path.c_str(), "w");
   if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing");
-  std::fputs("cycle,t,f_desired,f_reference,f_measured,x_reference,x_command,dx,gamma,period_ns,latency_ns,state,fault\n",
+  std::fputs("cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,period_ns,latency_ns,state,fault\n",
              file_);
   std::fflush(file_);
   thread_ = std::thread([this] { drain(); });
@@ -34,13 +35,17 @@ void TraceWriter::drain() {
   CycleRecord r;
   auto last_flush = std::chrono::steady_clock::now();
   std::array<char, 512> line{};
+  std::array<char, 32> contact{};
   for (;;) {
     // read stop before draining, so nothing pushed before close() is lost
     const bool stopping = stop_.load();
     while (ring_.pop(r)) {
-      const int n = std::snprintf(line.data(), line.size(), "%llu,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
+      // an unknown contact force is an empty field
+      contact[0] = '\0';
+      if (std::isfinite(r.f_contact)) std::snprintf(contact.data(), contact.size(), "%.9g", r.f_contact);
+      const int n = std::snprintf(line.data(), line.size(), "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
                                   static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference,
-                                  r.f_measured, r.x_reference, r.x_command, r.dx, r.gamma,
+                                  r.f_measured, contact.data(), r.x_reference, r.x_command, r.dx, r.gamma,
                                   static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
                                   static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
                                   static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());

@@ -4,7 +4,9 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <vector>
 #include <string>
 
 #include "support/test_support.hpp"
@@ -27,14 +29,17 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
-// a config for a short run on two fresh ports
-std::string config(double duration) {
-  const int controller = free_port();
-  int server = free_port();
-  while (server == controller) server = free_port();
+// a config for a short run on four fresh ports, with the protocols given
+std::string config(double duration, const std::string& sensor = "grindforce", const std::string& robot = "grindforce") {
+  std::vector<int> ports;
+  while (ports.size() < 4) {
+    const int p = free_port();
+    if (std::find(ports.begin(), ports.end(), p) == ports.end()) ports.push_back(p);
+  }
+  const auto at = [&](std::size_t i) { return "127.0.0.1:" + std::to_string(ports[i]); };
   return "scenario: paper-6.1-flat\ncontroller: dpavic\nduration: " + std::to_string(duration) +
-         "\noutput: out\nstartup_timeout: 20\nnetwork:\n  controller: 127.0.0.1:" + std::to_string(controller) +
-         "\n  server: 127.0.0.1:" + std::to_string(server) +
+         "\noutput: out\nstartup_timeout: 20\nsensor:\n  protocol: " + sensor + "\n  local: " + at(0) +
+         "\n  remote: " + at(1) + "\nrobot:\n  protocol: " + robot + "\n  local: " + at(2) + "\n  remote: " + at(3) +
          "\nrealtime:\n  enabled: true\n  require: false\nsim_server:\n  idle_timeout: 0.5\n  max_duration: 60\n";
 }
 
@@ -49,23 +54,28 @@ double json_number(const std::string& json, const std::string& key) {
 // measured force over the last 0.5 s within 0.3 N of the desired 5 N (offline it is within 0.02 N;
 // the margin is for a loaded machine's late cycles)
 TEST(CliRuntime, RunAgainstSimServer) {
-  test::TempDir dir("gf-cli-runtime-");
-  test::write_bytes(dir.path() / "loop.yaml", config(2.0));
-  const std::string exe = quote(test::exe());
-  const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
-                             " sim-server loop.yaml >server.txt 2>&1 & s=$!; " + exe +
-                             " run loop.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
-  const int status = std::system(script.c_str());
-  const std::string run = test::read_text(dir.path() / "run.txt");
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
-  EXPECT_TRUE(test::has_all(run, {"cycles 2000", "period us: p50", "p99.9", "packets: received", "fault none"}));
-  const std::string json = test::read_text(dir.path() / "out" / "stats.json");
-  EXPECT_NEAR(json_number(json, "f_measured_final_mean_N"), 5.0, 0.3) << json;
-  EXPECT_EQ(json_number(json, "cycles"), 2000.0);
-  EXPECT_EQ(json_number(json, "malformed"), 0.0);
-  EXPECT_NE(json.find("\"fault\": \"none\""), std::string::npos) << json;
-  EXPECT_EQ(test::lines_of(test::read_text(dir.path() / "out" / "trace.csv")).size(), 2001u);
-  EXPECT_NE(test::read_text(dir.path() / "server.txt").find("commands applied"), std::string::npos);
+  // the grindforce protocols, then ATI RDT and KUKA RSI
+  for (const auto& [sensor, robot] : {std::pair{"grindforce", "grindforce"}, std::pair{"ati-rdt", "kuka-rsi"}}) {
+    test::TempDir dir("gf-cli-runtime-");
+    test::write_bytes(dir.path() / "loop.yaml", config(2.0, sensor, robot));
+    const std::string exe = quote(test::exe());
+    const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
+                               " sim-server loop.yaml >server.txt 2>&1 & s=$!; " + exe +
+                               " run loop.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
+    const int status = std::system(script.c_str());
+    const std::string run = test::read_text(dir.path() / "run.txt");
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
+    EXPECT_TRUE(test::has_all(run, {"cycles 2000", "period us: p50", "p99.9", "sensor packets: received",
+                                    std::string("(sensor ") + sensor + ", robot " + robot, "fault none"}))
+        << run;
+    const std::string json = test::read_text(dir.path() / "out" / "stats.json");
+    EXPECT_NEAR(json_number(json, "f_measured_final_mean_N"), 5.0, 0.3) << json;
+    EXPECT_EQ(json_number(json, "cycles"), 2000.0);
+    EXPECT_EQ(json_number(json, "malformed"), 0.0);
+    EXPECT_NE(json.find("\"fault\": \"none\""), std::string::npos) << json;
+    EXPECT_EQ(test::lines_of(test::read_text(dir.path() / "out" / "trace.csv")).size(), 2001u);
+    EXPECT_NE(test::read_text(dir.path() / "server.txt").find("commands applied"), std::string::npos);
+  }
 }
 
 // a config with an unknown key, or a force limit past the sensor's 200 N, is refused by name
@@ -79,12 +89,21 @@ TEST(CliRuntime, BadConfigIsRefused) {
   r = test::run_grindforce(dir.path(), dir.path(), "sim-server b.yaml");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("safety.force_limit"), std::string::npos) << r.err;
-  const std::string named = test::replaced(test::replaced(config(1.0), "  server: 127.0.0.1:", "  server: localhost #"),
-                                           "startup_timeout: 20", "startup_timeout: 0.1");
+  std::string named = test::replaced(config(1.0), "startup_timeout: 20", "startup_timeout: 0.1");
+  named.replace(named.find("  remote: 127.0.0.1:"), 20, "  remote: localhost #");
   test::write_bytes(dir.path() / "c.yaml", named);
   r = test::run_grindforce(dir.path(), dir.path(), "run c.yaml");
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("key 'network.server': 'localhost' is not ADDRESS:PORT"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("key 'sensor.remote': 'localhost' is not ADDRESS:PORT"), std::string::npos) << r.err;
+  test::write_bytes(dir.path() / "d.yaml", config(1.0, "ati", "grindforce"));
+  r = test::run_grindforce(dir.path(), dir.path(), "run d.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("key 'sensor.protocol': 'ati' is not one of grindforce, ati-rdt"), std::string::npos) << r.err;
+  test::write_bytes(dir.path() / "e.yaml",
+                    test::replaced(config(1.0, "grindforce", "kuka-rsi"), "kuka-rsi", "kuka-rsi\n  command: pose"));
+  r = test::run_grindforce(dir.path(), dir.path(), "run e.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("key 'robot.command': pose is not available with kuka-rsi"), std::string::npos) << r.err;
 }
 
 // with no server, run gives up after the startup timeout with a message naming the address

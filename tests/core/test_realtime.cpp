@@ -21,6 +21,7 @@
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/protocol.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
 #include "support/rsi_messages.hpp"
 
@@ -176,9 +177,12 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   c.duration = 1.0;
   const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
   UdpSocket server(Endpoint{"127.0.0.1", 0});
-  UdpSocket socket(Endpoint{"127.0.0.1", 0});
-  const sockaddr_in loop_address = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
-  RuntimeLoop loop(c, scenario, std::move(socket), Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr());
+  UdpSocket sensor(Endpoint{"127.0.0.1", 0});
+  UdpSocket robot(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in loop_address = Endpoint{"127.0.0.1", sensor.local_port()}.to_sockaddr();
+  const sockaddr_in peer = Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr();
+  RuntimeLoop loop(c, scenario, std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
+                   std::make_unique<GrindforceRobotLink>(std::move(robot), peer));
   const auto path = std::filesystem::temp_directory_path() / "grindforce-realtime-trace.csv";
   TraceWriter writer(path.string());
   loop.set_writer(&writer);
@@ -189,7 +193,7 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   const long n = allocations_in([&] {
     for (std::uint32_t k = 0; k < 200; ++k) {
       w.sequence = k;
-      w.wrench[2] = 1.0;
+      w.wrench[2] = -1.0;
       encode(w, bytes);
       if (k % 3 != 0) server.send_to(bytes, loop_address);
       loop.cycle(monotonic_ns());
@@ -198,7 +202,7 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   writer.close();
   std::filesystem::remove(path);
   EXPECT_EQ(n, 0);
-  EXPECT_GT(loop.stats().packets_received, 100u);
+  EXPECT_GT(loop.stats().sensor_packets.received, 100u);
 }
 
 // decoding a long KUKA RSI message and answering it, 10^4 times, allocates nothing; nor do numbers

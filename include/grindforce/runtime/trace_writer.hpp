@@ -2,10 +2,11 @@
 //! \file trace_writer.hpp
 //! \brief The runtime's log: cycle records go through an SPSC ring to a thread that appends CSV.
 //!
-//! Columns: `cycle,t,f_desired,f_reference,f_measured,x_reference,x_command,dx,gamma,period_ns,
-//! latency_ns,state,fault` — the trace.csv columns the runtime knows (the true contact force is
-//! the plant's, not the runtime's), the cycle's period and the last command's round-trip latency
-//! (-1 when none), the supervisor's state and latched cause. The file is flushed at least every
+//! Columns: `cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,
+//! period_ns,latency_ns,state,fault` — the trace.csv columns (f_contact, the true contact force, is
+//! known only to simulated hardware, which reports it in its state; empty otherwise), the cycle's
+//! period and the robot link's latency this cycle (-1 when the robot did not report), the
+//! supervisor's state and latched cause. The file is flushed at least every
 //! `flush_interval`, so a killed process leaves whole lines up to its last flush.
 
 #include <atomic>
@@ -27,12 +28,13 @@ struct CycleRecord {
   double f_desired{0.0};      //!< desired force [N]
   double f_reference{0.0};    //!< reference force [N]
   double f_measured{0.0};     //!< measured force [N]
+  double f_contact{0.0};      //!< true contact force reported by simulated hardware [N]; NaN when unknown
   double x_reference{0.0};    //!< reference position [m]
   double x_command{0.0};      //!< command sent [m]
   double dx{0.0};             //!< compensation displacement [m]
   double gamma{0.0};          //!< adaptation state [m/s]
   std::int64_t period_ns{0};  //!< time since the previous cycle's start [ns]
-  std::int64_t latency_ns{-1};  //!< round trip of the last acknowledged command [ns]; -1 none
+  std::int64_t latency_ns{-1};  //!< the robot link's latency this cycle [ns]; -1 none
   SafetyState state{SafetyState::active};  //!< supervisor state
   FaultCause fault{FaultCause::none};      //!< latched cause
 };

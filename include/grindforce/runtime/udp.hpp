@@ -51,4 +51,34 @@ class UdpSocket {
   std::uint16_t port_{0};
 };
 
+//! What receive_from() dropped.
+struct DropCounters {
+  std::uint64_t foreign{0};   //!< datagrams from a source other than the peer
+  std::uint64_t oversize{0};  //!< datagrams longer than the buffer (no record of ours)
+};
+
+//! Receives every waiting datagram on `socket`: those from `peer` that fit `buffer` are handed to
+//! `on_datagram(std::span<const std::uint8_t>)`, the others are counted in `drops`. Never blocks;
+//! allocates nothing itself.
+template <class OnDatagram>
+void receive_from(UdpSocket& socket, const sockaddr_in& peer, std::span<std::uint8_t> buffer, DropCounters& drops,
+                  OnDatagram&& on_datagram) noexcept {
+  sockaddr_in from{};
+  for (;;) {
+    const long n = socket.receive(buffer, from);
+    if (n < 0) return;
+    // only the configured peer may talk to us
+    if (!same_peer(from, peer)) {
+      ++drops.foreign;
+      continue;
+    }
+    // a datagram longer than the buffer was cut off by the kernel
+    if (n > static_cast<long>(buffer.size())) {
+      ++drops.oversize;
+      continue;
+    }
+    on_datagram(std::span<const std::uint8_t>(buffer.data(), static_cast<std::size_t>(n)));
+  }
+}
+
 }  // namespace grindforce::runtime

@@ -1,0 +1,119 @@
+#pragma once
+//! \file robot_link.hpp
+//! \brief The position-controlled robot as the runtime sees it: a small interface and its two UDP adapters.
+//!
+//! A RobotLink owns its socket and accepts datagrams from the configured robot only. Adapters:
+//! - GrindforceRobotLink: the controller sends a command every cycle (the position along the force
+//!   axis, or the full TCP pose), the robot answers each with its state (protocol.hpp); the latency
+//!   is the round trip from a command to its echo.
+//! - KukaRsiRobotLink: KUKA RSI (kuka_rsi.hpp). The robot sends first (every 4 or 12 ms) its pose
+//!   `RIst` and a timestamp `IPOC`; the controller answers each message once, with a Cartesian
+//!   correction `RKorr` and the IPOC echoed. The correction is absolute, relative to the pose of the
+//!   robot's first message: `RKorr XYZ = 1000 * (x_command - x_reference) * rsi_axis` [mm], `ABC = 0`,
+//!   where `rsi_axis` is the pressing direction in RSI's correction frame and `x_reference` the
+//!   1-D coordinate at the start. The measured position is `x_reference + rsi_axis . (RIst - RIst_0) / 1000`,
+//!   the sensor's orientation that of `RIst` (KUKA's A, B, C: R = Rz(A) Ry(B) Rx(C); the sensor is
+//!   taken to be aligned with the TCP frame). The latency is the time from a robot message's
+//!   arrival to the answer (RSI's deadline is the robot's cycle); `Delay`, the robot's count of
+//!   late answers, is reported.
+//! poll() and send() are real-time safe: no allocation, no lock, no blocking call.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+
+#include "grindforce/runtime/config.hpp"
+#include "grindforce/runtime/sensor_link.hpp"
+#include "grindforce/runtime/udp.hpp"
+
+namespace grindforce::runtime {
+
+//! What the robot last reported.
+struct RobotFeedback {
+  double x_measured{0.0};  //!< position along the force axis, pressing-positive [m]
+  bool pose_valid{false};  //!< position and sensor_orientation hold the robot's pose
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
+  Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< F/T sensor in the base frame
+  bool contact_valid{false};  //!< f_contact holds the true contact force (simulated hardware only)
+  double f_contact{0.0};      //!< true contact force [N]
+  std::int64_t latency_ns{-1};  //!< see the adapter: command round trip or answer time [ns]; -1 none
+  std::uint32_t late_answers{0};  //!< kuka-rsi: the robot's `Delay` count
+};
+
+//! One command to the robot.
+struct RobotCommand {
+  double x_command{0.0};  //!< position along the force axis, pressing-positive [m]
+  bool pose{false};       //!< send the full pose below (CommandMode::pose)
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
+  Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< TCP orientation in the base frame
+};
+
+//! The robot side of the loop.
+class RobotLink {
+ public:
+  //! Closes the socket.
+  virtual ~RobotLink() = default;
+  //! Takes every waiting datagram; true when the robot reported since the last poll (then `out`
+  //! holds the newest report).
+  virtual bool poll(RobotFeedback& out) noexcept = 0;
+  //! Sends the command (kuka-rsi: only as the answer to a robot message not yet answered).
+  virtual void send(const RobotCommand& command) noexcept = 0;
+  //! The packet counts so far (lost and late are the robot's records).
+  const LinkCounters& counters() const noexcept { return counters_; }
+  //! Forgets the counts.
+  void clear_counters() noexcept { counters_ = LinkCounters{}; }
+
+ protected:
+  LinkCounters counters_{};  //!< the packet counts
+};
+
+//! grindforce position commands (axis or pose) and robot-state records.
+class GrindforceRobotLink final : public RobotLink {
+ public:
+  //! Takes the bound socket and the robot's address.
+  GrindforceRobotLink(UdpSocket socket, const sockaddr_in& robot);
+  bool poll(RobotFeedback& out) noexcept override;
+  void send(const RobotCommand& command) noexcept override;
+
+ private:
+  UdpSocket socket_;
+  sockaddr_in robot_{};
+  std::uint32_t sequence_{0};
+  bool have_state_{false};
+  std::uint32_t last_state_{0};
+};
+
+//! KUKA RSI XML: answers each robot message with a correction along `axis`.
+class KukaRsiRobotLink final : public RobotLink {
+ public:
+  //! Takes the bound socket, the robot's address, the pressing direction in RSI's frame (unit)
+  //! and the 1-D coordinate of the start pose [m].
+  KukaRsiRobotLink(UdpSocket socket, const sockaddr_in& robot, const Eigen::Vector3d& axis, double x_reference);
+  bool poll(RobotFeedback& out) noexcept override;
+  void send(const RobotCommand& command) noexcept override;
+
+ private:
+  UdpSocket socket_;
+  sockaddr_in robot_{};
+  Eigen::Vector3d axis_{0.0, 0.0, -1.0};
+  double x_reference_{0.0};
+  bool have_start_{false};
+  Eigen::Vector3d start_mm_{Eigen::Vector3d::Zero()};
+  bool pending_{false};
+  std::uint64_t ipoc_{0};
+  std::int64_t arrival_ns_{0};
+  std::int64_t answer_ns_{-1};
+};
+
+//! The adapter `config.protocol` names, on a socket bound to `config.local`; `x_reference` is the
+//! 1-D coordinate of the start (kuka-rsi). Throws on a bind failure.
+std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference);
+//! The adapter `config.protocol` names, on `socket` (already bound), talking to `config.remote`.
+std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference, UdpSocket socket);
+
+//! KUKA's A, B, C [deg] as a rotation: Rz(A) Ry(B) Rx(C).
+Eigen::Quaterniond kuka_abc_to_quaternion(double a_deg, double b_deg, double c_deg) noexcept;
+//! A rotation as KUKA's A, B, C [deg] (B in [-90, 90]).
+Eigen::Vector3d quaternion_to_kuka_abc(const Eigen::Quaterniond& q) noexcept;
+
+}  // namespace grindforce::runtime

@@ -1,0 +1,105 @@
+#pragma once
+//! \file sensor_link.hpp
+//! \brief The force sensor as the runtime sees it: a small interface and its two UDP adapters.
+//!
+//! A SensorLink owns its socket and accepts datagrams from the configured sensor only. poll() takes
+//! every waiting datagram and keeps the newest sample by sequence number: a record older than (or
+//! equal to) one already used is late (reordered or duplicated) and dropped, a jump forward counts
+//! the records skipped as lost. Adapters:
+//! - GrindforceSensorLink: the grindforce wrench stream (protocol.hpp), pushed by the sensor;
+//! - AtiRdtSensorLink: ATI Net F/T RDT (ati_rdt.hpp): start() sends the "start high-speed real-time
+//!   streaming" request (sample count 0: forever), records arrive in counts and are divided by the
+//!   configured counts per force and per torque; `rdt_sequence` is the sequence; a nonzero
+//!   status word is a sensor error. stop() sends the stop request.
+//! poll() is real-time safe: no allocation, no lock, no blocking call.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "grindforce/runtime/config.hpp"
+#include "grindforce/runtime/udp.hpp"
+
+namespace grindforce::runtime {
+
+//! One wrench sample from the sensor.
+struct WrenchSample {
+  std::uint32_t sequence{0};       //!< the sensor's record counter
+  bool error{false};               //!< the sensor reported an error (a nonzero status word)
+  std::array<double, 6> wrench{};  //!< fx fy fz [N], tx ty tz [N*m], in the sensor's frame {S}
+};
+
+//! Packet counts of one link.
+struct LinkCounters {
+  std::uint64_t received{0};   //!< records accepted
+  std::uint64_t lost{0};       //!< records skipped by the sequence
+  std::uint64_t late{0};       //!< records older than one already used (reordered, duplicated)
+  std::uint64_t malformed{0};  //!< datagrams the decoder rejected (or too long for any record)
+  std::uint64_t foreign{0};    //!< datagrams from a source other than the peer
+};
+
+//! The sensor side of the loop.
+class SensorLink {
+ public:
+  //! Closes the socket.
+  virtual ~SensorLink() = default;
+  //! Asks the sensor to stream (setup, not real-time); a no-op for a sensor that pushes.
+  virtual void start() {}
+  //! Asks the sensor to stop streaming; a no-op for a sensor that pushes.
+  virtual void stop() noexcept {}
+  //! Takes every waiting datagram. True when a newer sample arrived, then in `out`; `gap` is the
+  //! largest run of records skipped before one of this poll's samples (0 when none).
+  virtual bool poll(WrenchSample& out, std::uint32_t& gap) noexcept = 0;
+  //! The packet counts so far.
+  const LinkCounters& counters() const noexcept { return counters_; }
+  //! Forgets the counts and the sequence (after start-up: what arrived before the run is not the run's).
+  void clear_counters() noexcept { counters_ = LinkCounters{}; }
+
+ protected:
+  //! Sequence bookkeeping: true when `sequence` is newer than the last one used (then it is); counts
+  //! late and lost records, and raises `gap` to the run skipped.
+  bool accept(std::uint32_t sequence, std::uint32_t& gap) noexcept;
+  //! Adds what the socket dropped to the counts (foreign, and too long as malformed).
+  void count(const DropCounters& drops) noexcept;
+
+  LinkCounters counters_{};  //!< the packet counts
+  bool have_sample_{false};  //!< a sample was accepted
+  std::uint32_t last_sequence_{0};  //!< the newest sequence accepted
+};
+
+//! The grindforce wrench stream (72-byte records, protocol.hpp).
+class GrindforceSensorLink final : public SensorLink {
+ public:
+  //! Takes the bound socket and the sensor's address.
+  GrindforceSensorLink(UdpSocket socket, const sockaddr_in& sensor);
+  bool poll(WrenchSample& out, std::uint32_t& gap) noexcept override;
+
+ private:
+  UdpSocket socket_;
+  sockaddr_in sensor_{};
+};
+
+//! ATI Net F/T over RDT (8-byte requests, 36-byte big-endian records in counts, ati_rdt.hpp).
+class AtiRdtSensorLink final : public SensorLink {
+ public:
+  //! Takes the bound socket, the sensor's address and its counts per N and per N*m (both > 0).
+  AtiRdtSensorLink(UdpSocket socket, const sockaddr_in& sensor, double counts_per_force, double counts_per_torque);
+  //! Sends the start-streaming request (RDT command 2, sample count 0).
+  void start() override;
+  //! Sends the stop request (RDT command 0).
+  void stop() noexcept override;
+  bool poll(WrenchSample& out, std::uint32_t& gap) noexcept override;
+
+ private:
+  UdpSocket socket_;
+  sockaddr_in sensor_{};
+  double counts_per_force_{1e6};
+  double counts_per_torque_{1e6};
+};
+
+//! The adapter `config.protocol` names, on a socket bound to `config.local`; throws on a bind failure.
+std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config);
+//! The adapter `config.protocol` names, on `socket` (already bound), talking to `config.remote`.
+std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config, UdpSocket socket);
+
+}  // namespace grindforce::runtime

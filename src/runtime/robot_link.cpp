@@ -1,0 +1,169 @@
+#include "grindforce/runtime/robot_link.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "grindforce/runtime/clock.hpp"
+#include "grindforce/runtime/kuka_rsi.hpp"
+#include "grindforce/runtime/protocol.hpp"
+
+namespace grindforce::runtime {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+}  // namespace
+
+Eigen::Quaterniond kuka_abc_to_quaternion(double a_deg, double b_deg, double c_deg) noexcept {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(b_deg * kDeg, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(c_deg * kDeg, Eigen::Vector3d::UnitX()));
+}
+
+Eigen::Vector3d quaternion_to_kuka_abc(const Eigen::Quaterniond& q) noexcept {
+  // R = Rz(A) Ry(B) Rx(C): B from r20, A and C from the rest (C = 0 at the gimbal lock)
+  const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
+  const double b = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  double a = 0.0, c = 0.0;
+  if (std::abs(r(2, 0)) < 1.0 - 1e-12) {
+    a = std::atan2(r(1, 0), r(0, 0));
+    c = std::atan2(r(2, 1), r(2, 2));
+  } else {
+    a = std::atan2(-r(0, 1), r(1, 1));
+  }
+  return {a / kDeg, b / kDeg, c / kDeg};
+}
+
+GrindforceRobotLink::GrindforceRobotLink(UdpSocket socket, const sockaddr_in& robot)
+    : socket_(std::move(socket)), robot_(robot) {}
+
+bool GrindforceRobotLink::poll(RobotFeedback& out) noexcept {
+  std::array<std::uint8_t, 256> buffer{};
+  DropCounters drops;
+  bool reported = false;
+  receive_from(socket_, robot_, buffer, drops, [&](std::span<const std::uint8_t> datagram) {
+    // one state record; an older one than the last is late
+    RobotStatePacket s;
+    if (decode(datagram, s) != DecodeResult::ok) {
+      ++counters_.malformed;
+      return;
+    }
+    const std::int64_t now = monotonic_ns();
+    if (have_state_ && static_cast<std::int32_t>(s.sequence - last_state_) <= 0) {
+      ++counters_.late;
+      return;
+    }
+    if (have_state_) counters_.lost += static_cast<std::uint32_t>(s.sequence - last_state_) - 1;
+    have_state_ = true;
+    last_state_ = s.sequence;
+    ++counters_.received;
+    // the report: position, pose when given, the true contact force when simulated
+    out.x_measured = s.x_measured;
+    out.pose_valid = (s.content & kStatePoseValid) != 0;
+    if (out.pose_valid) {
+      out.position = Eigen::Vector3d(s.position[0], s.position[1], s.position[2]);
+      out.sensor_orientation = Eigen::Quaterniond(s.sensor_orientation[0], s.sensor_orientation[1],
+                                                  s.sensor_orientation[2], s.sensor_orientation[3]);
+    }
+    out.contact_valid = (s.content & kStateContactValid) != 0;
+    out.f_contact = out.contact_valid ? s.f_contact : 0.0;
+    out.latency_ns = now - static_cast<std::int64_t>(s.command_timestamp_ns);
+    reported = true;
+  });
+  counters_.foreign += drops.foreign;
+  counters_.malformed += drops.oversize;
+  return reported;
+}
+
+void GrindforceRobotLink::send(const RobotCommand& command) noexcept {
+  // the position along the force axis, or the whole pose
+  const auto now = static_cast<std::uint64_t>(monotonic_ns());
+  if (!command.pose) {
+    std::array<std::uint8_t, kCommandSize> bytes{};
+    encode(CommandPacket{sequence_++, 0, now, command.x_command}, bytes);
+    socket_.send_to(bytes, robot_);
+    return;
+  }
+  PoseCommandPacket p;
+  p.sequence = sequence_++;
+  p.timestamp_ns = now;
+  p.x_command = command.x_command;
+  p.position = {command.position.x(), command.position.y(), command.position.z()};
+  const Eigen::Quaterniond q = command.orientation.normalized();
+  p.orientation = {q.w(), q.x(), q.y(), q.z()};
+  std::array<std::uint8_t, kPoseSize> bytes{};
+  encode(p, bytes);
+  socket_.send_to(bytes, robot_);
+}
+
+KukaRsiRobotLink::KukaRsiRobotLink(UdpSocket socket, const sockaddr_in& robot, const Eigen::Vector3d& axis,
+                                   double x_reference)
+    : socket_(std::move(socket)), robot_(robot), axis_(axis.normalized()), x_reference_(x_reference) {}
+
+bool KukaRsiRobotLink::poll(RobotFeedback& out) noexcept {
+  std::array<std::uint8_t, kRsiMaxMessage + 1> buffer{};
+  DropCounters drops;
+  bool reported = false;
+  receive_from(socket_, robot_, buffer, drops, [&](std::span<const std::uint8_t> datagram) {
+    // one robot message; an IPOC not after the last one is late
+    RsiRobotMessage m;
+    if (decode(datagram, m) != DecodeResult::ok) {
+      ++counters_.malformed;
+      return;
+    }
+    if (have_start_ && m.ipoc <= ipoc_) {
+      ++counters_.late;
+      return;
+    }
+    ++counters_.received;
+    // the pose of the first message is the correction's origin
+    const Eigen::Vector3d p_mm(m.rist[0], m.rist[1], m.rist[2]);
+    if (!have_start_) start_mm_ = p_mm;
+    have_start_ = true;
+    // a message answered late leaves the previous one unanswered: the robot counts it
+    pending_ = true;
+    ipoc_ = m.ipoc;
+    arrival_ns_ = monotonic_ns();
+    out.x_measured = x_reference_ + axis_.dot(p_mm - start_mm_) * 1e-3;
+    out.pose_valid = true;
+    out.position = p_mm * 1e-3;
+    out.sensor_orientation = kuka_abc_to_quaternion(m.rist[3], m.rist[4], m.rist[5]);
+    out.contact_valid = false;
+    out.latency_ns = answer_ns_;
+    out.late_answers = m.delay;
+    reported = true;
+  });
+  counters_.foreign += drops.foreign;
+  counters_.malformed += drops.oversize;
+  return reported;
+}
+
+void KukaRsiRobotLink::send(const RobotCommand& command) noexcept {
+  // one answer per robot message: the correction along the pressing axis, the IPOC echoed
+  if (!pending_) return;
+  RsiSensorMessage m;
+  const Eigen::Vector3d correction_mm = axis_ * ((command.x_command - x_reference_) * 1e3);
+  m.rkorr = {correction_mm.x(), correction_mm.y(), correction_mm.z(), 0.0, 0.0, 0.0};
+  m.ipoc = ipoc_;
+  std::array<char, kRsiMaxMessage> text{};
+  const std::size_t n = encode(m, text);
+  if (n == 0) return;
+  socket_.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), n), robot_);
+  answer_ns_ = monotonic_ns() - arrival_ns_;
+  pending_ = false;
+}
+
+std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference) {
+  return make_robot_link(config, x_reference, UdpSocket(config.local));
+}
+
+std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference, UdpSocket socket) {
+  const sockaddr_in remote = config.remote.to_sockaddr();
+  if (config.protocol == RobotProtocol::kuka_rsi)
+    return std::make_unique<KukaRsiRobotLink>(std::move(socket), remote, config.rsi_axis, x_reference);
+  return std::make_unique<GrindforceRobotLink>(std::move(socket), remote);
+}
+
+}  // namespace grindforce::runtime

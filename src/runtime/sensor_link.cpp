@@ -1,0 +1,111 @@
+#include "grindforce/runtime/sensor_link.hpp"
+
+#include <stdexcept>
+
+#include "grindforce/runtime/ati_rdt.hpp"
+#include "grindforce/runtime/protocol.hpp"
+
+namespace grindforce::runtime {
+
+bool SensorLink::accept(std::uint32_t sequence, std::uint32_t& gap) noexcept {
+  // newer ones are used, older or repeated ones are late; wrap-around by signed difference
+  const auto ahead = static_cast<std::int32_t>(sequence - last_sequence_);
+  if (have_sample_ && ahead <= 0) {
+    ++counters_.late;
+    return false;
+  }
+  const std::uint32_t skipped = have_sample_ ? static_cast<std::uint32_t>(ahead) - 1 : 0;
+  counters_.lost += skipped;
+  if (skipped > gap) gap = skipped;
+  have_sample_ = true;
+  last_sequence_ = sequence;
+  ++counters_.received;
+  return true;
+}
+
+void SensorLink::count(const DropCounters& drops) noexcept {
+  counters_.foreign += drops.foreign;
+  counters_.malformed += drops.oversize;
+}
+
+GrindforceSensorLink::GrindforceSensorLink(UdpSocket socket, const sockaddr_in& sensor)
+    : socket_(std::move(socket)), sensor_(sensor) {}
+
+bool GrindforceSensorLink::poll(WrenchSample& out, std::uint32_t& gap) noexcept {
+  std::array<std::uint8_t, 256> buffer{};
+  DropCounters drops;
+  bool fresh = false;
+  receive_from(socket_, sensor_, buffer, drops, [&](std::span<const std::uint8_t> datagram) {
+    // one wrench record, newest by sequence
+    WrenchPacket w;
+    if (decode(datagram, w) != DecodeResult::ok) {
+      ++counters_.malformed;
+      return;
+    }
+    if (!accept(w.sequence, gap)) return;
+    out.sequence = w.sequence;
+    out.error = w.status != 0;
+    out.wrench = w.wrench;
+    fresh = true;
+  });
+  count(drops);
+  return fresh;
+}
+
+AtiRdtSensorLink::AtiRdtSensorLink(UdpSocket socket, const sockaddr_in& sensor, double counts_per_force,
+                                   double counts_per_torque)
+    : socket_(std::move(socket)),
+      sensor_(sensor),
+      counts_per_force_(counts_per_force),
+      counts_per_torque_(counts_per_torque) {
+  if (!(counts_per_force > 0.0) || !(counts_per_torque > 0.0))
+    throw std::invalid_argument("sensor.counts_per_force and counts_per_torque must be > 0");
+}
+
+void AtiRdtSensorLink::start() {
+  // stream forever at the sensor's rate
+  std::array<std::uint8_t, kRdtRequestSize> bytes{};
+  encode(RdtRequest{RdtCommand::start_realtime, 0}, bytes);
+  if (!socket_.send_to(bytes, sensor_)) throw std::runtime_error("cannot send the RDT start request");
+}
+
+void AtiRdtSensorLink::stop() noexcept {
+  std::array<std::uint8_t, kRdtRequestSize> bytes{};
+  encode(RdtRequest{RdtCommand::stop, 0}, bytes);
+  socket_.send_to(bytes, sensor_);
+}
+
+bool AtiRdtSensorLink::poll(WrenchSample& out, std::uint32_t& gap) noexcept {
+  std::array<std::uint8_t, 256> buffer{};
+  DropCounters drops;
+  bool fresh = false;
+  receive_from(socket_, sensor_, buffer, drops, [&](std::span<const std::uint8_t> datagram) {
+    // one RDT record, newest by rdt_sequence, counts scaled to N and N*m
+    RdtRecord r;
+    if (decode(datagram, r) != DecodeResult::ok) {
+      ++counters_.malformed;
+      return;
+    }
+    if (!accept(r.rdt_sequence, gap)) return;
+    out.sequence = r.rdt_sequence;
+    out.error = r.status != 0;
+    out.wrench = rdt_to_wrench(r, counts_per_force_, counts_per_torque_);
+    fresh = true;
+  });
+  count(drops);
+  return fresh;
+}
+
+std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config) {
+  return make_sensor_link(config, UdpSocket(config.local));
+}
+
+std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config, UdpSocket socket) {
+  const sockaddr_in remote = config.remote.to_sockaddr();
+  if (config.protocol == SensorProtocol::ati_rdt)
+    return std::make_unique<AtiRdtSensorLink>(std::move(socket), remote, config.counts_per_force,
+                                              config.counts_per_torque);
+  return std::make_unique<GrindforceSensorLink>(std::move(socket), remote);
+}
+
+}  // namespace grindforce::runtime

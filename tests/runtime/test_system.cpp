@@ -1,0 +1,219 @@
+// the whole system on loopback: the runtime against the sim-server in a thread, over each
+// protocol pair, compared with the offline simulation of the same scenario
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <thread>
+
+#include "grindforce/core/gravity_identification.hpp"
+#include "grindforce/core/random.hpp"
+#include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/sim/simulation.hpp"
+#include "support/test_support.hpp"
+
+namespace grindforce::runtime {
+namespace {
+
+// one run's cycles as the trace writer logged them
+struct RunTrace {
+  std::vector<double> f_measured;  // [N]
+  std::vector<double> f_contact;   // [N]
+};
+
+// the columns of the runtime's trace.csv that these tests compare (an empty f_contact, which a
+// robot that does not know it leaves, is NaN)
+RunTrace read_trace(const std::filesystem::path& path) {
+  RunTrace r;
+  const auto lines = test::lines_of(test::read_text(path));
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    // cycle,t,f_desired,f_reference,f_measured,f_contact,...
+    std::size_t at = 0;
+    for (int comma = 0; comma < 4; ++comma) at = lines[i].find(',', at) + 1;
+    const std::size_t next = lines[i].find(',', at);
+    r.f_measured.push_back(std::strtod(lines[i].c_str() + at, nullptr));
+    r.f_contact.push_back(lines[i][next + 1] == ',' ? NAN : std::strtod(lines[i].c_str() + next + 1, nullptr));
+  }
+  return r;
+}
+
+// the runtime and the sim-server on fresh loopback ports, the server in a thread
+struct System {
+  RuntimeConfig config;
+  sim::Scenario scenario;
+  std::unique_ptr<SimServer> server;
+  std::unique_ptr<RuntimeLoop> loop;
+  test::TempDir dir{"gf-system-"};
+
+  // binds the four sockets, then builds both ends from `c` and the scenario
+  System(RuntimeConfig c, sim::Scenario s) : config(std::move(c)), scenario(std::move(s)) {
+    config.realtime = false;
+    config.startup_timeout = 20.0;
+    config.server.idle_timeout = 0.5;
+    config.server.max_duration = 120.0;
+    UdpSocket sensor(Endpoint{"127.0.0.1", 0}), robot(Endpoint{"127.0.0.1", 0});
+    UdpSocket sim_sensor(Endpoint{"127.0.0.1", 0}), sim_robot(Endpoint{"127.0.0.1", 0});
+    config.sensor.local = {"127.0.0.1", sensor.local_port()};
+    config.robot.local = {"127.0.0.1", robot.local_port()};
+    config.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
+    config.robot.remote = {"127.0.0.1", sim_robot.local_port()};
+    server = std::make_unique<SimServer>(config, scenario, make_sim_plant(scenario), std::move(sim_sensor),
+                                         std::move(sim_robot));
+    std::unique_ptr<PoseReference> pose;
+    if (config.robot.command == CommandMode::pose) pose = make_pose_reference(scenario);
+    loop = std::make_unique<RuntimeLoop>(config, scenario, make_sensor_link(config.sensor, std::move(sensor)),
+                                         make_robot_link(config.robot, 0.0 - scenario.plant.gap, std::move(robot)),
+                                         std::move(pose));
+  }
+  // runs the whole duration with the log in the temporary directory
+  RunStats run() {
+    TraceWriter writer((dir.path() / "trace.csv").string());
+    loop->set_writer(&writer);
+    std::atomic<bool> stop{false};
+    std::thread plant([&] { server->run(&stop); });
+    const std::string missing = loop->wait_for_hardware();
+    RunStats s;
+    if (missing.empty()) s = loop->run();
+    stop.store(true);
+    plant.join();
+    writer.close();
+    loop->set_writer(nullptr);
+    EXPECT_EQ(missing, "");
+    std::printf("%s", stats_text(s).c_str());
+    return s;
+  }
+  // the run's log
+  RunTrace trace() const { return read_trace(dir.path() / "trace.csv"); }
+};
+
+// the offline simulation of one controller
+sim::Trace offline(const sim::Scenario& s, const std::string& controller) {
+  sim::Simulation sim(s, *s.find_controller(controller));
+  sim::Trace t;
+  sim.run(t);
+  return t;
+}
+
+// the lag [samples] in 0..max_lag that best aligns `run` with `reference` (least RMS difference),
+// and that RMS [N]
+std::pair<std::size_t, double> best_lag(const std::vector<double>& run, const std::vector<double>& reference,
+                                        std::size_t max_lag) {
+  std::pair<std::size_t, double> best{0, INFINITY};
+  for (std::size_t lag = 0; lag <= max_lag; ++lag) {
+    double sum = 0.0;
+    const std::size_t n = std::min(run.size() - lag, reference.size());
+    for (std::size_t k = 0; k < n; ++k) sum += std::pow(run[k + lag] - reference[k], 2);
+    const double rms = std::sqrt(sum / static_cast<double>(n));
+    if (rms < best.second) best = {lag, rms};
+  }
+  return best;
+}
+
+// 10 s of paper-6.1-flat with DPAVIC against the sim-server reproduces the offline force trace.
+// The network puts the loops' two cycles between a sample and the command it causes (the wrench
+// waits up to a cycle for the controller's poll, the command up to a cycle for the server's), so
+// the run's contact force is the offline one delayed by that lag; this compares them aligned by
+// the best lag in 0..5 samples: the lag is 1..3 samples (the two loops' relative phase); after the
+// first contact (t > 0.3 s) the aligned traces differ by at most 0.1 N per sample and 0.02 N RMS
+// (a sample's lag varies by +-1 with the phase drift and a late cycle: the transient's steepest
+// slope, ~30 N/s at 1 kHz, is 0.03 N per sample of lag); the steady mean (last 3 s) within 0.01 N.
+TEST(System, TenSecondsMatchOfflineTrace) {
+  RuntimeConfig c;
+  c.duration = 10.0;
+  System sys(c, sim::load_scenario("paper-6.1-flat"));
+  const RunStats s = sys.run();
+  EXPECT_EQ(s.fault, FaultCause::none);
+  EXPECT_EQ(s.cycles, 10000u);
+  const RunTrace run = sys.trace();
+  ASSERT_EQ(run.f_contact.size(), 10000u);
+  const sim::Trace ref = offline(sys.scenario, "dpavic");
+  const auto [lag, rms] = best_lag(run.f_contact, ref.f_contact, 5);
+  EXPECT_GE(lag, 1u);
+  EXPECT_LE(lag, 3u);
+  double worst = 0.0, sum_sq = 0.0, run_mean = 0.0, ref_mean = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 300; k + lag < run.f_contact.size(); ++k) {
+    const double d = run.f_contact[k + lag] - ref.f_contact[k];
+    worst = std::max(worst, std::abs(d));
+    sum_sq += d * d;
+    ++n;
+  }
+  for (std::size_t k = 7000; k < 10000 - lag; ++k) {
+    run_mean += run.f_contact[k + lag];
+    ref_mean += ref.f_contact[k];
+  }
+  const double steady = static_cast<double>(3000 - lag);
+  std::printf("lag %zu samples, worst %.4f N, RMS %.4f N, steady means %.4f / %.4f N\n", lag, worst,
+              std::sqrt(sum_sq / static_cast<double>(n)), run_mean / steady, ref_mean / steady);
+  EXPECT_LE(worst, 0.1);
+  EXPECT_LE(std::sqrt(sum_sq / static_cast<double>(n)), 0.02);
+  EXPECT_NEAR(run_mean / steady, ref_mean / steady, 0.01);
+  EXPECT_LT(rms, 0.05);
+}
+
+// the real hardware protocols end to end: ATI RDT for the sensor, KUKA RSI (4 ms) for the robot;
+// the force reaches 5 N and every robot message of the run is answered in time
+TEST(System, AtiRdtAndKukaRsiReachDesiredForce) {
+  RuntimeConfig c;
+  c.duration = 3.0;
+  c.sensor.protocol = SensorProtocol::ati_rdt;
+  c.robot.protocol = RobotProtocol::kuka_rsi;
+  System sys(c, sim::load_scenario("paper-6.1-flat"));
+  const std::uint64_t late_before = sys.server->rsi_late();
+  const RunStats s = sys.run();
+  EXPECT_EQ(s.fault, FaultCause::none) << stats_text(s);
+  EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.1) << stats_text(s);
+  EXPECT_NEAR(static_cast<double>(s.robot_packets.received), 750.0, 30.0);
+  EXPECT_EQ(s.sensor_packets.malformed + s.robot_packets.malformed, 0u);
+  EXPECT_LE(sys.server->rsi_late() - late_before, 2u);
+  EXPECT_FALSE(sys.server->rsi_stopped());
+  const RunTrace run = sys.trace();
+  ASSERT_EQ(run.f_measured.size(), 3000u);
+  EXPECT_TRUE(std::isnan(run.f_contact.back()));  // RSI does not report the contact force
+  // the controller gone, the robot counts its messages late and stops after 10 in a row (40 ms)
+  const std::uint64_t late = sys.server->rsi_late();
+  for (int k = 0; k < 39; ++k) sys.server->cycle(monotonic_ns());
+  EXPECT_FALSE(sys.server->rsi_stopped());
+  for (int k = 0; k < 8; ++k) sys.server->cycle(monotonic_ns());
+  EXPECT_TRUE(sys.server->rsi_stopped());
+  EXPECT_EQ(sys.server->rsi_late() - late, 10u);
+}
+
+// the tool's weight in the loop: paper-6.3-curvature with the 8.542 N tool tilting along the arc;
+// the runtime compensates with a calibration identified from 10 noisy synthetic poses, the contact
+// force holds 5 N within 0.1 N on average over the last second; without it the weight pulls the
+// force 1 N or more away
+TEST(System, GravityCompensationInTheLoop) {
+  sim::Scenario s = sim::load_scenario("paper-6.3-curvature");
+  s.sensor.gravity.enabled = true;
+  s.duration = 4.0;
+  test::TempDir dir("gf-system-calib-");
+  RandomEngine rng(3);
+  const auto poses = synthesize_poses(GravityParams::paper(), suggest_poses(10, 60.0), 0.05, 0.002, rng);
+  test::write_bytes(dir.path() / "calib.yaml", sim::calibration_yaml(identify_gravity(poses)));
+  const auto last_second_error = [&](const std::string& calibration) {
+    RuntimeConfig c;
+    c.duration = 4.0;
+    c.calibration = calibration;
+    System sys(c, s);
+    const RunStats stats = sys.run();
+    const RunTrace run = sys.trace();
+    double sum = 0.0;
+    for (std::size_t k = run.f_contact.size() - 1000; k < run.f_contact.size(); ++k) sum += run.f_contact[k];
+    return std::pair{stats.fault, sum / 1000.0 - 5.0};
+  };
+  const auto [fault, error] = last_second_error((dir.path() / "calib.yaml").string());
+  std::printf("compensated: mean contact force error over the last second %.4f N\n", error);
+  EXPECT_EQ(fault, FaultCause::none);
+  EXPECT_LT(std::abs(error), 0.1);
+  const auto [raw_fault, raw_error] = last_second_error("");
+  EXPECT_TRUE(raw_fault != FaultCause::none || std::abs(raw_error) > 1.0) << raw_error;
+}
+
+}  // namespace
+}  // namespace grindforce::runtime

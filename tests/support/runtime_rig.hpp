@@ -1,0 +1,91 @@
+#pragma once
+// scripted hardware for cycle-level runtime tests: one loopback socket plays sensor and robot, and
+// a RuntimeLoop whose links the config's protocols choose talks to it, one cycle at a time
+#include <array>
+#include <chrono>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/protocol.hpp"
+
+namespace grindforce::test {
+
+// lets the kernel deliver what was just sent (loopback delivers at once; this is a margin)
+inline void settle() { std::this_thread::sleep_for(std::chrono::microseconds(300)); }
+
+// the config of cycle-level tests: no real-time scheduling (a test process must not ask)
+inline runtime::RuntimeConfig cycle_config() {
+  runtime::RuntimeConfig c;
+  c.realtime = false;
+  c.duration = 2.0;
+  return c;
+}
+
+// the hardware's socket, the loop's two ports, and the loop
+struct RuntimeRig {
+  runtime::RuntimeConfig config;
+  sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
+  runtime::UdpSocket hardware{runtime::Endpoint{"127.0.0.1", 0}};
+  std::uint16_t sensor_port{0};
+  std::uint16_t robot_port{0};
+  std::unique_ptr<runtime::RuntimeLoop> loop;
+
+  // binds the links' sockets and builds the loop; the hardware's socket is both links' remote
+  explicit RuntimeRig(runtime::RuntimeConfig c, std::unique_ptr<runtime::PoseReference> pose = nullptr)
+      : config(std::move(c)) {
+    runtime::UdpSocket sensor(runtime::Endpoint{"127.0.0.1", 0});
+    runtime::UdpSocket robot(runtime::Endpoint{"127.0.0.1", 0});
+    sensor_port = sensor.local_port();
+    robot_port = robot.local_port();
+    config.sensor.remote = config.robot.remote = runtime::Endpoint{"127.0.0.1", hardware.local_port()};
+    const double x0 = 0.0 - scenario.plant.gap;
+    loop = std::make_unique<runtime::RuntimeLoop>(config, scenario, make_sensor_link(config.sensor, std::move(sensor)),
+                                                  make_robot_link(config.robot, x0, std::move(robot)), std::move(pose));
+  }
+  // the loop's sensor address
+  sockaddr_in sensor_address() const { return runtime::Endpoint{"127.0.0.1", sensor_port}.to_sockaddr(); }
+  // the loop's robot address
+  sockaddr_in robot_address() const { return runtime::Endpoint{"127.0.0.1", robot_port}.to_sockaddr(); }
+  // one cycle after the kernel has delivered
+  void cycle() {
+    settle();
+    loop->cycle(runtime::monotonic_ns());
+  }
+  // every datagram waiting at the hardware
+  std::vector<std::vector<std::uint8_t>> received() {
+    settle();
+    std::vector<std::vector<std::uint8_t>> out;
+    std::array<std::uint8_t, 4096> buffer{};
+    sockaddr_in from{};
+    for (long n; (n = hardware.receive(buffer, from)) >= 0;) out.emplace_back(buffer.begin(), buffer.begin() + n);
+    return out;
+  }
+  // a grindforce wrench record
+  void send_wrench(std::uint32_t sequence, const std::array<double, 6>& wrench, std::uint32_t status = 0) {
+    runtime::WrenchPacket w;
+    w.sequence = sequence;
+    w.status = status;
+    w.wrench = wrench;
+    std::array<std::uint8_t, runtime::kWrenchSize> bytes{};
+    encode(w, bytes);
+    hardware.send_to(bytes, sensor_address());
+  }
+  // a grindforce wrench record of the pressing force `f`, which pushes the tool back along -z of {S}
+  void send_force(std::uint32_t sequence, double f, std::uint32_t status = 0) {
+    send_wrench(sequence, {0.0, 0.0, -f, 0.0, 0.0, 0.0}, status);
+  }
+  // a grindforce state with the sensor at orientation q
+  void send_state(std::uint32_t sequence, const Eigen::Quaterniond& q) {
+    runtime::RobotStatePacket s;
+    s.sequence = sequence;
+    s.content = runtime::kStatePoseValid;
+    s.sensor_orientation = {q.w(), q.x(), q.y(), q.z()};
+    std::array<std::uint8_t, runtime::kStateSize> bytes{};
+    encode(s, bytes);
+    hardware.send_to(bytes, robot_address());
+  }
+};
+
+}  // namespace grindforce::test
