@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <thread>
 #include <new>
 #include <string>
 
@@ -21,6 +23,8 @@
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/sim/pose_io.hpp"
 #include "grindforce/runtime/protocol.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
 #include "support/rsi_messages.hpp"
@@ -259,6 +263,59 @@ TEST(Realtime, AtiRdtCodecAllocatesNothing) {
   });
   EXPECT_EQ(n, 0);
   EXPECT_GT(sum, 50000.0);
+}
+
+// the whole system's cycles on every adapter allocate nothing: the runtime (ATI RDT sensor, KUKA
+// RSI robot, weight compensation) against the sim-server (the 1-D plant with the tool's weight),
+// both cycled by hand on loopback, 400 cycles each after the start-up
+TEST(Realtime, HardwareAdaptersAndSimServerAllocateNothing) {
+  using namespace grindforce::runtime;
+  const auto dir = std::filesystem::temp_directory_path() / "grindforce-realtime-adapters";
+  std::filesystem::create_directories(dir);
+  GravityIdentification calibration;
+  calibration.params = GravityParams::paper();
+  std::ofstream(dir / "calib.yaml") << sim::calibration_yaml(calibration);
+  sim::Scenario scenario = sim::load_scenario("paper-6.3-curvature");
+  scenario.sensor.gravity.enabled = true;
+  scenario.sensor.gravity.compensation = sim::GravityCorrection::none;
+  RuntimeConfig c;
+  c.realtime = false;
+  c.duration = 1.0;
+  c.calibration = (dir / "calib.yaml").string();
+  c.sensor.protocol = SensorProtocol::ati_rdt;
+  c.robot.protocol = RobotProtocol::kuka_rsi;
+  UdpSocket sensor(Endpoint{"127.0.0.1", 0}), robot(Endpoint{"127.0.0.1", 0});
+  UdpSocket sim_sensor(Endpoint{"127.0.0.1", 0}), sim_robot(Endpoint{"127.0.0.1", 0});
+  c.sensor.local = {"127.0.0.1", sensor.local_port()};
+  c.robot.local = {"127.0.0.1", robot.local_port()};
+  c.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
+  c.robot.remote = {"127.0.0.1", sim_robot.local_port()};
+  SimServer server(c, scenario, make_sim_plant(scenario), std::move(sim_sensor), std::move(sim_robot));
+  RuntimeLoop loop(c, scenario, make_sensor_link(c.sensor, std::move(sensor)),
+                   make_robot_link(c.robot, 0.0 - scenario.plant.gap, std::move(robot)));
+  TraceWriter writer((dir / "trace.csv").string());
+  loop.set_writer(&writer);
+  // start-up with the server running on its own: the RDT request, the robot's first messages
+  std::atomic<bool> stop{false};
+  std::thread plant([&] { server.run(&stop); });
+  const std::string missing = loop.wait_for_hardware();
+  stop.store(true);
+  plant.join();
+  ASSERT_EQ(missing, "");
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 400; ++k) {
+      server.cycle(monotonic_ns());
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
+      loop.cycle(monotonic_ns());
+    }
+  });
+  writer.close();
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(n, 0);
+  EXPECT_GT(loop.stats().sensor_packets.received, 300u);
+  EXPECT_GT(loop.stats().robot_packets.received, 80u);
+  EXPECT_GT(server.commands(), 80u);
+  EXPECT_TRUE(std::isfinite(loop.f_measured()));
 }
 
 }  // namespace
