@@ -37,6 +37,7 @@ add_custom_command(OUTPUT ${builtin_cpp}
 add_library(grindforce_sim
   sim/robot_model.cpp
   sim/environment.cpp
+  sim/thin_wall.cpp
   sim/force_sensor.cpp
   sim/scenario.cpp
   sim/simulation.cpp
@@ -51,7 +52,7 @@ set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grin
 target_link_libraries(grindforce_sim PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
-  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp)
+  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/panda_run.cpp)
   target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(grindforce_sim PUBLIC GRINDFORCE_WITH_MUJOCO=1)
 else()

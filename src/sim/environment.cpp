@@ -48,6 +48,12 @@ void EnvironmentParams::validate(std::string_view prefix) const {
   v::require_finite(d + "delta", disturbance.delta);
   v::require_finite(d + "amplitude", disturbance.amplitude);
   v::require_greater(d + "frequency_hz", disturbance.frequency_hz, 0.0);
+  const std::string q = p + "patch.";
+  v::require_finite(q + "start", patch.start);
+  v::require_greater(q + "length", patch.length, 0.0);
+  v::require_greater(q + "stiffness", patch.stiffness, 0.0);
+  v::require_closed_interval(q + "edge", patch.edge, 0.0, patch.length);
+  thin_wall.validate(p + "thin_wall");
   // the disturbed stiffness must stay positive
   if (disturbance.kind == DisturbanceKind::step)
     v::require_greater(d + "delta", disturbance.delta, -stiffness);
@@ -62,16 +68,34 @@ double EnvironmentParams::stiffness_at(double t) const noexcept {
                                                       disturbance.frequency_hz * (t - disturbance.start));
 }
 
+double EnvironmentParams::stiffness_at(double t, double s) const noexcept {
+  const double k = stiffness_at(t);
+  return patch.enabled ? k + (patch.stiffness - stiffness) * patch.weight(s) : k;
+}
+
+double StiffnessPatch::weight(double s) const noexcept {
+  // a sharp patch: in or out
+  if (edge <= 0.0) return s >= start && s < start + length ? 1.0 : 0.0;
+  // a smoothstep rising over [start - edge/2, start + edge/2], falling over the same at the far end
+  const auto ramp = [this](double x) {
+    const double u = std::clamp(x / edge + 0.5, 0.0, 1.0);
+    return u * u * (3.0 - 2.0 * u);
+  };
+  return ramp(s - start) * ramp(start + length - s);
+}
+
 void Environment::configure(const EnvironmentParams& params, double ts) {
   params.validate();
   v::require_greater("sample_time", ts, 0.0);
   params_ = params;
   ts_ = ts;
+  wall_.configure(params.thin_wall);
   reset(0.0);
 }
 
 void Environment::reset(double x0) noexcept {
   penetration_prev_ = std::max(0.0, x0 - surface_position(0.0));
+  wall_.reset();
 }
 
 double Environment::surface_position(double t) const noexcept {
@@ -83,9 +107,16 @@ double Environment::contact_force(double x, double t) noexcept {
   const double penetration = x - surface_position(t);
   const double rate = (std::max(0.0, penetration) - penetration_prev_) / ts_;
   penetration_prev_ = std::max(0.0, penetration);
+  const double ke = params_.stiffness_at(t, params_.surface.feed_speed * t);
+  // a thin wall: the force at the mode's state now, then the mode moves on over the sample
+  if (params_.thin_wall.enabled) {
+    const double f = wall_.contact_force(ke, params_.damping, penetration, rate);
+    wall_.advance(ke, params_.damping, penetration, rate, ts_);
+    return f;
+  }
   if (penetration <= 0.0) return 0.0;
   // spring-damper that can push but never pull
-  return std::max(0.0, params_.stiffness_at(t) * penetration + params_.damping * rate);
+  return std::max(0.0, ke * penetration + params_.damping * rate);
 }
 
 }  // namespace grindforce::sim

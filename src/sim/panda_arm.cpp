@@ -7,9 +7,6 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "grindforce/core/random.hpp"
-#include "grindforce/sim/simulation.hpp"
-
 namespace grindforce::sim {
 
 bool panda_available() noexcept { return true; }
@@ -57,6 +54,16 @@ double Workpiece::distance(const Eigen::Vector3d& p, Eigen::Vector3d& n) const n
   const double rho = r.norm();
   n = rho > 0.0 ? Eigen::Vector3d(r / rho) : Eigen::Vector3d::UnitZ();
   return rho - radius;
+}
+
+double Workpiece::path_position(const Eigen::Vector3d& p) const noexcept {
+  // a plate and a slope: the projection on the path's direction
+  if (profile != SurfaceProfile::arc)
+    return to_base(heading, Eigen::Vector3d(std::cos(angle), 0.0, -std::sin(angle))).dot(p - start);
+  // the cylinder: the angle about its axis from the apex, in the workpiece's frame
+  const Eigen::Vector3d c = point(center) - radius * normal(center);
+  const Eigen::Vector3d r = to_base(-heading, p - c);
+  return center + radius * std::atan2(r.x(), r.z());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -240,30 +247,21 @@ double PandaArm::solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, in
   return (tcp_pose().translation() - p).norm();
 }
 
-double PandaArm::physics_step(const Workpiece& workpiece, double ke, double ce, double mu) noexcept {
-  Impl& s = *impl_;
-  // positions, velocities and bias forces of the current state
-  mj_step1(s.m, s.d);
-  // the penalty contact at the disc centre, along the surface normal, plus the grinding friction
-  const Eigen::Vector3d p(s.d->site_xpos + 3 * s.tcp);
-  Eigen::Vector3d n;
-  const double dist = workpiece.distance(p, n);
+void PandaArm::tcp_motion(Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept {
+  const Impl& s = *impl_;
+  p = Eigen::Vector3d(s.d->site_xpos + 3 * s.tcp);
   mjtNum vel[6];
   mj_objectVelocity(s.m, s.d, mjOBJ_SITE, s.tcp, vel, 0);
-  const Eigen::Vector3d v(vel[3], vel[4], vel[5]);
-  double fn = 0.0;
-  Eigen::Vector3d F = Eigen::Vector3d::Zero();
-  if (dist < 0.0) {
-    fn = std::max(0.0, ke * -dist - ce * n.dot(v));
-    const Eigen::Vector3d vt = v - n.dot(v) * n;
-    constexpr double v_eps = 1e-3;  // [m/s] regularises the friction's direction at rest
-    F = fn * n - mu * fn * vt / std::sqrt(vt.squaredNorm() + v_eps * v_eps);
-  }
-  const Eigen::Vector3d contact_point = p - dist * n;
+  v = Eigen::Vector3d(vel[3], vel[4], vel[5]);
+}
+
+void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d& point) noexcept {
+  Impl& s = *impl_;
+  // the external force on the tool, with its moment about the tool's centre of mass
   const Eigen::Vector3d com(s.d->xipos + 3 * s.tool);
-  const Eigen::Vector3d M = (contact_point - com).cross(F);
+  const Eigen::Vector3d M = (point - com).cross(force);
   mjtNum* xfrc = s.d->xfrc_applied + 6 * s.tool;
-  for (int i = 0; i < 3; ++i) xfrc[i] = F(i), xfrc[3 + i] = M(i);
+  for (int i = 0; i < 3; ++i) xfrc[i] = force(i), xfrc[3 + i] = M(i);
   // the joint PD (damping integrated implicitly as joint damping) with gravity compensation
   const PandaVector kp = stiffness();
   const PandaVector kd = damping();
@@ -277,8 +275,9 @@ double PandaArm::physics_step(const Workpiece& workpiece, double ke, double ce, 
     s.d->qfrc_applied[j] = limited + kd[u] * qd;
     s.tau[u] = limited;
   }
+  // integrate, then the new state's positions, velocities and bias forces
   mj_step2(s.m, s.d);
-  return fn;
+  mj_step1(s.m, s.d);
 }
 
 void PandaArm::sample(ArmSample& out) const noexcept {
@@ -292,143 +291,6 @@ void PandaArm::sample(ArmSample& out) const noexcept {
   const Eigen::Isometry3d T = tcp_pose();
   const Eigen::Quaterniond q(T.linear());
   out.tool = {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
-}
-
-// ---------------------------------------------------------------------------------------------
-// one scenario's run on the arm
-
-PandaRun::PandaRun(const Scenario& scenario, const ImpedanceParams& params) : scenario_(scenario), params_(params) {
-  const PlantParams& plant = scenario.plant;
-  params_.ts = scenario.sample_time;
-  controller_.configure(params_);
-  sensor_.configure(scenario.sensor, scenario.sample_time);
-  arm_ = std::make_unique<PandaArm>(scenario.sample_time / plant.panda.physics_substeps);
-  // the workpiece from the surface profile
-  const SurfaceParams& surf = plant.environment.surface;
-  if (surf.profile == SurfaceProfile::sinusoid)
-    throw std::invalid_argument("plant.environment.surface.profile: 'sinusoid' is not available with plant.model: panda");
-  if (surf.profile == SurfaceProfile::arc && !surf.convex)
-    throw std::invalid_argument("plant.environment.surface.convex: only a convex cylinder is available with plant.model: panda");
-  workpiece_.profile = surf.profile;
-  workpiece_.start = Eigen::Vector3d(plant.panda.path_start[0], plant.panda.path_start[1], plant.panda.path_start[2]);
-  workpiece_.angle = surf.profile == SurfaceProfile::slope ? surf.angle_deg * 3.14159265358979323846 / 180.0 : 0.0;
-  workpiece_.radius = surf.radius;
-  workpiece_.center = surf.center;
-  workpiece_.heading = plant.panda.feed_heading_deg * 3.14159265358979323846 / 180.0;
-  // the start pose: the disc `gap` above the path's start, tool axis along the inward normal
-  const Eigen::Vector3d n0 = workpiece_.normal(0.0);
-  const Eigen::Matrix3d down = arm_->tcp_pose().linear();
-  R_start_ = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(down.col(2)), -n0).toRotationMatrix() * down;
-  const double ik_error = arm_->solve_ik(workpiece_.point(0.0) + plant.gap * n0, R_start_, 2000);
-  if (ik_error > 1e-4)
-    throw std::invalid_argument("plant.panda.path_start: the arm cannot reach the path's start (" +
-                                std::to_string(ik_error) + " m off)");
-  q_start_ = arm_->targets();
-  // the true tool and drift: the model's weight, Table 1's centre of mass, Table 2's drift, level base
-  const SensorGravityParams& g = scenario.sensor.gravity;
-  const PandaToolParams tool;
-  truth_ = g.truth;
-  truth_.weight = tool.weight;
-  truth_.com = tool.com;
-  truth_.tilt_x = 0.0;
-  truth_.tilt_y = 0.0;
-  // the calibration on the arm: static wrist poses around the start, noisy readings, identification
-  if (g.enabled && g.compensation == GravityCorrection::identified) {
-    RandomEngine rng(g.calibration_seed);
-    NormalDistribution force_noise(0.0, g.calibration_force_noise), torque_noise(0.0, g.calibration_torque_noise);
-    const PandaLimits lim = panda_limits();
-    const std::array<double, kPandaJoints> spread{0.0, 0.0, 0.0, 0.4, 1.2, 0.9, 1.5};
-    std::vector<GravityPose> poses;
-    for (int i = 0; i < g.calibration_poses; ++i) {
-      PandaVector q = q_start_;
-      for (std::size_t j = 0; j < kPandaJoints; ++j)
-        q[j] = std::clamp(q[j] + spread[j] * (2.0 * uniform_open01(rng) - 1.0), lim.q_min[j] + 0.05, lim.q_max[j] - 0.05);
-      arm_->set_configuration(q);
-      GravityPose pose;
-      pose.orientation = arm_->sensor_orientation();
-      pose.wrench = arm_->sensor_wrench();
-      for (int a = 0; a < 3; ++a) {
-        pose.wrench.force(a) += truth_.force_bias(a) + force_noise(rng);
-        pose.wrench.torque(a) += truth_.torque_bias(a) + torque_noise(rng);
-      }
-      poses.push_back(pose);
-    }
-    calibration_ = identify_gravity(poses);
-    compensator_.configure(calibration_->params);
-    arm_->set_configuration(q_start_);
-  }
-}
-
-PandaRun::~PandaRun() = default;
-
-void PandaRun::run(Trace& trace) {
-  const Scenario& s = scenario_;
-  const std::size_t n = s.samples();
-  if (trace.size() != n) trace.resize(n);
-  if (trace.arm.size() != n) trace.arm.resize(n);
-  trace.faults = 0;
-  const bool weight = s.sensor.gravity.enabled;
-  const GravityCorrection correction = s.sensor.gravity.compensation;
-  const EnvironmentParams& env = s.plant.environment;
-  const double mu = s.plant.panda.friction_ratio;
-  const int substeps = s.plant.panda.physics_substeps;
-  const double gap = s.plant.gap;
-
-  // start at rest at the start pose, the sensor settled on the weight and drift
-  arm_->set_configuration(q_start_);
-  Wrench drift{truth_.force_bias, truth_.torque_bias};
-  const double f0 = weight ? -(arm_->sensor_wrench().force.z() + drift.force.z()) : 0.0;
-  tare_ = f0;
-  sensor_.reset(s.seed, f0);
-  controller_.reset(0.0);
-  const Eigen::Vector3d n0 = workpiece_.normal(0.0);
-  double f_last = 0.0;
-
-  for (std::size_t k = 0; k < n; ++k) {
-    const double t = static_cast<double>(k) * s.sample_time;
-    const double path = env.surface.feed_speed * t;
-    // 1-2. the sensor's reading (the last physics step's), weight and drift corrected
-    Wrench raw = arm_->sensor_wrench();
-    raw.force += drift.force;
-    raw.torque += drift.torque;
-    double f_measured = sensor_.measure(weight ? -raw.force.z() : f_last);
-    Status corrected = Status::ok;
-    if (weight && correction == GravityCorrection::tare) f_measured -= tare_;
-    if (weight && correction == GravityCorrection::identified) {
-      raw.force.z() = -f_measured;
-      Wrench contact;
-      corrected = compensator_.compensate(arm_->sensor_orientation(), raw, contact);
-      if (corrected == Status::ok) f_measured = -contact.force.z();
-    }
-    // 3. the control step, then the Cartesian command along the surface normal
-    const double f_desired = s.force.at(t);
-    if ((controller_.step(f_desired, f_measured) != Status::ok) | (corrected != Status::ok)) ++trace.faults;
-    const ImpedanceState& c = controller_.state();
-    const Eigen::Vector3d normal = workpiece_.normal(path);
-    const Eigen::Vector3d x_r = workpiece_.point(path) + gap * normal;
-    const Eigen::Vector3d x_c = x_r - c.dx * normal;
-    const Eigen::Matrix3d R = Eigen::Quaterniond::FromTwoVectors(n0, normal).toRotationMatrix() * R_start_;
-    // 4. the robot: differential IK to joint targets, then the joint loop at the physics rate
-    arm_->ik_step(x_c, R, s.sample_time);
-    double f_contact = 0.0;
-    for (int j = 0; j < substeps; ++j) {
-      f_last = arm_->physics_step(workpiece_, env.stiffness_at(t), env.damping, mu);
-      if (j == 0) f_contact = f_last;
-    }
-    // record the sample (positions along the pressing axis, as the 1-D plant's)
-    trace.t[k] = t;
-    trace.f_desired[k] = f_desired;
-    trace.f_reference[k] = c.f_reference;
-    trace.f_measured[k] = f_measured;
-    trace.f_contact[k] = f_contact;
-    trace.x_reference[k] = -gap;
-    trace.x_command[k] = -gap + c.dx;
-    trace.dx[k] = c.dx;
-    trace.gamma[k] = c.gamma;
-    trace.delta_b[k] = c.delta_b;
-    arm_->sample(trace.arm[k]);
-  }
-  trace.saturations = arm_->saturations();
 }
 
 }  // namespace grindforce::sim

@@ -415,6 +415,17 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   dist.delta = in.number("plant.environment.disturbance.delta", dist.delta);
   dist.amplitude = in.number("plant.environment.disturbance.amplitude", dist.amplitude);
   dist.frequency_hz = in.number("plant.environment.disturbance.frequency_hz", dist.frequency_hz);
+  StiffnessPatch& patch = env.patch;
+  patch.enabled = in.boolean("plant.environment.patch.enabled", patch.enabled);
+  patch.start = in.number("plant.environment.patch.start", patch.start);
+  patch.length = in.number("plant.environment.patch.length", patch.length);
+  patch.stiffness = in.number("plant.environment.patch.stiffness", patch.stiffness);
+  patch.edge = in.number("plant.environment.patch.edge", patch.edge);
+  ThinWallParams& wall = env.thin_wall;
+  wall.enabled = in.boolean("plant.environment.thin_wall.enabled", wall.enabled);
+  wall.stiffness = in.number("plant.environment.thin_wall.stiffness", wall.stiffness);
+  wall.frequency_hz = in.number("plant.environment.thin_wall.frequency_hz", wall.frequency_hz);
+  wall.damping_ratio = in.number("plant.environment.thin_wall.damping_ratio", wall.damping_ratio);
   s.plant.gap = in.number("plant.gap", 0.0);
 
   // the sensor

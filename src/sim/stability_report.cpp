@@ -64,13 +64,20 @@ StabilityReport stability_report(const Scenario& scenario, const ControllerSpec&
 std::pair<double, double> stiffness_extremes(const Scenario& s) {
   const EnvironmentParams& env = s.plant.environment;
   const double k = env.stiffness;
-  switch (env.disturbance.kind) {
-    case DisturbanceKind::none: return {k, k};
-    case DisturbanceKind::step: return {std::min(k, k + env.disturbance.delta), std::max(k, k + env.disturbance.delta)};
-    case DisturbanceKind::sinusoid:
-      return {k - std::abs(env.disturbance.amplitude), k + std::abs(env.disturbance.amplitude)};
+  // the disturbance over time
+  double lo = k, hi = k;
+  if (env.disturbance.kind == DisturbanceKind::step)
+    lo = std::min(k, k + env.disturbance.delta), hi = std::max(k, k + env.disturbance.delta);
+  if (env.disturbance.kind == DisturbanceKind::sinusoid)
+    lo = k - std::abs(env.disturbance.amplitude), hi = k + std::abs(env.disturbance.amplitude);
+  // the patch shifts the whole range by its change
+  if (env.patch.enabled) {
+    const double change = env.patch.stiffness - k;
+    lo = std::min(lo, lo + change), hi = std::max(hi, hi + change);
   }
-  return {k, k};
+  // a thin wall in series softens the contact the loop sees, statically to k k_w / (k + k_w)
+  if (env.thin_wall.enabled) lo = lo * env.thin_wall.stiffness / (lo + env.thin_wall.stiffness);
+  return {lo, hi};
 }
 
 std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller) {

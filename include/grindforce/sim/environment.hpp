@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "grindforce/sim/thin_wall.hpp"
+
 namespace grindforce::sim {
 
 //! Shape of the workpiece surface along the feed.
@@ -53,21 +55,45 @@ struct StiffnessDisturbance {
   double frequency_hz{1.0};  //!< frequency of a sinusoid [Hz]; > 0
 };
 
+//! A region of the workpiece of another contact stiffness (`plant.environment.patch.*`): the
+//! stiffness disturbance at a place, met when the tool gets there. Over the path length
+//! [start, start + length] the stiffness is `stiffness` instead of k_e; with `edge` > 0 it blends
+//! over `edge` metres on each side of both ends by a smoothstep (3u^2 - 2u^3), centred on the end.
+struct StiffnessPatch {
+  bool enabled{false};       //!< the patch exists
+  double start{0.1};         //!< path length where the patch begins [m]; finite
+  double length{0.05};       //!< its extent along the path [m]; > 0
+  double stiffness{3000.0};  //!< contact stiffness on the patch [N/m]; > 0
+  double edge{0.0};          //!< width of the smooth blend at each end [m]; 0 (a sharp edge) .. length
+
+  //! How much of the patch is under path length s: 0 off it, 1 on it, smooth in between [-].
+  double weight(double s) const noexcept;
+};
+
 //! Contact environment parameters (`plant.environment.*`).
 struct EnvironmentParams {
   double stiffness{2000.0};  //!< contact stiffness k_e [N/m]; > 0
   double damping{0.0};       //!< contact damping c_e [N*s/m]; >= 0
   SurfaceParams surface{};   //!< the surface along the feed
   StiffnessDisturbance disturbance{};  //!< the stiffness over time
+  StiffnessPatch patch{};    //!< a region of another stiffness along the path
+  ThinWallParams thin_wall{};  //!< the workpiece's own compliance and resonance (off: rigid)
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range; checks
   //! that the disturbed stiffness stays positive.
   void validate(std::string_view prefix = "plant.environment") const;
-  //! Contact stiffness at time t [N/m].
+  //! Contact stiffness at time t [N/m], the disturbance over time only.
   double stiffness_at(double t) const noexcept;
+  //! Contact stiffness at time t [s] with the tool at path length s [m]: the disturbance over
+  //! time, plus the patch's change (patch.stiffness - stiffness) times its weight at s [N/m].
+  double stiffness_at(double t, double s) const noexcept;
 };
 
-//! The environment's contact state; contact_force() is real-time safe.
+//! The environment's contact state; contact_force() is real-time safe. The tool's path length is
+//! feed_speed * t (the 1-D plant follows its reference path exactly), so the patch is met at
+//! t = start / feed_speed. With a thin wall, each sample's force comes from the mode's state at
+//! the sample, then the mode is advanced over the sample with the tool's penetration moving at its
+//! last rate (thin_wall.hpp).
 class Environment {
  public:
   //! Validates and stores the parameters; throws on bad params.
@@ -85,6 +111,7 @@ class Environment {
   EnvironmentParams params_{};
   double ts_{0.001};
   double penetration_prev_{0.0};
+  ThinWall wall_{};
 };
 
 }  // namespace grindforce::sim

@@ -1,37 +1,27 @@
 #pragma once
 //! \file panda_arm.hpp
-//! \brief The Panda in MuJoCo grinding a workpiece, with the force controller in the loop.
+//! \brief The Panda in MuJoCo: the model, its position loop and the tool, and the workpiece's surface.
 //!
-//! The robot side is an industrial arm that opens only a position loop: every control sample
-//! (scenario `sample_time`) the force controller's command x_c = x_r + dx*n becomes joint targets
-//! by damped-least-squares differential IK on MuJoCo's site Jacobian (with a null-space posture
-//! term and joint-limit avoidance), and a joint PD with gravity compensation tracks them at the
-//! physics rate (`plant.panda.physics_substeps` steps per control sample; 2 by default, 0.5 ms).
-//! The tool-workpiece contact is an explicit penalty force along the surface normal (k_e, c_e of
-//! `plant.environment`) plus a tangential grinding force `friction_ratio` times the normal force
-//! against the tool's sliding direction, applied to the tool body through `xfrc_applied` (so the
-//! F/T sensor between flange and tool feels it). The workpiece follows `plant.environment.surface`:
-//! `flat` a plate, `slope` an inclined plane, `arc` a cylinder of radius R (axis horizontal, across the feed).
+//! The robot side is an industrial arm that opens only a position loop: every control sample a TCP
+//! pose command becomes joint targets by damped-least-squares differential IK on MuJoCo's site
+//! Jacobian (with a null-space posture term and joint-limit avoidance), and a joint PD with gravity
+//! compensation tracks them at the physics rate (`plant.panda.physics_substeps` steps per control
+//! sample; 2 by default, 0.5 ms). The tool-workpiece contact force is computed outside (PandaPlant,
+//! panda_plant.hpp) and applied to the tool body through `xfrc_applied`, so the F/T sensor between
+//! flange and tool feels it. The workpiece follows `plant.environment.surface`: `flat` a plate,
+//! `slope` an inclined plane, `arc` a cylinder of radius R (axis horizontal, across the feed).
 
 #include <array>
 #include <cstddef>
 #include <memory>
-#include <optional>
-#include <string>
-#include <vector>
 
 #include <Eigen/Geometry>
 
 #include "grindforce/core/gravity_compensation.hpp"
-#include "grindforce/core/gravity_identification.hpp"
-#include "grindforce/core/impedance_controller.hpp"
-#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/panda_model.hpp"
-#include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::sim {
-
-struct Trace;
 
 //! One control sample of the arm: joints, commanded torques and the tool's pose.
 struct ArmSample {
@@ -56,6 +46,8 @@ struct Workpiece {
   Eigen::Vector3d normal(double s) const noexcept;
   //! Signed distance of p above the surface [m] and the outward normal at its nearest point.
   double distance(const Eigen::Vector3d& p, Eigen::Vector3d& n) const noexcept;
+  //! The path length s [m] of the surface point nearest to p (point(s) is p's foot on the surface).
+  double path_position(const Eigen::Vector3d& p) const noexcept;
 };
 
 //! The Panda in MuJoCo with its position-controlled joints, the F/T sensor, the tool and the
@@ -86,10 +78,12 @@ class PandaArm {
   double solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, int iterations) noexcept;
   //! One differential-IK step of the joint targets towards the TCP pose (p, R) over `dt` [s].
   void ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept;
-  //! Advances the physics one timestep with the joint PD tracking the targets and the penalty
-  //! contact on `workpiece` of stiffness `ke` [N/m], damping `ce` [N*s/m], friction ratio `mu`.
-  //! Returns the normal contact force [N] at the start of the step.
-  double physics_step(const Workpiece& workpiece, double ke, double ce, double mu) noexcept;
+  //! The disc centre's position [m] and linear velocity [m/s] in the base frame, current state.
+  void tcp_motion(Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept;
+  //! Advances the physics one timestep with the joint PD tracking the targets and `force` [N]
+  //! (base frame) applied to the tool at `point` [m], then computes the new state's positions and
+  //! velocities (MuJoCo's mj_step2, then mj_step1 of the next step).
+  void physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d& point) noexcept;
   //! The raw wrench the tool exerts on the sensor in {S}, as of the last physics step.
   Wrench sensor_wrench() const noexcept;
   //! Current joint positions, velocities and last commanded torques, and the tool pose.
@@ -111,38 +105,6 @@ class PandaArm {
   PandaVector q_ref_{};
   PandaVector qd_ref_{};
   std::size_t saturations_{0};
-};
-
-//! Runs a `plant.model: panda` scenario with one controller: calibration of the sensor on the
-//! arm, the start pose by IK, then the 1 kHz loop. Configure-time code allocates and may throw.
-class PandaRun {
- public:
-  //! Builds the arm and the workpiece, calibrates the sensor and solves the start pose; throws
-  //! std::invalid_argument or std::runtime_error.
-  PandaRun(const Scenario& scenario, const ImpedanceParams& params);
-  ~PandaRun();
-  //! Runs the scenario from rest into `trace` (trace.arm holds the arm's samples).
-  void run(Trace& trace);
-  //! The sensor calibration run on the arm (empty unless `identified`).
-  const std::optional<GravityIdentification>& calibration() const noexcept { return calibration_; }
-  //! The workpiece.
-  const Workpiece& workpiece() const noexcept { return workpiece_; }
-  //! The arm (after run(): in its final state).
-  PandaArm& arm() noexcept { return *arm_; }
-
- private:
-  Scenario scenario_;
-  ImpedanceParams params_;
-  ImpedanceController controller_{};
-  ForceSensor sensor_{};
-  Workpiece workpiece_{};
-  std::unique_ptr<PandaArm> arm_;
-  PandaVector q_start_{};
-  Eigen::Matrix3d R_start_{Eigen::Matrix3d::Identity()};
-  GravityParams truth_{};
-  GravityCompensator compensator_{};
-  std::optional<GravityIdentification> calibration_{};
-  double tare_{0.0};
 };
 
 //! True when the library was built with MuJoCo (GRINDFORCE_WITH_MUJOCO).

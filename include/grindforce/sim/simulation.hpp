@@ -20,6 +20,7 @@
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
 #include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/panda_run.hpp"
 #include "grindforce/sim/robot_model.hpp"
 #include "grindforce/sim/scenario.hpp"
 

@@ -33,7 +33,8 @@ struct StabilityReport {
 //! The report for one controller, searching the stiffness margin over [lo, hi] N/m.
 StabilityReport stability_report(const Scenario& scenario, const ControllerSpec& controller, double lo, double hi);
 
-//! The lowest and the highest contact stiffness the scenario's disturbance reaches [N/m].
+//! The lowest and the highest contact stiffness the scenario reaches [N/m]: its disturbance over
+//! time, its patch, and (the lowest) a thin wall in series, statically k k_w / (k + k_w).
 std::pair<double, double> stiffness_extremes(const Scenario& scenario);
 
 //! std::nullopt when the loop is stable at the nominal stiffness and at the extremes a stiffness

@@ -1,0 +1,182 @@
+#include "grindforce/sim/panda_plant.hpp"
+
+#include <algorithm>
+#include <array>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace grindforce::sim {
+
+namespace {
+
+// the torque noise of the F/T sensor per newton of force noise: a 10 mm lever [m]
+constexpr double kTorqueNoiseLever = 0.01;
+
+}  // namespace
+
+PandaPlant::PandaPlant(const Scenario& scenario)
+    : environment_(scenario.plant.environment),
+      sample_time_(scenario.sample_time),
+      substeps_(scenario.plant.panda.physics_substeps),
+      friction_(scenario.plant.panda.friction_ratio),
+      gap_(scenario.plant.gap),
+      feed_speed_(scenario.plant.environment.surface.feed_speed),
+      noisy_(scenario.sensor.model == SensorModelKind::realistic && scenario.sensor.noise_std > 0.0),
+      force_noise_(scenario.sensor.noise_std),
+      torque_noise_(scenario.sensor.noise_std * kTorqueNoiseLever),
+      seed_(scenario.seed),
+      gravity_(scenario.sensor.gravity) {
+  const PlantParams& plant = scenario.plant;
+  plant.panda.validate("plant.panda");
+  environment_.validate("plant.environment");
+  wall_.configure(environment_.thin_wall);
+  arm_ = std::make_unique<PandaArm>(scenario.sample_time / plant.panda.physics_substeps);
+  // the workpiece from the surface profile
+  const SurfaceParams& surf = plant.environment.surface;
+  if (surf.profile == SurfaceProfile::sinusoid)
+    throw std::invalid_argument("plant.environment.surface.profile: 'sinusoid' is not available with plant.model: panda");
+  if (surf.profile == SurfaceProfile::arc && !surf.convex)
+    throw std::invalid_argument("plant.environment.surface.convex: only a convex cylinder is available with plant.model: panda");
+  workpiece_.profile = surf.profile;
+  workpiece_.start = Eigen::Vector3d(plant.panda.path_start[0], plant.panda.path_start[1], plant.panda.path_start[2]);
+  workpiece_.angle = surf.profile == SurfaceProfile::slope ? surf.angle_deg * std::numbers::pi / 180.0 : 0.0;
+  workpiece_.radius = surf.radius;
+  workpiece_.center = surf.center;
+  workpiece_.heading = plant.panda.feed_heading_deg * std::numbers::pi / 180.0;
+  // the start pose: the disc `gap` above the path's start, tool axis along the inward normal
+  const Eigen::Vector3d n0 = workpiece_.normal(0.0);
+  const Eigen::Matrix3d down = arm_->tcp_pose().linear();
+  R_start_ = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(down.col(2)), -n0).toRotationMatrix() * down;
+  const double ik_error = arm_->solve_ik(workpiece_.point(0.0) + plant.gap * n0, R_start_, 2000);
+  if (ik_error > 1e-4) {
+    std::string message = "plant.panda.path_start: the arm cannot reach the path's start (";
+    message.append(std::to_string(ik_error)).append(" m off)");
+    throw std::invalid_argument(message);
+  }
+  q_start_ = arm_->targets();
+  // the true tool and drift: the model's weight, Table 1's centre of mass, Table 2's drift, level base
+  const PandaToolParams tool;
+  truth_ = gravity_.truth;
+  truth_.weight = tool.weight;
+  truth_.com = tool.com;
+  truth_.tilt_x = 0.0;
+  truth_.tilt_y = 0.0;
+  reset();
+}
+
+PandaPlant::~PandaPlant() = default;
+
+void PandaPlant::reset() noexcept {
+  // at rest at the start pose, the wall at rest, the clock and the noise restarted
+  arm_->set_configuration(q_start_);
+  wall_.reset();
+  steps_ = 0;
+  rng_.seed(seed_);
+  noise_.reset();
+  observe(rest_, false);
+}
+
+PandaPlant::Contact PandaPlant::contact_now() const noexcept {
+  Contact c;
+  arm_->tcp_motion(c.position, c.velocity);
+  c.distance = workpiece_.distance(c.position, c.normal);
+  c.penetration = -c.distance;
+  c.rate = -c.normal.dot(c.velocity);
+  c.path = workpiece_.path_position(c.position);
+  return c;
+}
+
+void PandaPlant::command_pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& R) const noexcept {
+  // the reference path point, moved along the inward normal; the tool turned with the normal
+  const double path = feed_speed_ * t;
+  const Eigen::Vector3d normal = workpiece_.normal(path);
+  p = workpiece_.point(path) - x_command * normal;
+  R = Eigen::Quaterniond(Eigen::Quaterniond::FromTwoVectors(workpiece_.normal(0.0), normal).toRotationMatrix() * R_start_);
+}
+
+void PandaPlant::step_axis(double x_command, PandaPlantSample& out) noexcept {
+  Eigen::Vector3d p;
+  Eigen::Quaterniond R;
+  command_pose(time(), x_command, p, R);
+  step_pose(p, R, out);
+}
+
+void PandaPlant::step_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& R, PandaPlantSample& out) noexcept {
+  const double t = time();
+  const double dt = sample_time_ / substeps_;
+  // the robot: one differential-IK step to joint targets, then the joint loop at the physics rate
+  arm_->ik_step(p, R.toRotationMatrix(), sample_time_);
+  for (int j = 0; j < substeps_; ++j) {
+    // the contact at the disc centre: the normal force from the wall's model, plus the friction
+    const Contact c = contact_now();
+    const double ke = environment_.stiffness_at(t, c.path);
+    const double fn = wall_.advance(ke, environment_.damping, c.penetration, c.rate, dt);
+    Eigen::Vector3d F = Eigen::Vector3d::Zero();
+    if (fn > 0.0) {
+      const Eigen::Vector3d vt = c.velocity - c.normal.dot(c.velocity) * c.normal;
+      constexpr double v_eps = 1e-3;  // [m/s] regularises the friction's direction at rest
+      F = fn * c.normal - friction_ * fn * vt / std::sqrt(vt.squaredNorm() + v_eps * v_eps);
+    }
+    // applied at the (deflected) surface point under the disc centre
+    const Eigen::Vector3d point = c.position - c.distance * c.normal - wall_.deflection() * c.normal;
+    arm_->physics_step(F, point);
+  }
+  ++steps_;
+  observe(out, noisy_);
+}
+
+void PandaPlant::observe(PandaPlantSample& out, bool noisy) noexcept {
+  // the sensor: MuJoCo's reading, Table 2's drift and the noise of every axis
+  out.wrench = arm_->sensor_wrench();
+  out.wrench.force += truth_.force_bias;
+  out.wrench.torque += truth_.torque_bias;
+  if (noisy) {
+    for (int a = 0; a < 3; ++a) out.wrench.force(a) += force_noise_ * noise_(rng_);
+    for (int a = 0; a < 3; ++a) out.wrench.torque(a) += torque_noise_ * noise_(rng_);
+  }
+  out.sensor_orientation = arm_->sensor_orientation();
+  // the tool along the pressing axis, and the true contact force at this state
+  const Contact c = contact_now();
+  path_ = c.path;
+  stiffness_ = environment_.stiffness_at(time(), c.path);
+  out.tcp_position = c.position;
+  out.x_measured = c.penetration;
+  out.f_contact = wall_.contact_force(stiffness_, environment_.damping, c.penetration, c.rate);
+}
+
+GravityIdentification PandaPlant::calibrate(std::uint64_t seed) {
+  // static wrist poses around the start, each reading the static wrench, the drift and the noise
+  RandomEngine rng(seed);
+  NormalDistribution force_noise(0.0, gravity_.calibration_force_noise);
+  NormalDistribution torque_noise(0.0, gravity_.calibration_torque_noise);
+  const PandaLimits lim = panda_limits();
+  const std::array<double, kPandaJoints> spread{0.0, 0.0, 0.0, 0.4, 1.2, 0.9, 1.5};
+  std::vector<GravityPose> poses;
+  for (int i = 0; i < gravity_.calibration_poses; ++i) {
+    PandaVector q = q_start_;
+    for (std::size_t j = 0; j < kPandaJoints; ++j)
+      q[j] = std::clamp(q[j] + spread[j] * (2.0 * uniform_open01(rng) - 1.0), lim.q_min[j] + 0.05, lim.q_max[j] - 0.05);
+    arm_->set_configuration(q);
+    GravityPose pose;
+    pose.orientation = arm_->sensor_orientation();
+    pose.wrench = arm_->sensor_wrench();
+    for (int a = 0; a < 3; ++a) {
+      pose.wrench.force(a) += truth_.force_bias(a) + force_noise(rng);
+      pose.wrench.torque(a) += truth_.torque_bias(a) + torque_noise(rng);
+    }
+    poses.push_back(pose);
+  }
+  // the identification, then back at rest at the start, also when it refuses the poses
+  try {
+    GravityIdentification result = identify_gravity(poses);
+    reset();
+    return result;
+  } catch (...) {
+    reset();
+    throw;
+  }
+}
+
+}  // namespace grindforce::sim
