@@ -9,13 +9,22 @@
 #   parameters"), on the flat-surface contact (300 N/m, 5 N s/m).
 # - Grinding with 100-grit paper at 3000 rpm: the tangential force is taken as 0.4 times the normal force
 #   (the top of the 0.3-0.5 range the project assumes for sanding; the paper gives no figure).
-# - The workpiece is modelled as a rigid flat plate: the 7050 aluminium part's thin-wall compliance and
-#   resonance are not in this scenario.
-# The stability check before a run judges the nominal 1-D loop (plant.robot: ideal) on this contact.
+# - The workpiece is the paper's thin-walled 7050 aluminium plate: the surface under the tool is carried
+#   by one vibration mode (plant.environment.thin_wall; src thin_wall.hpp) in series with the contact.
+#   The paper gives no wall figures; the mode is chosen to matter against this soft contact: a modal
+#   stiffness of 600 N/m (twice the contact's 300 N/m: at 5 N the wall gives 8.3 mm, a third of the
+#   tool's 25 mm travel into the undeformed surface), a 300 Hz resonance (a thin plate's first modes lie
+#   at a few hundred hertz; with 600 N/m it gives a modal mass of 0.17 g) and a damping ratio of 0.02
+#   (lightly damped aluminium). In contact the 5 N s/m contact damper overdamps the mode (6.4 times
+#   critical): the tool feels the series stiffness of 200 N/m statically and the wall's ringing is free
+#   only off the surface.
+# The stability check before a run judges the nominal 1-D loop (plant.robot: ideal) on this contact and on
+# the softer 200 N/m it becomes in series with the wall.
 name: panda-6.4-grinding
 description: >-
   Section 6.4 on the Panda arm (MuJoCo): constant-force grinding at Table 4's 5 N and 15 mm/s with the
-  Ø50 mm disc on a flat plate, grinding friction 0.4; the flat-surface CIC, AVIC and DPAVIC sets.
+  Ø50 mm disc on a flat thin-walled plate (one 300 Hz mode of 600 N/m under the tool, in series with
+  the contact), grinding friction 0.4; the flat-surface CIC, AVIC and DPAVIC sets.
 duration: 10.0
 sample_time: 0.001
 seed: 64
@@ -34,6 +43,11 @@ plant:
     surface:
       profile: flat
       feed_speed: 0.015
+    thin_wall:
+      enabled: true
+      stiffness: 600.0
+      frequency_hz: 300.0
+      damping_ratio: 0.02
 sensor:
   model: realistic
   noise_std: 0.03

@@ -21,7 +21,7 @@ grindforce_set_warnings(grindforce_core)
 # the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
 set(GRINDFORCE_SCENARIOS
   paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature
-  panda-5-curved panda-5-stiffness panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding)
+  panda-5-curved panda-5-stiffness panda-5-patch panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding)
 set(scenario_files "")
 foreach(name IN LISTS GRINDFORCE_SCENARIOS)
   list(APPEND scenario_files ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
