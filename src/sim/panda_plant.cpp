@@ -13,6 +13,9 @@ namespace {
 
 // the torque noise of the F/T sensor per newton of force noise: a 10 mm lever [m]
 constexpr double kTorqueNoiseLever = 0.01;
+// the calibration's disc height above the path's start, beyond the gap [m], and its IK iterations
+constexpr double kCalibrationHeight = 0.1;
+constexpr int kCalibrationIkIterations = 500;
 
 }  // namespace
 
@@ -147,18 +150,19 @@ void PandaPlant::observe(PandaPlantSample& out, bool noisy) noexcept {
 }
 
 GravityIdentification PandaPlant::calibrate(std::uint64_t seed) {
-  // static wrist poses around the start, each reading the static wrench, the drift and the noise
+  // the project's well-spread orientations (suggest_poses), each reached by IK with the disc 0.1 m
+  // above the path's start, in free air
   RandomEngine rng(seed);
   NormalDistribution force_noise(0.0, gravity_.calibration_force_noise);
   NormalDistribution torque_noise(0.0, gravity_.calibration_torque_noise);
-  const PandaLimits lim = panda_limits();
-  const std::array<double, kPandaJoints> spread{0.0, 0.0, 0.0, 0.4, 1.2, 0.9, 1.5};
+  const auto orientations = suggest_poses(static_cast<std::size_t>(gravity_.calibration_poses),
+                                          gravity_.calibration_max_tilt_deg);
+  const Eigen::Vector3d above = workpiece_.point(0.0) + (gap_ + kCalibrationHeight) * workpiece_.normal(0.0);
   std::vector<GravityPose> poses;
-  for (int i = 0; i < gravity_.calibration_poses; ++i) {
-    PandaVector q = q_start_;
-    for (std::size_t j = 0; j < kPandaJoints; ++j)
-      q[j] = std::clamp(q[j] + spread[j] * (2.0 * uniform_open01(rng) - 1.0), lim.q_min[j] + 0.05, lim.q_max[j] - 0.05);
-    arm_->set_configuration(q);
+  for (const Eigen::Quaterniond& q : orientations) {
+    // the reading is the arm's actual orientation and static wrench, wherever the IK got to
+    arm_->set_configuration(q_start_);
+    arm_->solve_ik(above, q.toRotationMatrix(), kCalibrationIkIterations);
     GravityPose pose;
     pose.orientation = arm_->sensor_orientation();
     pose.wrench = arm_->sensor_wrench();

@@ -10,6 +10,7 @@
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 #ifdef GRINDFORCE_HAVE_KDL
@@ -203,7 +204,122 @@ TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
       expect_within_limits(trace);
     }
   }
-  EXPECT_EQ(scenarios, 6u);
+  EXPECT_EQ(scenarios, 7u);
+}
+
+// the plant fed PandaRun's commands gives PandaRun's contact force, sample for sample; step_pose
+// with command_pose is step_axis; holding the last command gives the run's final contact
+TEST(PandaPlant, StepAxisGivesTheContactPandaRunSees) {
+  const Scenario s = load_scenario("panda-6.1-flat", {{"duration", "3.0"}});
+  Simulation sim(s, *s.find_controller("dpavic"));
+  Trace trace;
+  sim.run(trace);
+  PandaPlant axis(s), pose(s);
+  PandaPlantSample a, b;
+  double worst = 0.0, worst_pose = 0.0;
+  for (std::size_t k = 0; k + 1 < trace.size(); ++k) {
+    axis.step_axis(trace.x_command[k], a);
+    Eigen::Vector3d p;
+    Eigen::Quaterniond R;
+    pose.command_pose(pose.time(), trace.x_command[k], p, R);
+    pose.step_pose(p, R, b);
+    worst = std::max(worst, std::abs(a.f_contact - trace.f_contact[k + 1]));
+    worst_pose = std::max({worst_pose, std::abs(a.f_contact - b.f_contact), (a.wrench.force - b.wrench.force).norm()});
+  }
+  EXPECT_EQ(worst, 0.0);
+  EXPECT_EQ(worst_pose, 0.0);
+  EXPECT_NEAR(axis.time(), 2.999, 1e-12);
+  // from rest, the run's last command held for 2 s: the same 5 N on the flat plate, spring law
+  axis.reset();
+  const double x_hold = trace.x_command.back();
+  for (int k = 0; k < 2000; ++k) axis.step_axis(-s.plant.gap + (x_hold + s.plant.gap) * std::min(1.0, k / 500.0), a);
+  std::printf("held x_command %.6f m: f_contact %.4f N (the run ended at %.4f N), x_measured %.6f m\n", x_hold,
+              a.f_contact, trace.f_contact.back(), a.x_measured);
+  EXPECT_NEAR(a.f_contact, trace.f_contact.back(), 0.05);
+  EXPECT_NEAR(a.f_contact, 300.0 * a.x_measured, 0.05);
+  EXPECT_NEAR(a.x_measured, x_hold, 1e-3);
+}
+
+// the calibration on the plant's arm recovers Table 1's tool and Table 2's drift within issue 3's
+// bounds: G 0.05 N, centre of mass 1 mm and tilt 0.2 deg on 20 seeds; the force bias's 0.03 N is
+// about 2 sigma of what 10 poses with 0.05 N noise reach (0.05 / sqrt(10) per axis), so, as in
+// issue 3, it must hold on the scenarios' seed (1) and on at least 70 % of the seeds (16 of 20
+// here; seeds 4, 7, 10 and 19 miss by up to 0.017 N). Then the plant is at rest again.
+TEST(PandaPlant, CalibrationRecoversTheToolAndTheDrift) {
+  const Scenario s = load_scenario("panda-6.1-flat");
+  PandaPlant plant(s);
+  const GravityParams& truth = plant.truth();
+  PandaPlantSample out;
+  for (int k = 0; k < 10; ++k) plant.step_axis(0.0, out);
+  int bias_held = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const GravityIdentification id = plant.calibrate(seed);
+    const GravityParams& p = id.params;
+    const double tilt = std::max(std::abs(p.tilt_x), std::abs(p.tilt_y)) * 180.0 / 3.14159265358979323846;
+    const double bias = (p.force_bias - truth.force_bias).cwiseAbs().maxCoeff();
+    std::printf("calibration seed %d: G %.4f N (true %.4f), CoM off by %.3f mm, tilt %.3f deg, force bias off by %.4f N\n",
+                static_cast<int>(seed), p.weight, truth.weight, (p.com - truth.com).norm() * 1e3, tilt, bias);
+    EXPECT_NEAR(p.weight, truth.weight, 0.05) << seed;
+    EXPECT_LT((p.com - truth.com).norm(), 1e-3) << seed;
+    EXPECT_LT(tilt, 0.2) << seed;
+    if (seed == 1) {
+      EXPECT_LT(bias, 0.03);
+    }
+    bias_held += bias < 0.03 ? 1 : 0;
+  }
+  EXPECT_GE(bias_held, 14);
+  EXPECT_EQ(plant.time(), 0.0);
+  const PandaPlant fresh(s);
+  EXPECT_EQ(plant.rest_sample().tcp_position, fresh.rest_sample().tcp_position);
+  EXPECT_EQ(plant.rest_sample().wrench.force, fresh.rest_sample().wrench.force);
+}
+
+// pressed into the thin-walled plate and held, the wall deflects by F / k_w and the contact spring
+// carries the rest of the penetration: F = k_e (x - w), statically F = k_e k_w / (k_e + k_w) x
+TEST(PandaPlant, ThinWallDeflectsByTheForceOverItsStiffness) {
+  const Scenario s = load_scenario("panda-6.4-grinding");
+  const ThinWallParams& wall = s.plant.environment.thin_wall;
+  ASSERT_TRUE(wall.enabled);
+  PandaPlant plant(s);
+  PandaPlantSample out;
+  for (int k = 0; k < 3000; ++k) plant.step_axis(-s.plant.gap + 0.022 * std::min(1.0, k / 1000.0), out);
+  const double w = plant.thin_wall().deflection();
+  const double ke = s.plant.environment.stiffness;
+  std::printf("thin wall held: f %.4f N, x %.6f m, deflection %.6f m (F/k_w %.6f m)\n", out.f_contact,
+              out.x_measured, w, out.f_contact / wall.stiffness);
+  EXPECT_GT(out.f_contact, 3.0);
+  EXPECT_NEAR(w, out.f_contact / wall.stiffness, 0.005 * out.f_contact / wall.stiffness);
+  EXPECT_NEAR(out.f_contact, ke * (out.x_measured - w), 0.01);
+  EXPECT_NEAR(out.f_contact, ke * wall.stiffness / (ke + wall.stiffness) * out.x_measured, 0.02);
+}
+
+// the patch's stiffness (force over penetration) is met where the tool reaches the patch's start,
+// within a sample's travel, at two feed speeds (so at two different times)
+TEST(PandaPlant, PatchIsMetAtItsPlaceNotAtATime) {
+  std::vector<double> times;
+  for (const char* feed : {"0.03", "0.015"}) {
+    const Scenario s = load_scenario("panda-5-patch", {{"plant.environment.patch.edge", "0"},
+                                                       {"plant.environment.patch.start", "0.03"},
+                                                       {"plant.environment.surface.feed_speed", feed}});
+    const double v = s.plant.environment.surface.feed_speed;
+    PandaPlant plant(s);
+    PandaPlantSample out;
+    double s_before = 0.0, s_at = -1.0;
+    for (int k = 0; k < 4000 && s_at < 0.0; ++k) {
+      plant.step_axis(-s.plant.gap + 0.0045 * std::min(1.0, k / 500.0), out);
+      const bool on = out.x_measured > 1e-3 && out.f_contact / out.x_measured > 2500.0;
+      if (on) s_at = plant.path_position(), times.push_back(plant.time());
+      else s_before = plant.path_position();
+    }
+    std::printf("feed %s m/s: patch met at s = %.6f m (previous sample %.6f m), t = %.3f s\n", feed, s_at, s_before,
+                times.empty() ? -1.0 : times.back());
+    ASSERT_GT(s_at, 0.0) << feed;
+    EXPECT_GE(s_at, 0.03) << feed;
+    EXPECT_LT(s_before, 0.03) << feed;
+    EXPECT_LT(s_at - 0.03, 2.0 * v * s.sample_time) << feed;
+  }
+  ASSERT_EQ(times.size(), 2u);
+  EXPECT_NEAR(times[1] / times[0], 2.0, 0.05);
 }
 
 // the same scenario and seed give bit-identical runs

@@ -2,11 +2,15 @@
 
 #include <cmath>
 #include <numbers>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
 #include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/thin_wall.hpp"
 
 namespace grindforce::sim {
 namespace {
@@ -100,6 +104,102 @@ TEST(Environment, StiffnessDisturbanceStepAndSinusoid) {
   EXPECT_NEAR(p.stiffness_at(1.125), 2300.0, 1e-9);
   p.disturbance.amplitude = 2500.0;  // would make the stiffness negative
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+// the patch's weight: sharp in [start, start + length), smooth edges centred on both ends
+TEST(Environment, PatchWeightSharpAndSmooth) {
+  StiffnessPatch patch{true, 0.1, 0.05, 3000.0, 0.0};
+  EXPECT_EQ(patch.weight(0.0999), 0.0);
+  EXPECT_EQ(patch.weight(0.1), 1.0);
+  EXPECT_EQ(patch.weight(0.1499), 1.0);
+  EXPECT_EQ(patch.weight(0.1501), 0.0);
+  patch.edge = 0.01;
+  EXPECT_EQ(patch.weight(0.095), 0.0);
+  EXPECT_NEAR(patch.weight(0.1), 0.5, 1e-12);
+  EXPECT_EQ(patch.weight(0.105), 1.0);
+  EXPECT_NEAR(patch.weight(0.15), 0.5, 1e-12);
+  EXPECT_NEAR(patch.weight(0.155), 0.0, 1e-12);
+  EnvironmentParams p;
+  p.stiffness = 2000.0;
+  p.patch = patch;
+  EXPECT_NEAR(p.stiffness_at(0.0, 0.1), 2500.0, 1e-9);
+  EXPECT_EQ(p.stiffness_at(0.0, 0.12), 3000.0);
+  p.patch.edge = 0.06;  // wider than the patch
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+// in the 1-D plant the path length is feed_speed * t: the force over the penetration changes at the
+// sample where the tool reaches the patch's start, at two feed speeds
+TEST(Environment, PatchIsMetAtItsPlaceAtAnyFeedSpeed) {
+  for (const double feed : {0.03, 0.02}) {
+    EnvironmentParams p;
+    p.stiffness = 2000.0;
+    p.surface.feed_speed = feed;
+    p.patch = {true, 0.05, 0.02, 3000.0, 0.0};
+    Environment env;
+    env.configure(p, kTs);
+    env.reset(0.0025);
+    int first = -1;
+    for (int k = 0; k < 5000 && first < 0; ++k)
+      if (env.contact_force(0.0025, k * kTs) / 0.0025 > 2500.0) first = k;
+    ASSERT_GE(first, 0);
+    // the first sample at or past s = 0.05 m
+    EXPECT_NEAR(feed * first * kTs, 0.05, feed * kTs) << feed;
+  }
+}
+
+// the thin wall rings freely at its configured frequency (damped: f sqrt(1 - zeta^2)) when
+// integrated at the arm's 0.5 ms physics step, where one Euler step per physics step is 4 % off
+TEST(ThinWall, FreeResponseRingsAtTheConfiguredFrequency) {
+  ThinWallParams params{true, 600.0, 300.0, 0.02};
+  ThinWall wall;
+  wall.configure(params);
+  wall.reset(1e-3, 0.0);
+  constexpr double dt = 0.0005;
+  std::vector<double> crossings;
+  double w_prev = wall.deflection();
+  for (int k = 1; k <= 400; ++k) {
+    EXPECT_EQ(wall.advance(300.0, 5.0, -1.0, 0.0, dt), 0.0);  // the tool far off the surface
+    const double w = wall.deflection();
+    // a downward zero crossing, interpolated between the steps
+    if (w_prev > 0.0 && w <= 0.0) crossings.push_back((k - 1 + w_prev / (w_prev - w)) * dt);
+    w_prev = w;
+  }
+  ASSERT_GE(crossings.size(), 50u);
+  const double period = (crossings.back() - crossings.front()) / static_cast<double>(crossings.size() - 1);
+  const double expected = 300.0 * std::sqrt(1.0 - 0.02 * 0.02);
+  std::printf("thin wall: free response %.3f Hz, expected %.3f Hz\n", 1.0 / period, expected);
+  EXPECT_NEAR(1.0 / period, expected, 0.005 * expected);
+  // and it decays as its damping ratio says: amplitude ratio exp(-zeta omega t)
+  EXPECT_LT(std::abs(wall.deflection()), 1e-3 * std::exp(-0.02 * 2.0 * std::numbers::pi * 300.0 * 0.15));
+}
+
+// pressed by the tool and left to settle, the wall deflects by F / k_w and the contact spring
+// carries the rest of the penetration: F = k_e (p - w)
+TEST(ThinWall, StaticDeflectionUnderAKnownForceIsForceOverStiffness) {
+  ThinWall wall;
+  wall.configure(ThinWallParams{true, 600.0, 300.0, 0.02});
+  double f = 0.0;
+  for (int k = 0; k < 2000; ++k) f = wall.advance(300.0, 5.0, 0.025, 0.0, 0.0005);
+  EXPECT_NEAR(f, 5.0, 1e-6);  // 25 mm into 300 N/m in series with 600 N/m: 200 N/m
+  EXPECT_NEAR(wall.deflection(), f / 600.0, 1e-9);
+  EXPECT_NEAR(wall.contact_force(300.0, 5.0, 0.025, 0.0), 300.0 * (0.025 - wall.deflection()), 1e-9);
+  // a disabled wall is rigid
+  ThinWall rigid;
+  rigid.configure(ThinWallParams{});
+  EXPECT_EQ(rigid.advance(300.0, 5.0, 0.025, 0.0, 0.0005), 300.0 * 0.025);
+  EXPECT_EQ(rigid.deflection(), 0.0);
+}
+
+// a bad wall names its field
+TEST(ThinWall, ValidationNamesTheField) {
+  ThinWallParams p{true, 600.0, 0.5, 0.02};
+  try {
+    p.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.environment.thin_wall.frequency_hz = 0.5"), std::string::npos) << e.what();
+  }
 }
 
 SensorParams realistic() {

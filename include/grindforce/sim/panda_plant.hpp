@@ -78,10 +78,12 @@ class PandaPlant {
   //! that normal (the start orientation turned with the normal) — so a remote controller can send
   //! full poses.
   void command_pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& R) const noexcept;
-  //! The calibration procedure run on this arm in free air: `sensor.gravity.calibration_poses`
-  //! static wrist poses around the start pose (joints 4-7 spread), each reading the static wrench
-  //! plus Table 2's drift plus `calibration_force_noise` / `calibration_torque_noise` (a static
-  //! reading averaged, quieter than one streamed sample) drawn from `seed`, then identify_gravity().
+  //! The calibration procedure run on this arm in free air: the `sensor.gravity.calibration_poses`
+  //! orientations of suggest_poses() within `calibration_max_tilt_deg` of the tool hanging down,
+  //! each reached by IK from the start pose with the disc 0.1 m above the path's start; at each,
+  //! the arm held static reads its actual orientation and the static wrench plus Table 2's drift
+  //! plus `calibration_force_noise` / `calibration_torque_noise` per axis (a static reading
+  //! averaged, quieter than one streamed sample) drawn from `seed`; then identify_gravity().
   //! Restores reset() afterwards. Allocates; throws what identify_gravity() throws.
   GravityIdentification calibrate(std::uint64_t seed);
   //! Time since reset() [s]: the number of steps times the sample time.
