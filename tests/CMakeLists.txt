@@ -21,6 +21,10 @@ grindforce_add_test(test_core
 
 # the allocation counter replaces global operator new, so it gets a program of its own
 grindforce_add_test(test_realtime core/test_realtime.cpp)
+# with the arm: MuJoCo's allocator is counted too
+if(GRINDFORCE_WITH_MUJOCO)
+  target_link_libraries(test_realtime PRIVATE mujoco::mujoco)
+endif()
 
 grindforce_add_test(test_sim
   sim/test_plant.cpp

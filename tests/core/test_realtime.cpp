@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 #include <filesystem>
 #include <new>
 
@@ -19,6 +20,12 @@
 #include "grindforce/sim/stability_report.hpp"
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
+
+#ifdef GRINDFORCE_WITH_MUJOCO
+#include <mujoco/mujoco.h>
+
+#include "grindforce/sim/panda_plant.hpp"
+#endif
 
 namespace {
 std::atomic<long> allocations{0};
@@ -196,6 +203,60 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   EXPECT_EQ(n, 0);
   EXPECT_GT(loop.stats().packets_received, 100u);
 }
+
+#ifdef GRINDFORCE_WITH_MUJOCO
+// MuJoCo's own allocator (mju_malloc, which mj_makeData and any scratch allocation go through),
+// counted like operator new; 64-byte aligned as MuJoCo's default
+std::atomic<long> mujoco_allocations{0};
+void* counted_mujoco_malloc(std::size_t size) {
+  if (counting.load(std::memory_order_relaxed)) mujoco_allocations.fetch_add(1, std::memory_order_relaxed);
+  return std::aligned_alloc(64, (size + 63) / 64 * 64);
+}
+void mujoco_free(void* p) { std::free(p); }
+
+// 1000 samples of the arm loop allocate nothing, neither in C++ nor through MuJoCo: the plant's
+// step_axis and step_pose (IK, mj_step2/mj_step1, the contact, the thin wall, the patch) with the
+// gravity compensation and the DPAVIC step; the counters see the plant's construction allocate
+TEST(Realtime, PandaPlantStepAllocatesNothing) {
+  mju_user_malloc = counted_mujoco_malloc;
+  mju_user_free = mujoco_free;
+  mujoco_allocations = 0;
+  const sim::Scenario s = sim::load_scenario("panda-6.4-grinding", {{"plant.environment.patch.enabled", "true"},
+                                                                     {"plant.environment.patch.start", "0.005"}});
+  std::unique_ptr<sim::PandaPlant> plant;
+  const long setup = allocations_in([&] { plant = std::make_unique<sim::PandaPlant>(s); });
+  EXPECT_GT(setup, 0);
+  EXPECT_GT(mujoco_allocations.load(), 0);
+  GravityCompensator compensator;
+  compensator.configure(plant->calibrate(1).params);
+  ImpedanceParams params = s.find_controller("dpavic")->params;
+  params.ts = s.sample_time;
+  ImpedanceController controller;
+  controller.configure(params);
+  sim::PandaPlantSample out = plant->rest_sample();
+  mujoco_allocations = 0;
+  const long n = allocations_in([&] {
+    for (int k = 0; k < 1000; ++k) {
+      Wrench contact;
+      (void)compensator.compensate(out.sensor_orientation, out.wrench, contact);
+      (void)controller.step(5.0, -contact.force.z());
+      const double x_command = -s.plant.gap + controller.command_offset();
+      if (k % 2 == 0) {
+        plant->step_axis(x_command, out);
+      } else {
+        Eigen::Vector3d p;
+        Eigen::Quaterniond R;
+        plant->command_pose(plant->time(), x_command, p, R);
+        plant->step_pose(p, R, out);
+      }
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(mujoco_allocations.load(), 0);
+  EXPECT_GT(out.f_contact, 1.0);
+  EXPECT_GT(plant->thin_wall().deflection(), 0.0);
+}
+#endif
 
 }  // namespace
 }  // namespace grindforce
