@@ -23,6 +23,8 @@ using grindforce::ImpedanceLaw;
 using grindforce::sim::ControllerSpec;
 using grindforce::sim::Override;
 using grindforce::sim::Scenario;
+using grindforce::sim::StiffnessPatch;
+using grindforce::sim::ThinWallParams;
 using grindforce::sim::builtin_scenario_names;
 using grindforce::sim::builtin_scenario_text;
 using grindforce::sim::load_scenario;
@@ -247,6 +249,42 @@ TEST(ScenarioBuiltins, SurfacesAndDisturbanceHaveTheirValues) {
   EXPECT_EQ(stiff.plant.environment.disturbance.amplitude, 1000.0);
   EXPECT_EQ(stiff.plant.environment.disturbance.frequency_hz, 0.5);
   EXPECT_EQ(stiff.plant.environment.stiffness_at(2.0), 2000.0);
+}
+
+// the arm's workpiece keys: the thin wall of panda-6.4-grinding and the patch of panda-5-patch load,
+// are strict (a misspelt key is unknown) and validated (a bad value names its key and range)
+TEST(ScenarioBuiltins, ThinWallAndPatchKeysLoadStrictAndValidated) {
+  const Scenario grinding = load_scenario("panda-6.4-grinding");
+  const ThinWallParams& wall = grinding.plant.environment.thin_wall;
+  EXPECT_TRUE(wall.enabled);
+  EXPECT_EQ(wall.stiffness, 600.0);
+  EXPECT_EQ(wall.frequency_hz, 300.0);
+  EXPECT_EQ(wall.damping_ratio, 0.02);
+  const Scenario patch = load_scenario("panda-5-patch");
+  const StiffnessPatch& p = patch.plant.environment.patch;
+  EXPECT_TRUE(p.enabled);
+  EXPECT_EQ(p.start, 0.12);
+  EXPECT_EQ(p.length, 0.06);
+  EXPECT_EQ(p.stiffness, 3000.0);
+  EXPECT_EQ(p.edge, 0.01);
+  EXPECT_EQ(patch.plant.environment.stiffness_at(0.0, 0.15), 3000.0);
+  EXPECT_EQ(patch.plant.environment.stiffness_at(0.0, 0.05), 2000.0);
+  const auto message_of = [](const char* name, const Override& o) {
+    try {
+      load_scenario(name, {o});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message_of("panda-6.4-grinding", {"plant.environment.thin_wall.frequency", "200"}).find("no such key"),
+            std::string::npos);
+  EXPECT_NE(message_of("panda-6.4-grinding", {"plant.environment.thin_wall.damping_ratio", "1.5"})
+                .find("plant.environment.thin_wall.damping_ratio = 1.5 is out of range"),
+            std::string::npos);
+  EXPECT_NE(message_of("panda-5-patch", {"plant.environment.patch.length", "-0.1"})
+                .find("plant.environment.patch.length = -0.1 is out of range"),
+            std::string::npos);
 }
 
 // the project's source directory, compiled in by tests/CMakeLists.txt
