@@ -6,6 +6,10 @@
 # sensor low-pass (the wrist's ~200 Hz joint-loop resonance must not reach the controller).
 # - Table 3's contact and parameter sets (paper-5-stiffness): a 2000 N/m spring varying by +-1000 N/m at
 #   0.5 Hz from t = 3 s, as a part of varying wall thickness would under the tool.
+#   The same +1000 N/m met at a place, a patch of the path, is panda-5-patch.
+# - DPAVIC stays at 0.29 N, outside +-0.2 N: the error peaks where the stiffness is lowest and at the
+#   disturbance's onset at 3 s (it starts at its steepest slope); sigma = 0.02 halves the periodic error
+#   but leaves the onset at 0.23 N (see README, the Panda section).
 # - The plate is flat, 0.2 m above the base; the tool feeds 0.3 m along x from x = 0.4 m, as in panda-6.1-flat.
 # - DPAVIC's kd and r differ from Table 3 (0.1 and 100 instead of 0.4 and 500): with Table 3's kd = 0.4
 #   the derivative of the force error, taken through the 20 Hz sensor and the arm's position lag, drives
