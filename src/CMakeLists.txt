@@ -21,7 +21,7 @@ grindforce_set_warnings(grindforce_core)
 # the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
 set(GRINDFORCE_SCENARIOS
   paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature
-  panda-5-curved panda-5-stiffness panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding)
+  panda-5-curved panda-5-stiffness panda-5-patch panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding)
 set(scenario_files "")
 foreach(name IN LISTS GRINDFORCE_SCENARIOS)
   list(APPEND scenario_files ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
@@ -37,6 +37,7 @@ add_custom_command(OUTPUT ${builtin_cpp}
 add_library(grindforce_sim
   sim/robot_model.cpp
   sim/environment.cpp
+  sim/thin_wall.cpp
   sim/force_sensor.cpp
   sim/scenario.cpp
   sim/simulation.cpp
@@ -51,7 +52,7 @@ set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grin
 target_link_libraries(grindforce_sim PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
-  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp)
+  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/panda_run.cpp)
   target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(grindforce_sim PUBLIC GRINDFORCE_WITH_MUJOCO=1)
 else()
