@@ -13,6 +13,7 @@
 #include "grindforce/core/random.hpp"
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/pose_io.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "support/test_support.hpp"
@@ -62,7 +63,7 @@ struct System {
     config.robot.local = {"127.0.0.1", robot.local_port()};
     config.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
     config.robot.remote = {"127.0.0.1", sim_robot.local_port()};
-    server = std::make_unique<SimServer>(config, scenario, make_sim_plant(scenario), std::move(sim_sensor),
+    server = std::make_unique<SimServer>(config, scenario, make_sim_plant(scenario, config.server.calibration_out), std::move(sim_sensor),
                                          std::move(sim_robot));
     std::unique_ptr<PoseReference> pose;
     if (config.robot.command == CommandMode::pose) pose = make_pose_reference(scenario);
@@ -213,6 +214,33 @@ TEST(System, GravityCompensationInTheLoop) {
   EXPECT_LT(std::abs(error), 0.1);
   const auto [raw_fault, raw_error] = last_second_error("");
   EXPECT_TRUE(raw_fault != FaultCause::none || std::abs(raw_error) > 1.0) << raw_error;
+}
+
+// the Panda arm in MuJoCo behind the sim-server, commanded by full TCP poses on the path, the
+// tool's weight removed with the calibration the sim-server ran on the arm (written at start-up,
+// read by the runtime): 3 s of panda-6.1-flat with DPAVIC reach 5 N, the true contact force over
+// the last 0.5 s within 0.1 N of it on average; the rate limits are the arm config's (the
+// approach peaks at 0.08 m/s offline)
+TEST(System, PandaBehindTheSimServerWithPosesAndCompensation) {
+  if (!sim::panda_available()) GTEST_SKIP() << "built without MuJoCo";
+  test::TempDir dir("gf-system-panda-");
+  RuntimeConfig c;
+  c.duration = 3.0;
+  c.robot.command = CommandMode::pose;
+  c.server.calibration_out = (dir.path() / "calib.yaml").string();
+  c.calibration = c.server.calibration_out;
+  c.safety.displacement_rate_limit = 0.2;
+  c.safety.command_rate_limit = 0.2;
+  System sys(c, sim::load_scenario("panda-6.1-flat"));
+  const RunStats s = sys.run();
+  EXPECT_EQ(s.fault, FaultCause::none) << stats_text(s);
+  const RunTrace run = sys.trace();
+  ASSERT_EQ(run.f_contact.size(), 3000u);
+  double mean = 0.0;
+  for (std::size_t k = 2500; k < 3000; ++k) mean += run.f_contact[k] / 500.0;
+  std::printf("panda over UDP: mean contact force over the last 0.5 s %.4f N\n", mean);
+  EXPECT_NEAR(mean, 5.0, 0.1);
+  EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.1);
 }
 
 }  // namespace

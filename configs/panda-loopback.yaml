@@ -1,0 +1,49 @@
+# grindforce run / sim-server on this machine: the Panda arm in MuJoCo (panda-6.1-flat) behind the
+# sim-server, DPAVIC commanding full TCP poses on the path, the tool's weight and the sensor's drift
+# removed with the calibration the sim-server runs on the arm at start-up (start `sim-server` first and
+# `run` once it has printed "wrote the arm's sensor calibration"). Keys as in configs/loopback.yaml.
+# `run` binds the two `local` endpoints; `sim-server` plays the sensor and the robot on the two
+# `remote` ones (see docs/runtime.md). Everything binds to loopback unless an address is named.
+scenario: panda-6.1-flat
+controller: dpavic
+duration: 10.0
+output: out/run-panda
+startup_timeout: 5.0
+sensor:
+  protocol: grindforce          # grindforce (wrench stream) | ati-rdt (ATI Net F/T RDT, port 49152 on a real sensor)
+  local: 127.0.0.1:49200        # where `run` receives the wrench
+  remote: 127.0.0.1:49201       # the sensor; datagrams from anywhere else are dropped and counted
+  counts_per_force: 1000000     # ati-rdt: the sensor's counts per N
+  counts_per_torque: 1000000    # ati-rdt: counts per N*m
+  pressing_sign: -1             # pressing force = pressing_sign * Fz in the sensor's frame
+robot:
+  protocol: grindforce          # grindforce (position commands, state back) | kuka-rsi (RSI XML, the robot sends first)
+  command: pose                 # axis (position along the force axis) | pose (the full TCP pose; arm scenarios)
+  local: 127.0.0.1:49202        # where `run` receives the robot's state
+  remote: 127.0.0.1:49203       # the robot
+  rsi_axis: [0, 0, -1]          # kuka-rsi: the pressing direction in RKorr's frame
+gravity:
+  calibration: out/panda-calib.yaml   # a `grindforce calibrate` YAML: remove the tool's weight and drift; "" = none
+realtime:
+  enabled: true     # try SCHED_FIFO and mlockall; warn and go on when not permitted
+  require: false    # true: refuse to run without them
+  priority: 80
+sim_server:
+  idle_timeout: 1.0     # stop this long after the last command [s]
+  max_duration: 600.0
+  rsi_cycle_ms: 4       # kuka-rsi: the robot's cycle [ms]
+  rsi_timeout_count: 10 # kuka-rsi: late answers in a row that stop the robot
+  calibration_out: out/panda-calib.yaml   # arm scenarios: write the sensor calibration run on the arm here
+safety:
+  force_limit: 50.0             # |f_m| above this retracts [N]; at most 200
+  sensor_timeout_ms: 20.0       # silence longer than this latches sensor_timeout, holding
+  hold_ms: 50.0                 # then retracts after this long
+  robot_timeout_ms: 100.0       # no robot state for longer latches robot_timeout, holding
+  max_sequence_gap: 10          # more wrench records lost at once latches sequence_gap, holding
+  displacement_limit: 0.03      # |dx| [m]; paper-6.1-flat needs 0.019
+  displacement_rate_limit: 0.2  # |d dx/dt| [m/s]; the arm's approach peaks at 0.08 m/s offline, more with the network's delay
+  command_rate_limit: 0.2       # command speed [m/s]
+  retract_distance: 0.01        # [m]
+  retract_speed: 0.02           # [m/s]
+  contact_force: 0.5            # force that counts as contact [N]
+  contact_loss_cycles: 50       # cycles below it after contact, while f_d is above it: a contact loss (reported)
