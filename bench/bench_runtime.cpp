@@ -3,6 +3,7 @@
 
 #include <array>
 
+#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/protocol.hpp"
 
@@ -71,5 +72,27 @@ void BM_UdpLoopbackRoundTrip(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_UdpLoopbackRoundTrip);
+
+// a KUKA RSI exchange as the runtime does it: decode the robot's message (as an RSI controller
+// writes it, with its RIst, AIPos, Delay and IPOC), encode the correction answering it
+void BM_RsiAnswer(benchmark::State& state) {
+  RsiRobotMessage rob;
+  rob.rist = {445.0312, -12.5, 890.125, 179.9981, -0.0021, -179.9995};
+  rob.aipos = {-1.6071, -89.999, 90.0012, 0.0, 89.9978, -1.6071};
+  rob.ipoc = 4208163212u;
+  std::array<char, kRsiMaxMessage> text{};
+  const std::size_t n = encode(rob, text);
+  const std::span<const std::uint8_t> datagram(reinterpret_cast<const std::uint8_t*>(text.data()), n);
+  std::array<char, kRsiMaxMessage> answer{};
+  for (auto _ : state) {
+    RsiRobotMessage m;
+    benchmark::DoNotOptimize(decode(datagram, m));
+    RsiSensorMessage sen;
+    sen.rkorr[2] = -0.1234;
+    sen.ipoc = m.ipoc;
+    benchmark::DoNotOptimize(encode(sen, answer));
+  }
+}
+BENCHMARK(BM_RsiAnswer);
 
 }  // namespace

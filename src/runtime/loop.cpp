@@ -144,10 +144,11 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
 
 std::string RuntimeLoop::wait_for_hardware() {
   // poll at the loop's rate, holding the start position, until both ends have spoken
-  sensor_->start();
   const std::int64_t until = monotonic_ns() + static_cast<std::int64_t>(config_.startup_timeout * 1e9);
   bool wrench = false, report = false;
-  while (monotonic_ns() < until) {
+  for (int k = 0; monotonic_ns() < until; ++k) {
+    // the request to stream, again every 100 ms until the sensor answers
+    if (!wrench && k % 100 == 0) sensor_->start();
     std::uint32_t gap = 0;
     wrench = sensor_->poll(wrench_, gap) || wrench;
     if (robot_->poll(feedback_)) report = report || feedback_.pose_valid || !compensator_;

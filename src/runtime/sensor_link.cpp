@@ -62,11 +62,11 @@ AtiRdtSensorLink::AtiRdtSensorLink(UdpSocket socket, const sockaddr_in& sensor, 
     throw std::invalid_argument("sensor.counts_per_force and counts_per_torque must be > 0");
 }
 
-void AtiRdtSensorLink::start() {
+void AtiRdtSensorLink::start() noexcept {
   // stream forever at the sensor's rate
   std::array<std::uint8_t, kRdtRequestSize> bytes{};
   encode(RdtRequest{RdtCommand::start_realtime, 0}, bytes);
-  if (!socket_.send_to(bytes, sensor_)) throw std::runtime_error("cannot send the RDT start request");
+  socket_.send_to(bytes, sensor_);
 }
 
 void AtiRdtSensorLink::stop() noexcept {

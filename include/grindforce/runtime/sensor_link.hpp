@@ -43,8 +43,9 @@ class SensorLink {
  public:
   //! Closes the socket.
   virtual ~SensorLink() = default;
-  //! Asks the sensor to stream (setup, not real-time); a no-op for a sensor that pushes.
-  virtual void start() {}
+  //! Asks the sensor to stream (setup, not real-time; start-up repeats it every 100 ms until the
+  //! first sample, as a request can be lost); a no-op for a sensor that pushes.
+  virtual void start() noexcept {}
   //! Asks the sensor to stop streaming; a no-op for a sensor that pushes.
   virtual void stop() noexcept {}
   //! Takes every waiting datagram. True when a newer sample arrived, then in `out`; `gap` is the
@@ -85,7 +86,7 @@ class AtiRdtSensorLink final : public SensorLink {
   //! Takes the bound socket, the sensor's address and its counts per N and per N*m (both > 0).
   AtiRdtSensorLink(UdpSocket socket, const sockaddr_in& sensor, double counts_per_force, double counts_per_torque);
   //! Sends the start-streaming request (RDT command 2, sample count 0).
-  void start() override;
+  void start() noexcept override;
   //! Sends the stop request (RDT command 0).
   void stop() noexcept override;
   bool poll(WrenchSample& out, std::uint32_t& gap) noexcept override;
