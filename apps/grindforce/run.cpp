@@ -46,7 +46,7 @@ int run_run(const std::string& path) {
   std::unique_ptr<runtime::PoseReference> pose;
   if (c.robot.command == runtime::CommandMode::pose) pose = runtime::make_pose_reference(scenario);
   runtime::RuntimeLoop loop(c, scenario, runtime::make_sensor_link(c.sensor),
-                            runtime::make_robot_link(c.robot, 0.0 - scenario.plant.gap), std::move(pose));
+                            runtime::make_robot_link(c.robot, scenario.x_start()), std::move(pose));
   runtime::TraceWriter writer((std::filesystem::path(c.output) / "trace.csv").string());
   loop.set_writer(&writer);
   catch_signals();

@@ -53,6 +53,7 @@ std::string_view to_string(FaultCause c) noexcept {
     case FaultCause::sensor_timeout: return "sensor_timeout";
     case FaultCause::sequence_gap: return "sequence_gap";
     case FaultCause::robot_timeout: return "robot_timeout";
+    case FaultCause::robot_status: return "robot_status";
   }
   return "unknown";
 }
@@ -117,6 +118,8 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
       latch(FaultCause::sequence_gap, SafetyState::hold);
     else if (in.robot_silent_cycles > static_cast<std::uint64_t>(params_.robot_timeout_cycles))
       latch(FaultCause::robot_timeout, SafetyState::hold);
+    else if (in.robot_error)
+      latch(FaultCause::robot_status, SafetyState::hold);
     if (finite) {
       dx_prev_ = in.dx;
       have_dx_ = true;

@@ -146,7 +146,9 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   MapReader srv(source, top.child("sim_server"), "sim_server.");
   srv.number("idle_timeout", c.server.idle_timeout, 0.01, 3600.0);
   srv.number("max_duration", c.server.max_duration, 0.01, 86400.0);
-  srv.number("rsi_cycle_ms", c.server.rsi_cycle_ms, 1.0, 100.0);
+  srv.read("rsi_cycle_ms", c.server.rsi_cycle_ms);
+  if (c.server.rsi_cycle_ms != 4.0 && c.server.rsi_cycle_ms != 12.0)
+    srv.fail("rsi_cycle_ms", fmt::format("{} is not 4 or 12 (KUKA RSI's two cycles)", c.server.rsi_cycle_ms));
   srv.read("rsi_timeout_count", c.server.rsi_timeout_count);
   if (c.server.rsi_timeout_count < 1 || c.server.rsi_timeout_count > 10000)
     srv.fail("rsi_timeout_count", fmt::format("{} is outside [1, 10000]", c.server.rsi_timeout_count));

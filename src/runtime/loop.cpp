@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "grindforce/runtime/protocol.hpp"
 #include "grindforce/sim/pose_io.hpp"
 
 namespace grindforce::runtime {
@@ -114,7 +115,7 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
     throw std::invalid_argument(fmt::format("scenario {} has no controller '{}'", scenario.name, config.controller));
   ts_ = scenario.sample_time;
   force_ = scenario.force;
-  x_reference_ = 0.0 - scenario.plant.gap;
+  x_reference_ = scenario.x_start();
   ImpedanceParams params = spec->params;
   params.ts = ts_;
   controller_.configure(params);
@@ -154,6 +155,7 @@ std::string RuntimeLoop::wait_for_hardware() {
     if (robot_->poll(feedback_)) report = report || feedback_.pose_valid || !compensator_;
     have_pose_ = have_pose_ || feedback_.pose_valid;
     command(0.0, x_reference_);
+    path_t_ = 0.0;
     if (wrench && report) {
       // records the kernel dropped while nobody read count as the start's, not the run's
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -190,15 +192,25 @@ Status RuntimeLoop::pressing_force(double& f) const noexcept {
   return status;
 }
 
-void RuntimeLoop::command(double t, double x_command) noexcept {
-  // along the force axis, or as the pose on the path
+std::int64_t RuntimeLoop::command(double t, double x_command) noexcept {
+  // along the force axis, or as the pose on the path (the last good one should the reference fail)
   RobotCommand c;
   c.x_command = x_command;
   if (config_.robot.command == CommandMode::pose) {
     c.pose = true;
     pose_->pose(t, x_command, c.position, c.orientation);
+    const bool good = c.position.allFinite() && c.orientation.coeffs().allFinite() &&
+                      std::abs(c.orientation.norm() - 1.0) <= kQuaternionUnitTolerance;
+    if (good) {
+      last_pose_ = c;
+    } else {
+      // the last good pose, or along the axis alone before there was one
+      c.pose = last_pose_.pose;
+      c.position = last_pose_.position;
+      c.orientation = last_pose_.orientation;
+    }
   }
-  robot_->send(c);
+  return robot_->send(c);
 }
 
 void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
@@ -214,8 +226,6 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   const bool reported = robot_->poll(feedback_);
   robot_silent_ = reported ? 0 : robot_silent_ + 1;
   have_pose_ = have_pose_ || feedback_.pose_valid;
-  if (reported && feedback_.latency_ns >= 0 && latencies_.size() < latencies_.capacity())
-    latencies_.push_back(feedback_.latency_ns);
   if (!fresh) ++stats_.stale_cycles;
   stats_.sensor_packets = sensor_->counters();
   stats_.robot_packets = robot_->counters();
@@ -231,13 +241,18 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   in.sequence_gap = gap;
   in.robot_silent_cycles = robot_silent_;
   in.sensor_error = wrench_.error;
+  in.robot_error = feedback_.error;
   in.f_measured = compensated == Status::ok ? f_measured : 0.0;
   in.f_desired = f_desired;
   in.dx = controller_.state().dx;
   in.x_reference = x_reference_;
   in.controller_status = compensated != Status::ok ? compensated : status;
   const double x_command = supervisor_.step(in);
-  command(t, x_command);
+  // the path's time stops with a fault: holding or retracting, a pose command does not feed on
+  if (supervisor_.state() == SafetyState::active) path_t_ = t;
+  const std::int64_t answered = command(path_t_, x_command);
+  const std::int64_t latency = answered >= 0 ? answered : reported ? feedback_.latency_ns : -1;
+  if (latency >= 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(latency);
   f_measured_ = f_measured;
   x_command_ = x_command;
   // log it
@@ -246,8 +261,8 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
     const ImpedanceState& c = controller_.state();
     writer_->push({cycle_, t, f_desired, c.f_reference, f_measured,
                    feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(),
-                   x_reference_, x_command, c.dx, c.gamma, cycle_ == 0 ? 0 : period,
-                   reported ? feedback_.latency_ns : -1, supervisor_.state(), supervisor_.cause()});
+                   x_reference_, x_command, c.dx, c.gamma, period, latency, supervisor_.state(),
+                   supervisor_.cause()});
   }
   ++cycle_;
 }
@@ -280,10 +295,16 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
   stats_.fault = supervisor_.cause();
   stats_.fault_cycle = supervisor_.fault_cycle();
   stats_.contact_losses = supervisor_.contact_losses();
+  // the mean of the finite forces of the last 0.5 s (a cycle that could not compensate has none)
   const std::size_t n = std::min<std::size_t>(forces_.size(), cycle_);
   double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i) sum += forces_[i];
-  stats_.f_measured_final_mean = n > 0 ? sum / static_cast<double>(n) : 0.0;
+  std::size_t finite = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(forces_[i])) continue;
+    sum += forces_[i];
+    ++finite;
+  }
+  stats_.f_measured_final_mean = finite > 0 ? sum / static_cast<double>(finite) : 0.0;
   if (writer_ != nullptr) stats_.log_overflows = writer_->overflows();
   return stats_;
 }

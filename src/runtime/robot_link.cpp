@@ -50,16 +50,9 @@ bool GrindforceRobotLink::poll(RobotFeedback& out) noexcept {
       ++counters_.malformed;
       return;
     }
-    const std::int64_t now = monotonic_ns();
-    if (have_state_ && static_cast<std::int32_t>(s.sequence - last_state_) <= 0) {
-      ++counters_.late;
-      return;
-    }
-    if (have_state_) counters_.lost += static_cast<std::uint32_t>(s.sequence - last_state_) - 1;
-    have_state_ = true;
-    last_state_ = s.sequence;
-    ++counters_.received;
-    // the report: position, pose when given, the true contact force when simulated
+    std::uint32_t gap = 0;
+    if (!accept(s.sequence, gap)) return;
+    // the report: position, pose when given, the true contact force when simulated, the status
     out.x_measured = s.x_measured;
     out.pose_valid = (s.content & kStatePoseValid) != 0;
     if (out.pose_valid) {
@@ -69,22 +62,22 @@ bool GrindforceRobotLink::poll(RobotFeedback& out) noexcept {
     }
     out.contact_valid = (s.content & kStateContactValid) != 0;
     out.f_contact = out.contact_valid ? s.f_contact : 0.0;
-    out.latency_ns = now - static_cast<std::int64_t>(s.command_timestamp_ns);
+    out.error = s.status != 0;
+    out.latency_ns = monotonic_ns() - static_cast<std::int64_t>(s.command_timestamp_ns);
     reported = true;
   });
-  counters_.foreign += drops.foreign;
-  counters_.malformed += drops.oversize;
+  count(drops);
   return reported;
 }
 
-void GrindforceRobotLink::send(const RobotCommand& command) noexcept {
+std::int64_t GrindforceRobotLink::send(const RobotCommand& command) noexcept {
   // the position along the force axis, or the whole pose
   const auto now = static_cast<std::uint64_t>(monotonic_ns());
   if (!command.pose) {
     std::array<std::uint8_t, kCommandSize> bytes{};
     encode(CommandPacket{sequence_++, 0, now, command.x_command}, bytes);
     socket_.send_to(bytes, robot_);
-    return;
+    return -1;
   }
   PoseCommandPacket p;
   p.sequence = sequence_++;
@@ -96,6 +89,7 @@ void GrindforceRobotLink::send(const RobotCommand& command) noexcept {
   std::array<std::uint8_t, kPoseSize> bytes{};
   encode(p, bytes);
   socket_.send_to(bytes, robot_);
+  return -1;
 }
 
 KukaRsiRobotLink::KukaRsiRobotLink(UdpSocket socket, const sockaddr_in& robot, const Eigen::Vector3d& axis,
@@ -131,28 +125,28 @@ bool KukaRsiRobotLink::poll(RobotFeedback& out) noexcept {
     out.position = p_mm * 1e-3;
     out.sensor_orientation = kuka_abc_to_quaternion(m.rist[3], m.rist[4], m.rist[5]);
     out.contact_valid = false;
-    out.latency_ns = answer_ns_;
+    out.error = false;
+    out.latency_ns = -1;
     out.late_answers = m.delay;
     reported = true;
   });
-  counters_.foreign += drops.foreign;
-  counters_.malformed += drops.oversize;
+  count(drops);
   return reported;
 }
 
-void KukaRsiRobotLink::send(const RobotCommand& command) noexcept {
+std::int64_t KukaRsiRobotLink::send(const RobotCommand& command) noexcept {
   // one answer per robot message: the correction along the pressing axis, the IPOC echoed
-  if (!pending_) return;
+  if (!pending_) return -1;
   RsiSensorMessage m;
   const Eigen::Vector3d correction_mm = axis_ * ((command.x_command - x_reference_) * 1e3);
   m.rkorr = {correction_mm.x(), correction_mm.y(), correction_mm.z(), 0.0, 0.0, 0.0};
   m.ipoc = ipoc_;
   std::array<char, kRsiMaxMessage> text{};
   const std::size_t n = encode(m, text);
-  if (n == 0) return;
+  if (n == 0) return -1;
   socket_.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), n), robot_);
-  answer_ns_ = monotonic_ns() - arrival_ns_;
   pending_ = false;
+  return monotonic_ns() - arrival_ns_;
 }
 
 std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference) {

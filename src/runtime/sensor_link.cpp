@@ -7,23 +7,23 @@
 
 namespace grindforce::runtime {
 
-bool SensorLink::accept(std::uint32_t sequence, std::uint32_t& gap) noexcept {
+bool Link::accept(std::uint32_t sequence, std::uint32_t& gap) noexcept {
   // newer ones are used, older or repeated ones are late; wrap-around by signed difference
   const auto ahead = static_cast<std::int32_t>(sequence - last_sequence_);
-  if (have_sample_ && ahead <= 0) {
+  if (have_sequence_ && ahead <= 0) {
     ++counters_.late;
     return false;
   }
-  const std::uint32_t skipped = have_sample_ ? static_cast<std::uint32_t>(ahead) - 1 : 0;
+  const std::uint32_t skipped = have_sequence_ ? static_cast<std::uint32_t>(ahead) - 1 : 0;
   counters_.lost += skipped;
   if (skipped > gap) gap = skipped;
-  have_sample_ = true;
+  have_sequence_ = true;
   last_sequence_ = sequence;
   ++counters_.received;
   return true;
 }
 
-void SensorLink::count(const DropCounters& drops) noexcept {
+void Link::count(const DropCounters& drops) noexcept {
   counters_.foreign += drops.foreign;
   counters_.malformed += drops.oversize;
 }

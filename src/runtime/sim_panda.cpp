@@ -23,7 +23,7 @@ class PandaSimPlant final : public SimPlant {
  public:
   // builds the arm and the chain; the calibration, when asked for, is run on the arm and written
   PandaSimPlant(const sim::Scenario& scenario, const std::string& calibration_out)
-      : weight_(scenario.sensor.gravity.enabled), x_start_(0.0 - scenario.plant.gap), plant_(scenario) {
+      : weight_(scenario.sensor.gravity.enabled), x_start_(scenario.x_start()), plant_(scenario) {
     sim::SensorParams chain = scenario.sensor;
     if (weight_) chain.noise_std = 0.0;
     sensor_.configure(chain, scenario.sample_time);

@@ -29,7 +29,7 @@ class OneDimensionalPlant final : public SimPlant {
     sensor_.configure(scenario.sensor, ts_);
     gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
     truth_ = scenario.sensor.gravity.truth;
-    x_start_ = 0.0 - scenario.plant.gap;
+    x_start_ = scenario.x_start();
     x_ = x_start_;
     robot_.reset(x_);
     environment_.reset(x_);
@@ -104,9 +104,10 @@ SimServer::SimServer(const RuntimeConfig& config, const sim::Scenario& scenario,
       robot_socket_(std::move(robot_socket)),
       sensor_peer_(config.sensor.local.to_sockaddr()),
       robot_peer_(config.robot.local.to_sockaddr()) {
-  // at rest at the start; the robot's messages every RSI cycle, in whole samples
+  // at rest at the start, its first reading taken; the robot's messages every RSI cycle, in whole samples
   if (!plant_) throw std::invalid_argument("sim-server needs a plant");
   command_.x_command = plant_->x_start();
+  plant_->initial(sample_);
   rsi_period_cycles_ = std::max(1, static_cast<int>(std::lround(config.server.rsi_cycle_ms * 1e-3 / ts_)));
   rsi_ipoc_ = 1000000;
 }
@@ -135,7 +136,7 @@ void SimServer::take_commands(std::int64_t now_ns) noexcept {
     // kuka-rsi: the answer to the message just sent, applied when it echoes its IPOC
     if (config_.robot.protocol == RobotProtocol::kuka_rsi) {
       RsiSensorMessage m;
-      if (decode(datagram, m) != DecodeResult::ok || m.ipoc != rsi_ipoc_ || !rsi_waiting_) {
+      if (decode(datagram, m) != DecodeResult::ok || m.ipoc != rsi_ipoc_ || !rsi_waiting_ || rsi_stopped_) {
         ++dropped_;
         return;
       }
@@ -182,7 +183,7 @@ void SimServer::take_commands(std::int64_t now_ns) noexcept {
   dropped_ += drops.foreign + drops.oversize;
 }
 
-void SimServer::serve_sensor(std::int64_t) noexcept {
+void SimServer::serve_sensor() noexcept {
   // grindforce: push every sample
   if (config_.sensor.protocol == SensorProtocol::grindforce) {
     WrenchPacket w;
@@ -206,7 +207,6 @@ void SimServer::serve_sensor(std::int64_t) noexcept {
     if (r.command == RdtCommand::stop) rdt_streaming_ = false;
     if (r.command == RdtCommand::start_realtime || r.command == RdtCommand::start_buffered) {
       rdt_streaming_ = true;
-      rdt_forever_ = r.sample_count == 0;
       rdt_remaining_ = r.sample_count;
     }
     if (r.command == RdtCommand::set_bias) rdt_bias_ = sample_.wrench;
@@ -218,12 +218,16 @@ void SimServer::serve_sensor(std::int64_t) noexcept {
   for (std::size_t i = 0; i < 6; ++i) biased[i] -= rdt_bias_[i];
   RdtRecord record;
   record.rdt_sequence = wrench_sequence_++;
+  // a reading that cannot be put in counts is a sensor error, as a saturated transducer's
+  bool finite = true;
+  for (double v : biased) finite = finite && std::isfinite(v);
+  record.status = finite ? 0u : 0x80000000u;
   record.ft_sequence = static_cast<std::uint32_t>(k_);
   record.counts = rdt_counts(biased, config_.sensor.counts_per_force, config_.sensor.counts_per_torque);
   std::array<std::uint8_t, kRdtRecordSize> bytes{};
   encode(record, bytes);
   sensor_socket_.send_to(bytes, sensor_peer_);
-  if (!rdt_forever_ && --rdt_remaining_ == 0) rdt_streaming_ = false;
+  if (rdt_remaining_ > 0 && --rdt_remaining_ == 0) rdt_streaming_ = false;
 }
 
 void SimServer::rsi_cycle() noexcept {
@@ -234,6 +238,7 @@ void SimServer::rsi_cycle() noexcept {
     ++rsi_late_;
     if (++rsi_late_in_row_ >= config_.server.rsi_timeout_count) {
       rsi_stopped_ = true;
+      rsi_waiting_ = false;
       return;
     }
   }
@@ -254,14 +259,13 @@ void SimServer::cycle(std::int64_t now_ns) noexcept {
   // the plant rests until the first command, then steps with the newest one every cycle (a robot
   // that stopped holds its last command)
   take_commands(now_ns);
-  if (!started_) {
-    plant_->initial(sample_);
-    started_ = have_command_;
-  } else {
+  if (started_) {
     plant_->step(command_, sample_);
+  } else {
+    started_ = have_command_;
   }
   // what the sensor reads, and the robot's own message
-  serve_sensor(now_ns);
+  serve_sensor();
   rsi_cycle();
   ++k_;
 }

@@ -33,7 +33,7 @@ void PandaRun::run(Trace& trace) {
   trace.faults = 0;
   const bool weight = s.sensor.gravity.enabled;
   const GravityCorrection correction = s.sensor.gravity.compensation;
-  const double x_reference = -s.plant.gap;
+  const double x_reference = s.x_start();
 
   // start at rest at the start pose, the sensor settled on the weight and drift
   plant_->reset();

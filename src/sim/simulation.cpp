@@ -42,7 +42,7 @@ void Simulation::run(Trace& trace) {
   trace.saturations = 0;
 
   // start at rest, the path at the tool, the surface `gap` beyond it
-  const double x_reference = 0.0 - s.plant.gap;  // +0.0, not -0.0, without a gap
+  const double x_reference = s.x_start();
   robot_.reset(x_reference);
   environment_.reset(x_reference);
   sensor_.reset(s.seed, gravity_.disturbance(0.0));

@@ -299,7 +299,7 @@ TEST(Realtime, HardwareAdaptersAndSimServerAllocateNothing) {
   c.robot.remote = {"127.0.0.1", sim_robot.local_port()};
   SimServer server(c, scenario, make_sim_plant(scenario), std::move(sim_sensor), std::move(sim_robot));
   RuntimeLoop loop(c, scenario, make_sensor_link(c.sensor, std::move(sensor)),
-                   make_robot_link(c.robot, 0.0 - scenario.plant.gap, std::move(robot)));
+                   make_robot_link(c.robot, scenario.x_start(), std::move(robot)));
   TraceWriter writer((dir / "trace.csv").string());
   loop.set_writer(&writer);
   // start-up with the server running on its own: the RDT request, the robot's first messages

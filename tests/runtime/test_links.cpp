@@ -203,5 +203,98 @@ TEST(Gravity, CompensatedAtTheReportedOrientation) {
   EXPECT_THROW(Rig{c}, std::invalid_argument);
 }
 
+// a robot whose state reports an error: the loop holds on that cycle (robot_status)
+TEST(RobotLinks, RobotErrorHolds) {
+  Rig r(test::cycle_config());
+  const Eigen::Quaterniond down(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
+  for (std::uint32_t k = 0; k < 5; ++k) {
+    r.send_state(k, down);
+    r.send_force(k, 1.0);
+    r.cycle();
+  }
+  EXPECT_EQ(r.loop->supervisor().state(), SafetyState::active);
+  r.send_state(5, down, 3);
+  r.send_force(5, 1.0);
+  r.cycle();
+  EXPECT_EQ(r.loop->supervisor().cause(), FaultCause::robot_status);
+  EXPECT_EQ(r.loop->supervisor().state(), SafetyState::hold);
+}
+
+// a reference that moves along x with time, as a feed does
+struct Feed final : PoseReference {
+  void pose(double t, double x, Eigen::Vector3d& p, Eigen::Quaterniond& q) const noexcept override {
+    p = Eigen::Vector3d(0.4 + 0.03 * t, 0.0, 0.2 - x);
+    q = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
+  }
+};
+
+// after a fault the pose stops feeding along the path: holding and retracting, only the pressing
+// coordinate moves
+TEST(RobotLinks, PoseStopsFeedingOnAFault) {
+  RuntimeConfig c = test::cycle_config();
+  c.robot.command = CommandMode::pose;
+  Rig r(c, std::make_unique<Feed>());
+  const auto last_pose = [&] {
+    PoseCommandPacket p;
+    for (const auto& d : r.received()) EXPECT_EQ(decode(d, p), DecodeResult::ok);
+    return p;
+  };
+  for (std::uint32_t k = 0; k < 50; ++k) {
+    r.send_force(k, 1.0);
+    r.cycle();
+  }
+  EXPECT_NEAR(last_pose().position[0], 0.4 + 0.03 * 0.049, 1e-12);
+  r.send_force(50, 150.0);
+  r.cycle();
+  ASSERT_EQ(r.loop->supervisor().state(), SafetyState::retract);
+  const double x_at_fault = last_pose().position[0];
+  for (std::uint32_t k = 51; k < 80; ++k) {
+    r.send_force(k, 1.0);
+    r.cycle();
+  }
+  const PoseCommandPacket later = last_pose();
+  EXPECT_EQ(later.position[0], x_at_fault);
+  EXPECT_GT(later.position[2], 0.2 - r.loop->x_reference());  // retracting: away from the surface
+}
+
+// RSI's latency is each answer's own: the time from the poll that took the message to the
+// answer, recorded in the cycle that answers, and nothing in a cycle without a message
+TEST(RobotLinks, KukaRsiLatencyIsTheAnswersOwn) {
+  RuntimeConfig c = test::cycle_config();
+  c.robot.protocol = RobotProtocol::kuka_rsi;
+  UdpSocket hardware(Endpoint{"127.0.0.1", 0});
+  c.robot.remote = {"127.0.0.1", hardware.local_port()};
+  UdpSocket socket(Endpoint{"127.0.0.1", 0});
+  const sockaddr_in link_address = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
+  auto link = make_robot_link(c.robot, -0.002, std::move(socket));
+  RobotFeedback feedback;
+  RobotCommand command;
+  command.x_command = -0.001;
+  EXPECT_EQ(link->send(command), -1);  // no message yet: nothing to answer
+  RsiRobotMessage m;
+  m.ipoc = 77;
+  std::array<char, kRsiMaxMessage> text{};
+  const std::size_t n = encode(m, text);
+  hardware.send_to(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(text.data()), n), link_address);
+  test::settle();
+  ASSERT_TRUE(link->poll(feedback));
+  EXPECT_EQ(feedback.latency_ns, -1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const std::int64_t latency = link->send(command);
+  EXPECT_GE(latency, 2'000'000);
+  EXPECT_LT(latency, 500'000'000);
+  EXPECT_EQ(link->send(command), -1);  // answered once
+}
+
+// a flood of datagrams: one poll takes at most kMaxDatagramsPerPoll, the rest wait for the next
+TEST(SensorLinks, AFloodIsTakenInBoundedBites) {
+  Rig r(test::cycle_config());
+  for (std::uint32_t k = 0; k < 100; ++k) r.send_force(k, 1.0);
+  r.cycle();
+  EXPECT_EQ(r.loop->stats().sensor_packets.received, static_cast<std::uint64_t>(kMaxDatagramsPerPoll));
+  r.cycle();
+  EXPECT_EQ(r.loop->stats().sensor_packets.received, 100u);
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

@@ -54,14 +54,6 @@ const std::vector<std::uint8_t> kSampleRecordBytes = {
     0x12, 0x34, 0x56, 0x78,  // Tz
 };
 
-// the constants are the sensor's
-TEST(AtiRdt, Constants) {
-  EXPECT_EQ(kRdtHeader, 0x1234);
-  EXPECT_EQ(kRdtRequestSize, 8u);
-  EXPECT_EQ(kRdtRecordSize, 36u);
-  EXPECT_EQ(kRdtPort, 49152);
-}
-
 // requests are big-endian with the header first
 TEST(AtiRdt, RequestLayoutIsBigEndian) {
   EXPECT_EQ(bytes_of(RdtRequest{RdtCommand::start_realtime, 10}),

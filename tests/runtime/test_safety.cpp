@@ -123,6 +123,22 @@ TEST(SafetySupervisor, SequenceGap) {
   EXPECT_EQ(s.cause(), FaultCause::sequence_gap);
 }
 
+// a robot reporting an error holds on that cycle (the command stops moving), then retracts
+// hold_cycles later, as a silent robot does
+TEST(SafetySupervisor, RobotErrorHoldsThenRetracts) {
+  SafetySupervisor s = settled();
+  SafetyInput in = healthy();
+  const double held = s.step(in);
+  in.robot_error = true;
+  EXPECT_EQ(s.step(in), held);
+  EXPECT_EQ(s.state(), SafetyState::hold);
+  EXPECT_EQ(s.cause(), FaultCause::robot_status);
+  EXPECT_EQ(run(s, in, 49), held);
+  EXPECT_EQ(s.state(), SafetyState::hold);
+  EXPECT_LT(s.step(in), held);
+  EXPECT_EQ(s.state(), SafetyState::retract);
+}
+
 // dx beyond its limit, or moving faster than its rate limit, retracts at once
 TEST(SafetySupervisor, DisplacementLimits) {
   SafetySupervisor s = settled();

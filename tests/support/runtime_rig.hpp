@@ -1,6 +1,7 @@
 #pragma once
 // scripted hardware for cycle-level runtime tests: one loopback socket plays sensor and robot, and
 // a RuntimeLoop whose links the config's protocols choose talks to it, one cycle at a time
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <memory>
@@ -40,7 +41,7 @@ struct RuntimeRig {
     sensor_port = sensor.local_port();
     robot_port = robot.local_port();
     config.sensor.remote = config.robot.remote = runtime::Endpoint{"127.0.0.1", hardware.local_port()};
-    const double x0 = 0.0 - scenario.plant.gap;
+    const double x0 = scenario.x_start();
     loop = std::make_unique<runtime::RuntimeLoop>(config, scenario, make_sensor_link(config.sensor, std::move(sensor)),
                                                   make_robot_link(config.robot, x0, std::move(robot)), std::move(pose));
   }
@@ -59,7 +60,8 @@ struct RuntimeRig {
     std::vector<std::vector<std::uint8_t>> out;
     std::array<std::uint8_t, 4096> buffer{};
     sockaddr_in from{};
-    for (long n; (n = hardware.receive(buffer, from)) >= 0;) out.emplace_back(buffer.begin(), buffer.begin() + n);
+    for (long n; (n = hardware.receive(buffer, from)) >= 0;)
+      out.emplace_back(buffer.begin(), buffer.begin() + std::min<long>(n, static_cast<long>(buffer.size())));
     return out;
   }
   // a grindforce wrench record
@@ -77,9 +79,10 @@ struct RuntimeRig {
     send_wrench(sequence, {0.0, 0.0, -f, 0.0, 0.0, 0.0}, status);
   }
   // a grindforce state with the sensor at orientation q
-  void send_state(std::uint32_t sequence, const Eigen::Quaterniond& q) {
+  void send_state(std::uint32_t sequence, const Eigen::Quaterniond& q, std::uint32_t status = 0) {
     runtime::RobotStatePacket s;
     s.sequence = sequence;
+    s.status = status;
     s.content = runtime::kStatePoseValid;
     s.sensor_orientation = {q.w(), q.x(), q.y(), q.z()};
     std::array<std::uint8_t, runtime::kStateSize> bytes{};

@@ -10,8 +10,9 @@
 //! - |dx| above `displacement_limit` or |d dx/dt| above `displacement_rate_limit` -> latched, retract;
 //! - a sensor status error, or a controller step that faulted -> latched, retract;
 //! - no fresh sensor sample for more than `timeout_cycles` cycles, or a sequence gap larger than
-//!   `max_sequence_gap`, or no robot state for more than `robot_timeout_cycles` cycles -> latched,
-//!   hold the last command for `hold_cycles` cycles (counting the latching one), then retract.
+//!   `max_sequence_gap`, or no robot state for more than `robot_timeout_cycles` cycles, or a robot
+//!   reporting an error -> latched, hold the last command for `hold_cycles` cycles (counting the
+//!   latching one), then retract.
 //! Retracting moves the command away from the surface at `retract_speed` until it is
 //! `retract_distance` behind where the fault was latched, then stays there. A latched fault keeps
 //! its cause and cycle until reset(). The command never moves faster than `command_rate_limit`
@@ -65,6 +66,7 @@ enum class FaultCause : std::uint8_t {
   sensor_timeout,           //!< no fresh sample for too long
   sequence_gap,             //!< too many packets lost at once
   robot_timeout,            //!< the robot stopped answering
+  robot_status,             //!< the robot reported an error
 };
 
 //! A short lowercase name for a state.
@@ -78,6 +80,7 @@ struct SafetyInput {
   std::uint32_t sequence_gap{0};      //!< packets lost just before this cycle's sample
   std::uint64_t robot_silent_cycles{0};  //!< cycles since the robot's last state
   bool sensor_error{false};           //!< the sensor's status word is nonzero
+  bool robot_error{false};            //!< the robot's last state reported an error
   double f_measured{0.0};             //!< measured force [N]
   double f_desired{0.0};              //!< desired force [N]
   double dx{0.0};                     //!< the controller's command offset [m]

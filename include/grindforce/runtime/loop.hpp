@@ -8,7 +8,9 @@
 //! zero drift with a GravityCompensator when a calibration is configured, at the sensor orientation
 //! the robot last reported), step the impedance controller, pass everything through the
 //! SafetySupervisor, send the command (along the force axis, or the pose a PoseReference gives for
-//! it), and log the cycle to the TraceWriter. A cycle allocates nothing, takes no lock and does no
+//! it; the path's time stops while the supervisor holds or retracts, so a pose command never feeds
+//! on after a fault, and a non-finite pose is never sent: the last good one is), and log the cycle
+//! to the TraceWriter. A cycle allocates nothing, takes no lock and does no
 //! blocking I/O. A compensation that cannot run (no pose from the robot yet, a bad quaternion) is a
 //! controller fault for the supervisor, like a non-finite sample.
 
@@ -126,8 +128,8 @@ class RuntimeLoop {
  private:
   // the pressing force from the newest wrench; a status other than ok when it cannot be had
   Status pressing_force(double& f) const noexcept;
-  // sends the command for x_command at time t
-  void command(double t, double x_command) noexcept;
+  // sends the command for x_command at path time t; returns the robot link's send latency or -1
+  std::int64_t command(double t, double x_command) noexcept;
 
   RuntimeConfig config_;
   sim::ForceProfile force_{};
@@ -152,6 +154,8 @@ class RuntimeLoop {
   bool have_pose_{false};
   double f_measured_{0.0};
   double x_command_{0.0};
+  double path_t_{0.0};
+  RobotCommand last_pose_{};
 };
 
 }  // namespace grindforce::runtime

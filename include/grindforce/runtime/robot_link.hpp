@@ -13,9 +13,10 @@
 //!   where `rsi_axis` is the pressing direction in RSI's correction frame and `x_reference` the
 //!   1-D coordinate at the start. The measured position is `x_reference + rsi_axis . (RIst - RIst_0) / 1000`,
 //!   the sensor's orientation that of `RIst` (KUKA's A, B, C: R = Rz(A) Ry(B) Rx(C); the sensor is
-//!   taken to be aligned with the TCP frame). The latency is the time from a robot message's
-//!   arrival to the answer (RSI's deadline is the robot's cycle); `Delay`, the robot's count of
-//!   late answers, is reported.
+//!   taken to be aligned with the TCP frame). The latency is the time from the poll that took a
+//!   robot message to its answer (RSI's deadline is the robot's cycle; the message may have waited
+//!   up to a cycle in the socket before the poll); `Delay`, the robot's count of late answers, is
+//!   reported.
 //! poll() and send() are real-time safe: no allocation, no lock, no blocking call.
 
 #include <Eigen/Geometry>
@@ -36,7 +37,8 @@ struct RobotFeedback {
   Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< F/T sensor in the base frame
   bool contact_valid{false};  //!< f_contact holds the true contact force (simulated hardware only)
   double f_contact{0.0};      //!< true contact force [N]
-  std::int64_t latency_ns{-1};  //!< see the adapter: command round trip or answer time [ns]; -1 none
+  bool error{false};          //!< the robot reported an error (grindforce: a nonzero status)
+  std::int64_t latency_ns{-1};  //!< grindforce: the round trip of the command this state echoes [ns]; -1 none
   std::uint32_t late_answers{0};  //!< kuka-rsi: the robot's `Delay` count
 };
 
@@ -48,8 +50,8 @@ struct RobotCommand {
   Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< TCP orientation in the base frame
 };
 
-//! The robot side of the loop.
-class RobotLink {
+//! The robot side of the loop (the counts' lost and late are the robot's records).
+class RobotLink : public Link {
  public:
   //! Closes the socket.
   virtual ~RobotLink() = default;
@@ -57,14 +59,9 @@ class RobotLink {
   //! holds the newest report).
   virtual bool poll(RobotFeedback& out) noexcept = 0;
   //! Sends the command (kuka-rsi: only as the answer to a robot message not yet answered).
-  virtual void send(const RobotCommand& command) noexcept = 0;
-  //! The packet counts so far (lost and late are the robot's records).
-  const LinkCounters& counters() const noexcept { return counters_; }
-  //! Forgets the counts.
-  void clear_counters() noexcept { counters_ = LinkCounters{}; }
-
- protected:
-  LinkCounters counters_{};  //!< the packet counts
+  //! Returns the latency this send completes [ns] (kuka-rsi: from the poll that took the message
+  //! to this answer), or -1.
+  virtual std::int64_t send(const RobotCommand& command) noexcept = 0;
 };
 
 //! grindforce position commands (axis or pose) and robot-state records.
@@ -73,14 +70,12 @@ class GrindforceRobotLink final : public RobotLink {
   //! Takes the bound socket and the robot's address.
   GrindforceRobotLink(UdpSocket socket, const sockaddr_in& robot);
   bool poll(RobotFeedback& out) noexcept override;
-  void send(const RobotCommand& command) noexcept override;
+  std::int64_t send(const RobotCommand& command) noexcept override;
 
  private:
   UdpSocket socket_;
   sockaddr_in robot_{};
   std::uint32_t sequence_{0};
-  bool have_state_{false};
-  std::uint32_t last_state_{0};
 };
 
 //! KUKA RSI XML: answers each robot message with a correction along `axis`.
@@ -90,7 +85,7 @@ class KukaRsiRobotLink final : public RobotLink {
   //! and the 1-D coordinate of the start pose [m].
   KukaRsiRobotLink(UdpSocket socket, const sockaddr_in& robot, const Eigen::Vector3d& axis, double x_reference);
   bool poll(RobotFeedback& out) noexcept override;
-  void send(const RobotCommand& command) noexcept override;
+  std::int64_t send(const RobotCommand& command) noexcept override;
 
  private:
   UdpSocket socket_;
@@ -102,7 +97,6 @@ class KukaRsiRobotLink final : public RobotLink {
   bool pending_{false};
   std::uint64_t ipoc_{0};
   std::int64_t arrival_ns_{0};
-  std::int64_t answer_ns_{-1};
 };
 
 //! The adapter `config.protocol` names, on a socket bound to `config.local`; `x_reference` is the

@@ -38,8 +38,31 @@ struct LinkCounters {
   std::uint64_t foreign{0};    //!< datagrams from a source other than the peer
 };
 
+//! What every link shares: the packet counts and the sequence bookkeeping of the records it uses.
+class Link {
+ public:
+  //! The packet counts so far.
+  const LinkCounters& counters() const noexcept { return counters_; }
+  //! Forgets the counts (after start-up: what arrived before the run is not the run's); the
+  //! sequence is kept, so the run's first record is judged against start-up's last.
+  void clear_counters() noexcept { counters_ = LinkCounters{}; }
+
+ protected:
+  //! Sequence bookkeeping: true when `sequence` is newer than the last one used (then it is); counts
+  //! late and lost records, and raises `gap` to the run skipped.
+  bool accept(std::uint32_t sequence, std::uint32_t& gap) noexcept;
+  //! Adds what the socket dropped to the counts (foreign, and too long as malformed).
+  void count(const DropCounters& drops) noexcept;
+
+  LinkCounters counters_{};  //!< the packet counts
+
+ private:
+  bool have_sequence_{false};
+  std::uint32_t last_sequence_{0};
+};
+
 //! The sensor side of the loop.
-class SensorLink {
+class SensorLink : public Link {
  public:
   //! Closes the socket.
   virtual ~SensorLink() = default;
@@ -51,21 +74,6 @@ class SensorLink {
   //! Takes every waiting datagram. True when a newer sample arrived, then in `out`; `gap` is the
   //! largest run of records skipped before one of this poll's samples (0 when none).
   virtual bool poll(WrenchSample& out, std::uint32_t& gap) noexcept = 0;
-  //! The packet counts so far.
-  const LinkCounters& counters() const noexcept { return counters_; }
-  //! Forgets the counts and the sequence (after start-up: what arrived before the run is not the run's).
-  void clear_counters() noexcept { counters_ = LinkCounters{}; }
-
- protected:
-  //! Sequence bookkeeping: true when `sequence` is newer than the last one used (then it is); counts
-  //! late and lost records, and raises `gap` to the run skipped.
-  bool accept(std::uint32_t sequence, std::uint32_t& gap) noexcept;
-  //! Adds what the socket dropped to the counts (foreign, and too long as malformed).
-  void count(const DropCounters& drops) noexcept;
-
-  LinkCounters counters_{};  //!< the packet counts
-  bool have_sample_{false};  //!< a sample was accepted
-  std::uint32_t last_sequence_{0};  //!< the newest sequence accepted
 };
 
 //! The grindforce wrench stream (72-byte records, protocol.hpp).

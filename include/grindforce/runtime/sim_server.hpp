@@ -59,7 +59,7 @@ class SimPlant {
  public:
   //! Releases the plant.
   virtual ~SimPlant() = default;
-  //! The measurement at rest at the start, before any command.
+  //! The measurement at rest at the start, before any command (taken once).
   virtual void initial(PlantSample& out) noexcept = 0;
   //! One sample with `command`, then the measurement; a pose command to a plant without poses
   //! moves it along the force axis (`command.x_command`).
@@ -101,7 +101,7 @@ class SimServer {
 
  private:
   // takes the controller's sensor requests (ati-rdt) and publishes the wrench
-  void serve_sensor(std::int64_t now_ns) noexcept;
+  void serve_sensor() noexcept;
   // takes the controller's commands (answering grindforce ones with the state)
   void take_commands(std::int64_t now_ns) noexcept;
   // kuka-rsi: the robot's message of this RSI cycle, and the lateness bookkeeping
@@ -129,8 +129,7 @@ class SimServer {
   std::int64_t last_command_ns_{0};
   // ati-rdt
   bool rdt_streaming_{false};
-  std::uint32_t rdt_remaining_{0};
-  bool rdt_forever_{false};
+  std::uint32_t rdt_remaining_{0};  // records left to send; 0 while streaming: forever
   std::array<double, 6> rdt_bias_{};
   // kuka-rsi
   int rsi_period_cycles_{4};

@@ -57,14 +57,18 @@ struct DropCounters {
   std::uint64_t oversize{0};  //!< datagrams longer than the buffer (no record of ours)
 };
 
-//! Receives every waiting datagram on `socket`: those from `peer` that fit `buffer` are handed to
-//! `on_datagram(std::span<const std::uint8_t>)`, the others are counted in `drops`. Never blocks;
-//! allocates nothing itself.
+//! Most datagrams one receive_from() call takes: a flood cannot stretch a cycle without bound (the
+//! rest wait in the socket for the next cycle, or overflow the kernel's buffer).
+inline constexpr int kMaxDatagramsPerPoll = 64;
+
+//! Receives the waiting datagrams on `socket`, at most kMaxDatagramsPerPoll: those from `peer`
+//! that fit `buffer` are handed to `on_datagram(std::span<const std::uint8_t>)`, the others are
+//! counted in `drops`. Never blocks; allocates nothing itself.
 template <class OnDatagram>
 void receive_from(UdpSocket& socket, const sockaddr_in& peer, std::span<std::uint8_t> buffer, DropCounters& drops,
                   OnDatagram&& on_datagram) noexcept {
   sockaddr_in from{};
-  for (;;) {
+  for (int taken = 0; taken < kMaxDatagramsPerPoll; ++taken) {
     const long n = socket.receive(buffer, from);
     if (n < 0) return;
     // only the configured peer may talk to us

@@ -87,6 +87,9 @@ struct Scenario {
 
   //! Number of samples of a run.
   std::size_t samples() const noexcept;
+  //! The tool's start position along the pressing axis [m]: the surface `plant.gap` beyond it
+  //! (+0.0, not -0.0, without a gap).
+  double x_start() const noexcept { return 0.0 - plant.gap; }
   //! The controller named `name`, or nullptr.
   const ControllerSpec* find_controller(std::string_view name) const noexcept;
   //! Checks the whole scenario; throws std::invalid_argument naming the key and the range.
