@@ -1,19 +1,44 @@
 #include "grindforce/runtime/trace_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <string_view>
 #include <stdexcept>
 
 namespace grindforce::runtime {
 
+namespace {
+
+// writes all of `size` bytes to the file descriptor, retrying short writes and interruptions
+void write_all(int fd, const char* text, std::size_t size) noexcept {
+  std::size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::write(fd, text + done, size - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+// the header line
+constexpr std::string_view kHeader =
+    "cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,period_ns,latency_ns,state,fault\n";
+
+}  // namespace
+
 TraceWriter::TraceWriter(const std::string& path, std::size_t capacity, std::chrono::milliseconds flush_interval)
-    : ring_(capacity), flush_interval_(flush_interval) {
-  // the file and its header first, so an empty run still leaves a valid CSV
-  file_ = std::fopen(path.c_str(), "w");
-  if (file_ == nullptr) throw std::runtime_error(path + ": cannot open for writing");
-  std::fputs("cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,period_ns,latency_ns,state,fault\n",
-             file_);
-  std::fflush(file_);
+    : ring_(capacity), pending_(1 << 20), flush_interval_(flush_interval) {
+  // the file and its header first, so an empty run still leaves a valid CSV; the writer's buffer
+  // is sized here, so its thread allocates nothing either
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot open for writing");
+  write_all(fd_, kHeader.data(), kHeader.size());
   thread_ = std::thread([this] { drain(); });
 }
 
@@ -25,9 +50,9 @@ void TraceWriter::close() {
     stop_.store(true);
     thread_.join();
   }
-  if (file_ != nullptr) {
-    std::fclose(file_);
-    file_ = nullptr;
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
   }
 }
 
@@ -36,6 +61,7 @@ void TraceWriter::drain() {
   auto last_flush = std::chrono::steady_clock::now();
   std::array<char, 512> line{};
   std::array<char, 32> contact{};
+  std::size_t used = 0;  // bytes of whole lines in pending_ since the last write
   for (;;) {
     // read stop before draining, so nothing pushed before close() is lost
     const bool stopping = stop_.load();
@@ -49,13 +75,22 @@ void TraceWriter::drain() {
                                   static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
                                   static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
                                   static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());
-      if (n > 0) std::fwrite(line.data(), 1, static_cast<std::size_t>(n), file_);
+      // a full buffer is written first (whole lines still), then the line joins it
+      const auto size = static_cast<std::size_t>(std::max(n, 0));
+      if (used + size > pending_.size()) {
+        write_all(fd_, pending_.data(), used);
+        used = 0;
+      }
+      std::copy_n(line.data(), size, pending_.data() + used);
+      used += size;
       written_.fetch_add(1);
     }
     // flush regularly, and at the end
     const auto now = std::chrono::steady_clock::now();
+    // whole lines only, in one write: a killed process leaves no half line
     if (stopping || now - last_flush >= flush_interval_) {
-      std::fflush(file_);
+      write_all(fd_, pending_.data(), used);
+      used = 0;
       last_flush = now;
     }
     if (stopping) return;

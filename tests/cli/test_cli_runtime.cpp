@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <vector>
 #include <string>
 
@@ -76,6 +77,31 @@ TEST(CliRuntime, RunAgainstSimServer) {
     EXPECT_EQ(test::lines_of(test::read_text(dir.path() / "out" / "trace.csv")).size(), 2001u);
     EXPECT_NE(test::read_text(dir.path() / "server.txt").find("commands applied"), std::string::npos);
   }
+}
+
+// `run` killed with SIGKILL in the middle of a run leaves a valid trace.csv up to its last flush
+// (every 100 ms): the header, then only whole lines of every column, cycles counting up from 0
+TEST(CliRuntime, KilledRunLeavesAValidTrace) {
+  test::TempDir dir("gf-cli-runtime-");
+  test::write_bytes(dir.path() / "loop.yaml", config(10.0));
+  const std::string exe = quote(test::exe());
+  const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
+                             " sim-server loop.yaml >server.txt 2>&1 & s=$!; " + exe +
+                             " run loop.yaml >run.txt 2>&1 & r=$!; sleep 2; kill -9 $r; wait $r; wait $s; exit 0)";
+  ASSERT_EQ(std::system(script.c_str()), 0);
+  const std::string text = test::read_text(dir.path() / "out" / "trace.csv");
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  const auto lines = test::lines_of(text);
+  EXPECT_EQ(lines[0].rfind("cycle,t,f_desired,f_reference,f_measured,f_contact,", 0), 0u);
+  const auto fields = std::count(lines[0].begin(), lines[0].end(), ',');
+  ASSERT_GT(lines.size(), 500u);    // about 1.5 s of cycles flushed before the kill
+  ASSERT_LT(lines.size(), 10001u);  // the run did not finish
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    ASSERT_EQ(std::count(lines[i].begin(), lines[i].end(), ','), fields) << i << ": " << lines[i];
+    ASSERT_EQ(lines[i].rfind(std::to_string(i - 1) + ",", 0), 0u) << lines[i];
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "stats.json"));
 }
 
 // a config with an unknown key, or a force limit past the sensor's 200 N, is refused by name

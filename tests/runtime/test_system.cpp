@@ -55,6 +55,10 @@ struct System {
   System(RuntimeConfig c, sim::Scenario s) : config(std::move(c)), scenario(std::move(s)) {
     config.realtime = false;
     config.startup_timeout = 20.0;
+    // a test process has no real-time scheduling: a stall of the VM of tens of ms (16 ms seen
+    // here) must not end a tracking test; the timeouts themselves are tested cycle by cycle
+    config.sensor_timeout_ms = 100.0;
+    config.robot_timeout_ms = 200.0;
     config.server.idle_timeout = 0.5;
     config.server.max_duration = 120.0;
     UdpSocket sensor(Endpoint{"127.0.0.1", 0}), robot(Endpoint{"127.0.0.1", 0});

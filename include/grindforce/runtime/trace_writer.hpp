@@ -6,15 +6,16 @@
 //! period_ns,latency_ns,state,fault` — the trace.csv columns (f_contact, the true contact force, is
 //! known only to simulated hardware, which reports it in its state; empty otherwise), the cycle's
 //! period and the robot link's latency this cycle (-1 when the robot did not report), the
-//! supervisor's state and latched cause. The file is flushed at least every
-//! `flush_interval`, so a killed process leaves whole lines up to its last flush.
+//! supervisor's state and latched cause. The lines gathered since the last flush are written in
+//! one write(2) at least every `flush_interval`, so a killed process leaves whole lines up to its
+//! last flush and never half a line.
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/runtime/spsc_ring.hpp"
@@ -66,7 +67,8 @@ class TraceWriter {
   void drain();
 
   SpscRing<CycleRecord> ring_;
-  std::FILE* file_{nullptr};
+  int fd_{-1};
+  std::vector<char> pending_;  // whole lines since the last write (writer thread only)
   std::chrono::milliseconds flush_interval_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> written_{0};
