@@ -7,6 +7,7 @@
 #include <fstream>
 #include <initializer_list>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -327,6 +328,24 @@ TEST(ScenarioErrors, NonMappingDocumentIsRefused) {
   EXPECT_TRUE(has_all(message, {kSource, "mapping"}));
 }
 
+// one edit of the flat scenario that must be refused, and what the message must name
+struct RefusedEdit {
+  std::string_view from;                // the text replaced
+  std::string_view to;                  // by this
+  std::vector<std::string_view> parts;  // each named in the message, besides the source
+};
+
+// each edit is refused with a message naming the source and every part
+void expect_refused(std::span<const RefusedEdit> cases) {
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    std::string message;
+    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
+    EXPECT_TRUE(has_all(message, {kSource})) << message;
+    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
+  }
+}
+
 // each required key, when missing, is named
 TEST(ScenarioErrors, MissingRequiredKeyIsNamed) {
   struct Case {
@@ -397,12 +416,7 @@ TEST(ScenarioErrors, WrongBooleanIsNamed) {
 
 // an out-of-range value names the key, the value and the allowed range
 TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
-  struct Case {
-    std::string_view from;
-    std::string_view to;
-    std::vector<std::string_view> parts;
-  };
-  const Case cases[] = {
+  const RefusedEdit cases[] = {
       {"    stiffness: 300.0\n", "    stiffness: -5\n",
        {"plant.environment.stiffness = -5", "out of range", "stiffness > 0"}},
       {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 1.5\n    kp: 0.4\n",
@@ -417,13 +431,7 @@ TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
       {"    delay_samples: 1\n", "    delay_samples: 65\n", {"plant.robot.delay_samples", "65", "out of range"}},
       {"  band: 0.2\n", "  band: 0\n", {"metrics.band", "0", "out of range"}},
   };
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.to);
-    std::string message;
-    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
-    EXPECT_TRUE(has_all(message, {kSource})) << message;
-    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
-  }
+  expect_refused(cases);
 }
 
 // a negative seed is refused, whichever way the message words it
@@ -436,25 +444,15 @@ TEST(ScenarioErrors, NegativeSeedIsRefused) {
 
 // NaN and infinities are refused where a finite number is required
 TEST(ScenarioErrors, NonFiniteValueIsRefused) {
-  struct Case {
-    std::string_view from;
-    std::string_view to;
-    std::string_view part;
+  const RefusedEdit cases[] = {
+      {"    stiffness: 300.0\n", "    stiffness: .nan\n", {"plant.environment.stiffness = nan", "out of range"}},
+      {"    stiffness: 300.0\n", "    stiffness: .inf\n", {"plant.environment.stiffness = inf", "out of range"}},
+      {"duration: 10.0\n", "duration: .inf\n", {"duration = inf", "out of range"}},
+      {"  desired: 5.0\n", "  desired: -.inf\n", {"force.desired = -inf", "out of range"}},
+      {"    kp: 0.4\n", "    kp: .nan\n", {"controllers.dpavic.kp = nan", "out of range"}},
+      {"  bias: 0.0\n", "  bias: .inf\n", {"sensor.bias = inf", "out of range"}},
   };
-  const Case cases[] = {
-      {"    stiffness: 300.0\n", "    stiffness: .nan\n", "plant.environment.stiffness = nan"},
-      {"    stiffness: 300.0\n", "    stiffness: .inf\n", "plant.environment.stiffness = inf"},
-      {"duration: 10.0\n", "duration: .inf\n", "duration = inf"},
-      {"  desired: 5.0\n", "  desired: -.inf\n", "force.desired = -inf"},
-      {"    kp: 0.4\n", "    kp: .nan\n", "controllers.dpavic.kp = nan"},
-      {"  bias: 0.0\n", "  bias: .inf\n", "sensor.bias = inf"},
-  };
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.to);
-    std::string message;
-    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
-    EXPECT_TRUE(has_all(message, {kSource, c.part, "out of range"}));
-  }
+  expect_refused(cases);
 }
 
 // a key nobody reads is reported with its line, at the top level and inside a controller
@@ -498,12 +496,7 @@ TEST(ScenarioErrors, DuplicateKeyIsRefused) {
 
 // an unknown enum value names the allowed choices
 TEST(ScenarioErrors, UnknownEnumValueNamesTheChoices) {
-  struct Case {
-    std::string_view from;
-    std::string_view to;
-    std::vector<std::string_view> parts;
-  };
-  const Case cases[] = {
+  const RefusedEdit cases[] = {
       {"    model: second_order\n", "    model: banana\n",
        {"'plant.robot.model'", "'banana'", "ideal", "second_order"}},
       {"  model: realistic\n", "  model: perfect\n", {"'sensor.model'", "'perfect'", "ideal", "realistic"}},
@@ -512,13 +505,7 @@ TEST(ScenarioErrors, UnknownEnumValueNamesTheChoices) {
       {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 0.003\n    adaptation: fancy\n    kp: 0.4\n",
        {"'controllers.dpavic.adaptation'", "'fancy'", "product", "literal_lambda"}},
   };
-  for (const auto& c : cases) {
-    SCOPED_TRACE(c.to);
-    std::string message;
-    ASSERT_TRUE(parse_fails(replaced(flat_text(), c.from, c.to), message));
-    EXPECT_TRUE(has_all(message, {kSource})) << message;
-    for (const auto part : c.parts) EXPECT_TRUE(has_all(message, {part}));
-  }
+  expect_refused(cases);
 }
 
 // a controller whose name is not a law must say which law it runs
