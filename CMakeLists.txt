@@ -47,8 +47,6 @@ endif()
 # installation: headers, libraries and a package config so find_package(grindforce) works
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/grindforce TYPE INCLUDE)
-install(EXPORT grindforceTargets NAMESPACE grindforce::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)
 configure_package_config_file(cmake/grindforceConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/grindforceConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)

@@ -1,7 +1,10 @@
 // Benchmarks of whole runs and of writing their traces.
 #include <benchmark/benchmark.h>
 
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
 
@@ -49,7 +52,7 @@ void BM_WriteTraceCsvFile(benchmark::State& state) {
   for (auto _ : state) {
     std::string out;
     append_trace_csv(trace, out);
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(path, out);
     batch.commit();
   }

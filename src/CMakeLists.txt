@@ -1,4 +1,4 @@
-# core: control laws, tracking differentiator, metrics; Eigen only, no I/O
+# core: control laws, tracking differentiator, stability, compensation, safety; Eigen only, no I/O
 add_library(grindforce_core
   core/validation.cpp
   core/tracking_differentiator.cpp
@@ -18,6 +18,26 @@ target_compile_features(grindforce_core PUBLIC cxx_std_20)
 target_link_libraries(grindforce_core PUBLIC Eigen3::Eigen)
 grindforce_set_warnings(grindforce_core)
 
+# grindforce_install(target component): installs a part and exports it as grindforce::<component>
+# in a file of its own, so find_package(grindforce COMPONENTS core) needs nothing of the others
+function(grindforce_install target component)
+  install(TARGETS ${target} EXPORT grindforce_${component}_targets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT grindforce_${component}_targets NAMESPACE grindforce::
+    FILE grindforce-${component}-targets.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grindforce)
+endfunction()
+grindforce_install(grindforce_core core)
+
+# io: the project's files (calibration YAML and pose CSV, JSON primitives, whole-or-nothing writes)
+add_library(grindforce_io io/calibration_io.cpp io/json.cpp io/output_batch.cpp)
+add_library(grindforce::io ALIAS grindforce_io)
+set_target_properties(grindforce_io PROPERTIES EXPORT_NAME io OUTPUT_NAME grindforce_io)
+target_link_libraries(grindforce_io PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
+grindforce_set_warnings(grindforce_io)
+grindforce_install(grindforce_io io)
+
 # the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
 set(GRINDFORCE_SCENARIOS
   paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature
@@ -33,7 +53,7 @@ add_custom_command(OUTPUT ${builtin_cpp}
   DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedScenarios.cmake
   COMMENT "Embedding the built-in scenarios" VERBATIM)
 
-# sim: 1-D plant, sensor, scenarios, runs, their output
+# sim: 1-D plant, the Panda arm, sensor, scenarios, runs, their output
 add_library(grindforce_sim
   sim/robot_model.cpp
   sim/environment.cpp
@@ -41,15 +61,15 @@ add_library(grindforce_sim
   sim/force_sensor.cpp
   sim/scenario.cpp
   sim/simulation.cpp
-  sim/output.cpp
+  sim/trace_csv.cpp
+  sim/comparison.cpp
   sim/stability_report.cpp
   sim/sensor_gravity.cpp
-  sim/pose_io.cpp
   sim/panda_model.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
-target_link_libraries(grindforce_sim PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/panda_run.cpp)
@@ -59,16 +79,7 @@ else()
   target_sources(grindforce_sim PRIVATE sim/panda_unavailable.cpp)
 endif()
 grindforce_set_warnings(grindforce_sim)
-
-# grindforce::grindforce: everything a user links against
-add_library(grindforce INTERFACE)
-add_library(grindforce::grindforce ALIAS grindforce)
-target_link_libraries(grindforce INTERFACE grindforce_core grindforce_sim)
-
-install(TARGETS grindforce_core grindforce_sim grindforce EXPORT grindforceTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+grindforce_install(grindforce_sim sim)
 
 # report: figures (gnuplot) and the comparison report; I/O, never in a control loop
 add_library(grindforce_report report/figures.cpp report/report.cpp)
@@ -76,21 +87,40 @@ add_library(grindforce::report ALIAS grindforce_report)
 set_target_properties(grindforce_report PROPERTIES EXPORT_NAME report OUTPUT_NAME grindforce_report)
 target_link_libraries(grindforce_report PUBLIC grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_report)
-target_link_libraries(grindforce INTERFACE grindforce_report)
-install(TARGETS grindforce_report EXPORT grindforceTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+grindforce_install(grindforce_report report)
 
-# runtime: the 1 kHz loop over UDP, the safety-checked command, the ring-buffer log, the sim-server
+# runtime: the 1 kHz loop over UDP, the protocols, the safety-checked command, the ring-buffer log;
+# core and io only: a real cell links no simulator and no physics engine
+find_package(Threads REQUIRED)
 add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
-  runtime/clock.cpp runtime/trace_writer.cpp runtime/config.cpp runtime/sensor_link.cpp runtime/robot_link.cpp
-  runtime/loop.cpp runtime/sim_server.cpp runtime/sim_panda.cpp)
+  runtime/clock.cpp runtime/trace_writer.cpp runtime/config.cpp runtime/runtime_params.cpp runtime/sensor_link.cpp
+  runtime/robot_link.cpp runtime/protocols.cpp runtime/hardware_peer.cpp runtime/realtime.cpp runtime/run_stats.cpp
+  runtime/loop.cpp)
 add_library(grindforce::runtime ALIAS grindforce_runtime)
 set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)
-find_package(Threads REQUIRED)
-target_link_libraries(grindforce_runtime PUBLIC grindforce_sim Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(grindforce_runtime PUBLIC grindforce_core grindforce_io Threads::Threads PRIVATE yaml-cpp fmt::fmt)
 grindforce_set_warnings(grindforce_runtime)
-target_link_libraries(grindforce INTERFACE grindforce_runtime)
-install(TARGETS grindforce_runtime EXPORT grindforceTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+grindforce_install(grindforce_runtime runtime)
+# checked here, as the include rules are by the `layering` test: the runtime links no simulator
+get_target_property(runtime_links grindforce_runtime LINK_LIBRARIES)
+foreach(forbidden grindforce_sim grindforce_report mujoco::mujoco)
+  if(forbidden IN_LIST runtime_links)
+    message(FATAL_ERROR "grindforce_runtime links ${forbidden}: the runtime must not depend on the simulator")
+  endif()
+endforeach()
+
+# simserver: the simulated sensor and robot behind the runtime's protocols, and the scenario as the
+# runtime's input
+add_library(grindforce_simserver simserver/sim_server.cpp simserver/sim_panda.cpp simserver/scenario_runtime.cpp)
+add_library(grindforce::simserver ALIAS grindforce_simserver)
+set_target_properties(grindforce_simserver PROPERTIES EXPORT_NAME simserver OUTPUT_NAME grindforce_simserver)
+target_link_libraries(grindforce_simserver PUBLIC grindforce_runtime grindforce_sim PRIVATE fmt::fmt)
+grindforce_set_warnings(grindforce_simserver)
+grindforce_install(grindforce_simserver simserver)
+
+# grindforce::grindforce: everything a user links against
+add_library(grindforce INTERFACE)
+add_library(grindforce::grindforce ALIAS grindforce)
+target_link_libraries(grindforce INTERFACE grindforce_core grindforce_io grindforce_sim grindforce_report
+  grindforce_runtime grindforce_simserver)
+grindforce_install(grindforce all)

@@ -17,7 +17,8 @@ grindforce_add_test(test_core
   core/test_impedance_controller.cpp
   core/test_metrics.cpp
   core/test_random.cpp
-  core/test_stability.cpp)
+  core/test_stability.cpp
+  core/test_impedance_law.cpp)
 
 # the allocation counter replaces global operator new, so it gets a program of its own
 grindforce_add_test(test_realtime core/test_realtime.cpp)
@@ -31,7 +32,8 @@ grindforce_add_test(test_sim
   sim/test_simulation.cpp
   sim/test_scenario.cpp
   sim/test_output.cpp
-  sim/test_stability_agreement.cpp)
+  sim/test_stability_agreement.cpp
+  sim/test_admittance_scenario.cpp)
 
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli cli/test_cli.cpp)
@@ -76,8 +78,12 @@ grindforce_add_test(test_runtime
   runtime/test_safety.cpp
   runtime/test_loop.cpp
   runtime/test_links.cpp
-  runtime/test_system.cpp)
+  runtime/test_system.cpp
+  runtime/test_config.cpp)
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
+
+# the layers, checked mechanically: no include from runtime into sim, none from core upwards
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)

@@ -11,8 +11,11 @@
 #include "commands.hpp"
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/report/figures.hpp"
-#include "grindforce/sim/output.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
+#include "grindforce/io/calibration_io.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -47,7 +50,7 @@ std::string read_file(const std::string& path) {
 void write_whole(const std::string& path, const std::string& content) {
   const auto dir = std::filesystem::path(path).parent_path();
   if (!dir.empty()) ensure_directory(dir.string());
-  sim::OutputBatch batch;
+  io::OutputBatch batch;
   batch.add(path, content);
   batch.commit();
 }
@@ -75,17 +78,17 @@ void print_summary(const GravityIdentification& c, const std::string& source) {
 
 // calibrate POSES.csv: identify, print, write the YAML
 int run_identify(const CalibrateOptions& o) {
-  const auto poses = sim::parse_poses_csv(read_file(o.poses), o.poses);
+  const auto poses = io::parse_poses_csv(read_file(o.poses), o.poses);
   const GravityIdentification c = identify_gravity(poses);
   const std::string out = o.out.empty() ? "calib.yaml" : o.out;
-  write_whole(out, sim::calibration_yaml(c));
+  write_whole(out, io::calibration_yaml(c));
   print_summary(c, o.poses);
   fmt::print("wrote {}\n", out);
   // the paper's Figure 8: each pose's wrench before and after compensation, data then figure
   if (o.plot) {
     const std::filesystem::path dir = std::filesystem::absolute(out).parent_path();
     const std::filesystem::path csv = dir / "calibration-wrench.csv";
-    write_whole(csv.string(), sim::calibration_wrench_csv(poses, c.params));
+    write_whole(csv.string(), io::calibration_wrench_csv(poses, c.params));
     report::plot_calibration(csv, dir, std::filesystem::path(o.poses).filename().string());
     fmt::print("wrote {} and calibration-wrench.png, .svg beside it\n", csv.string());
   }
@@ -94,12 +97,12 @@ int run_identify(const CalibrateOptions& o) {
 
 // calibrate --synthesize N: noisy poses of a known tool at suggested orientations
 int run_synthesize(const CalibrateOptions& o) {
-  const GravityParams truth = o.truth.empty() ? GravityParams::paper() : sim::parse_calibration_yaml(read_file(o.truth), o.truth);
+  const GravityParams truth = o.truth.empty() ? GravityParams::paper() : io::parse_calibration_yaml(read_file(o.truth), o.truth);
   const auto orientations = suggest_poses(o.synthesize, o.max_tilt);
   RandomEngine rng(o.seed);
   const auto poses = synthesize_poses(truth, orientations, o.force_noise, o.torque_noise, rng);
   const std::string out = o.out.empty() ? "poses.csv" : o.out;
-  write_whole(out, sim::poses_csv(poses));
+  write_whole(out, io::poses_csv(poses));
   fmt::print("wrote {} poses to {}: truth {}, tilt cone {} deg, seed {}, noise {} N and {} N*m per axis\n", poses.size(), out,
              o.truth.empty() ? "the paper's Tables 1 and 2" : o.truth, o.max_tilt, o.seed, o.force_noise, o.torque_noise);
   return 0;
@@ -113,11 +116,11 @@ int run_suggest(const CalibrateOptions& o) {
       "{} orientations within {} deg of the tool hanging straight down; condition (for the paper's tool) "
       "torque step {:.3g}, force step {:.3g}\n", orientations.size(), o.max_tilt, torque, force);
   if (o.out.empty()) {
-    fmt::print("{}", sim::orientations_csv(orientations));
+    fmt::print("{}", io::orientations_csv(orientations));
     fmt::print(stderr, "{}", summary);
     return 0;
   }
-  write_whole(o.out, sim::orientations_csv(orientations));
+  write_whole(o.out, io::orientations_csv(orientations));
   fmt::print("{}wrote {}\n", summary, o.out);
   return 0;
 }

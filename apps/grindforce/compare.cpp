@@ -7,7 +7,10 @@
 #include "commands.hpp"
 #include "grindforce/report/figures.hpp"
 #include "grindforce/report/report.hpp"
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 #include "progress.hpp"
 
 namespace grindforce::cli {
@@ -25,7 +28,7 @@ struct CompareOptions {
 
 // writes the report, with or without the figures
 void write_report(const report::ReportInput& input) {
-  sim::OutputBatch batch;
+  io::OutputBatch batch;
   batch.add(input.dir / "report.md", report::report_markdown(input));
   batch.add(input.dir / "report.html", report::report_html(input));
   batch.commit();
@@ -82,7 +85,7 @@ int run_compare(const CompareOptions& o) {
   for (const auto& s : scenarios)
     for (const auto& c : s.controllers) ensure_directory((out / s.name / c.name).string());
   {
-    sim::OutputBatch batch;
+    io::OutputBatch batch;
     batch.add(out / "compare.csv", sim::comparison_csv(rows));
     batch.add(out / "compare.md", markdown);
     for (const auto& [path, text] : files) batch.add(path, text);

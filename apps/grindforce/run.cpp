@@ -4,11 +4,14 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "commands.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/runtime/realtime.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
+#include "grindforce/simserver/sim_server.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -41,12 +44,15 @@ void realtime_or_warn(const runtime::RuntimeConfig& c, runtime::RunStats* stats)
 int run_run(const std::string& path) {
   // config, scenario, socket and log, all before the loop
   const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
-  const sim::Scenario scenario = sim::load_scenario(c.scenario);
+  // the law from the config's `control:` section, or from the scenario's controller
+  std::optional<sim::Scenario> scenario;
+  if (!c.control || c.robot.command == runtime::CommandMode::pose) scenario = sim::load_scenario(c.scenario);
+  const runtime::RuntimeParams params = c.control ? *c.control : simserver::runtime_params(*scenario, c.controller);
   ensure_directory(c.output);
   std::unique_ptr<runtime::PoseReference> pose;
-  if (c.robot.command == runtime::CommandMode::pose) pose = runtime::make_pose_reference(scenario);
-  runtime::RuntimeLoop loop(c, scenario, runtime::make_sensor_link(c.sensor),
-                            runtime::make_robot_link(c.robot, scenario.x_start()), std::move(pose));
+  if (c.robot.command == runtime::CommandMode::pose) pose = simserver::make_pose_reference(*scenario);
+  runtime::RuntimeLoop loop(c, params, runtime::make_sensor_link(c.sensor),
+                            runtime::make_robot_link(c.robot, params.x_start), std::move(pose));
   runtime::TraceWriter writer((std::filesystem::path(c.output) / "trace.csv").string());
   loop.set_writer(&writer);
   catch_signals();
@@ -72,7 +78,7 @@ int run_run(const std::string& path) {
   stats.log_overflows = writer.overflows();
   const auto json_path = std::filesystem::path(c.output) / "stats.json";
   std::ofstream(json_path) << runtime::stats_json(stats);
-  fmt::print("{} / {} over UDP (sensor {}, robot {} {}): {}", scenario.name, c.controller, to_string(c.sensor.protocol),
+  fmt::print("{} / {} over UDP (sensor {}, robot {} {}): {}", params.name, params.controller, to_string(c.sensor.protocol),
              to_string(c.robot.protocol), to_string(c.robot.command), runtime::stats_text(stats));
   fmt::print("wrote {}/trace.csv and {}\n", c.output, json_path.string());
   return stats.fault == FaultCause::none ? 0 : 2;
@@ -82,7 +88,7 @@ int run_sim_server(const std::string& path) {
   // config, scenario and socket, then the plant's loop until the controller goes quiet
   const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
   const sim::Scenario scenario = sim::load_scenario(c.scenario);
-  runtime::SimServer server(c, scenario);
+  simserver::SimServer server(c, scenario);
   catch_signals();
   std::exception_ptr error;
   std::thread rt([&] {
@@ -102,8 +108,8 @@ int run_sim_server(const std::string& path) {
   rt.join();
   if (error) std::rethrow_exception(error);
   fmt::print("sim-server: {} commands applied, {} datagrams dropped", server.commands(), server.dropped());
-  if (c.robot.protocol == runtime::RobotProtocol::kuka_rsi)
-    fmt::print(", {} late RSI answers{}", server.rsi_late(), server.rsi_stopped() ? " (the robot stopped)" : "");
+  if (server.robot_late() > 0 || server.robot_stopped())
+    fmt::print(", {} late answers{}", server.robot_late(), server.robot_stopped() ? " (the robot stopped)" : "");
   fmt::print("\n");
   return 0;
 }

@@ -5,7 +5,10 @@
 
 #include "commands.hpp"
 #include "grindforce/report/figures.hpp"
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace grindforce::cli {
@@ -37,7 +40,7 @@ int run_simulate(const SimulateOptions& o) {
   std::string csv;
   sim::append_trace_csv(trace, csv);
   ensure_directory(o.out);
-  sim::OutputBatch batch;
+  io::OutputBatch batch;
   batch.add(std::filesystem::path(o.out) / "trace.csv", csv);
   batch.add(std::filesystem::path(o.out) / "metrics.json", sim::metrics_json(scenario, *controller, steps, trace.faults));
   if (!trace.arm.empty()) {

@@ -23,14 +23,11 @@ void ImpedanceController::configure(const ImpedanceParams& params) {
   }
   params_ = params;
   // gains implied by the law
-  kp_ = params.law == ImpedanceLaw::dpavic ? params.kp : 1.0;
-  kd_ = params.law == ImpedanceLaw::dpavic ? params.kd : 0.0;
-  ki_ = params.law == ImpedanceLaw::dpavic ? params.ki : 0.0;
-  sigma_ = params.law == ImpedanceLaw::cic ? 0.0 : params.sigma;
+  gains_ = law_gains(params);
   // reciprocals, so the step multiplies instead of dividing
   inv_ts_ = 1.0 / params.ts;
   inv_m_ = 1.0 / params.m;
-  sigma_over_b_ = sigma_ / params.b;
+  sigma_over_b_ = gains_.sigma / params.b;
   configured_ = true;
   reset();
 }
@@ -63,7 +60,8 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   const double eps_rate = s.samples == 0 ? 0.0 : (eps - s.error) * inv_ts_;
 
   // damping update from the previous sample's PID of the error, then the integral
-  const double pid_prev = kp_ * s.error + kd_ * s.error_rate + ki_ * s.integral;
+  const LawGains& g = gains_;
+  const double pid_prev = g.kp * s.error + g.kd * s.error_rate + g.ki * s.integral;
   const double gamma = bound(s.gamma - sigma_over_b_ * pid_prev, p.gamma_limit);
   const double integral = bound(s.integral + p.ts * eps, p.integral_limit);
 
@@ -72,11 +70,17 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
                            ? p.b * gamma
                            : p.b * gamma * s.dx_rate / (s.dx_rate - p.lambda);
 
-  // impedance dynamics, integrated semi-implicitly as the spec writes them
-  const double u = kp_ * eps + kd_ * eps_rate;
-  const double accel = (u - p.b * s.dx_rate - adapt - p.k * s.dx) * inv_m_;
+  // impedance dynamics, integrated semi-implicitly as the spec writes them, on the impedance's own
+  // displacement (the command offset without the feed-forward)
+  const double u = g.kp * eps + g.kd * eps_rate;
+  const double own = s.dx - s.feedforward;
+  const double accel = (u - p.b * s.dx_rate - adapt - p.k * own) * inv_m_;
   const double rate = s.dx_rate + p.ts * accel;
-  const double dx = s.dx + p.ts * rate;
+  const double moved = own + p.ts * rate;
+
+  // the feed-forward displacement the reference force needs on the estimated contact (admittance)
+  const double feedforward = g.feedforward * f_ref;
+  const double dx = g.feedforward == 0.0 ? moved : moved + feedforward;
   const double delta_b = p.b * gamma / (std::abs(s.dx_rate) + p.lambda);
 
   // commit only a finite result; otherwise hold the last valid command
@@ -87,6 +91,7 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   if (std::abs(dx) > p.displacement_limit) return s.last_status = Status::output_out_of_range;
   ntd_ = ntd;
   s.dx = dx;
+  s.feedforward = feedforward;
   s.dx_rate = rate;
   s.dx_accel = accel;
   s.gamma = gamma;

@@ -15,13 +15,16 @@ void ImpedanceParams::validate(std::string_view prefix) const {
   v::require_greater(p + "ts", ts, 0.0);
   v::require_greater(p + "lambda", lambda, 0.0);
   // the adaptation rate, for the adaptive laws
-  if (law != ImpedanceLaw::cic) v::require_open_interval(p + "sigma", sigma, 0.0, 1.0);
-  // the PID gains, for DPAVIC only
-  if (law == ImpedanceLaw::dpavic) {
+  const LawTraits& traits = law_traits(law);
+  if (traits.adaptive) v::require_open_interval(p + "sigma", sigma, 0.0, 1.0);
+  // the PID gains, for the PID laws
+  if (traits.pid) {
     v::require_greater(p + "kp", kp, 0.0);
     v::require_at_least(p + "kd", kd, 0.0);
     v::require_at_least(p + "ki", ki, 0.0);
   }
+  // the feed-forward compliance, for the feed-forward laws
+  if (traits.feedforward) v::require_at_least(p + "feedforward_compliance", feedforward_compliance, 0.0);
   // the tracking differentiator, when it is used
   if (use_ntd) {
     v::require_greater(p + "r", r, 0.0);
@@ -62,6 +65,25 @@ ImpedanceParams ImpedanceParams::dpavic(double m, double b, double k, double sig
   p.r = r;
   p.h = h;
   return p;
+}
+
+ImpedanceParams ImpedanceParams::admittance(double m, double b, double k, double compliance, double r, double h) {
+  ImpedanceParams p = cic(m, b, k);
+  p.law = ImpedanceLaw::admittance;
+  p.feedforward_compliance = compliance;
+  p.use_ntd = true;
+  p.r = r;
+  p.h = h;
+  return p;
+}
+
+std::string law_names(std::string_view separator) {
+  std::string out;
+  for (const LawTraits& t : kImpedanceLaws) {
+    if (!out.empty()) out += separator;
+    out += t.name;
+  }
+  return out;
 }
 
 }  // namespace grindforce

@@ -30,10 +30,11 @@ struct Layout {
 // the discrete loop matrix A with s(k+1) = A s(k), built by propagating each quantity of one
 // sample as a linear form (a row) over the state at its start, in the simulator's order
 int build_loop(const ImpedanceParams& p, const LoopModel& m, Matrix& a) {
-  const bool cic = p.law == ImpedanceLaw::cic;
-  const bool dpavic = p.law == ImpedanceLaw::dpavic;
-  const double kp = dpavic ? p.kp : 1.0, kd = dpavic ? p.kd : 0.0, ki = dpavic ? p.ki : 0.0;
-  const double sigma = cic ? 0.0 : p.sigma;
+  // the gains the law runs on; its feed-forward acts on f_r, outside the loop, and drops out
+  const LawTraits& law = law_traits(p.law);
+  const LawGains g = law_gains(p);
+  const double kp = g.kp, kd = g.kd, ki = g.ki, sigma = g.sigma;
+  const double ts = p.ts;
   const int nr = m.robot_delay_samples, ns = m.sensor_delay_samples;
 
   // number the states
@@ -44,11 +45,11 @@ int build_loop(const ImpedanceParams& p, const LoopModel& m, Matrix& a) {
   if (m.sensor_cutoff_hz > 0.0) s.yf = s.add();
   s.dx = s.add();
   s.v = s.add();
-  if (!cic) {
+  if (law.adaptive) {
     s.gamma = s.add();
     s.e1 = s.add();
   }
-  if (dpavic) {
+  if (law.pid) {
     s.integral = s.add();
     s.ed1 = s.add();
   }
@@ -65,35 +66,35 @@ int build_loop(const ImpedanceParams& p, const LoopModel& m, Matrix& a) {
   const Row zero = Row::Zero(n);
   // 1. contact force from the position (and the penetration rate)
   Row fe = m.stiffness * unit(s.x);
-  if (s.xp >= 0) fe += m.damping / m.ts * (unit(s.x) - unit(s.xp));
+  if (s.xp >= 0) fe += m.damping / ts * (unit(s.x) - unit(s.xp));
   // 2. the sensor: low-pass, then delay
   Row yf = fe;
   if (s.yf >= 0) {
-    const double alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * m.sensor_cutoff_hz * m.ts);
+    const double alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * m.sensor_cutoff_hz * ts);
     yf = unit(s.yf) + alpha * (fe - unit(s.yf));
   }
   const Row fm = ns > 0 ? unit(s.sdl0 + ns - 1) : yf;
   // 3. the control law (deviations: the desired force is a constant and drops out)
   const Row eps = -fm;
   const Row e1 = s.e1 >= 0 ? unit(s.e1) : zero;
-  const Row eps_rate = s.ed1 >= 0 ? Row((eps - e1) / m.ts) : zero;
+  const Row eps_rate = s.ed1 >= 0 ? Row((eps - e1) / ts) : zero;
   Row gamma = zero, integral = zero;
   if (s.gamma >= 0) {
     const Row pid_prev = kp * e1 + kd * (s.ed1 >= 0 ? unit(s.ed1) : zero) + ki * (s.integral >= 0 ? unit(s.integral) : zero);
     gamma = unit(s.gamma) - sigma / p.b * pid_prev;
   }
-  if (s.integral >= 0) integral = unit(s.integral) + m.ts * eps;
+  if (s.integral >= 0) integral = unit(s.integral) + ts * eps;
   // the literal lambda form linearised at rest contributes nothing; the product form adds b Gamma
   const Row adapt = p.adaptation == DampingAdaptation::product ? Row(p.b * gamma) : zero;
   const Row accel = (kp * eps + kd * eps_rate - p.b * unit(s.v) - adapt - p.k * unit(s.dx)) / p.m;
-  const Row v = unit(s.v) + m.ts * accel;
-  const Row dx = unit(s.dx) + m.ts * v;
+  const Row v = unit(s.v) + ts * accel;
+  const Row dx = unit(s.dx) + ts * v;
   // 4. the robot, driven by the command delayed nr samples
   const Row u = nr > 0 ? unit(s.cmd0 + nr - 1) : dx;
   Row x = u, vr = zero;
   if (s.vr >= 0) {
     const SecondOrderLagStep lag =
-        discretize_second_order_lag(m.robot_natural_frequency_hz, m.robot_damping_ratio, m.ts);
+        discretize_second_order_lag(m.robot_natural_frequency_hz, m.robot_damping_ratio, ts);
     x = lag.phi[0][0] * unit(s.x) + lag.phi[0][1] * unit(s.vr) + lag.gamma[0] * u;
     vr = lag.phi[1][0] * unit(s.x) + lag.phi[1][1] * unit(s.vr) + lag.gamma[1] * u;
   }
@@ -166,7 +167,6 @@ void routh(const double* coef, int degree, double* first) {
 
 void LoopModel::validate() const {
   namespace v = validation;
-  v::require_greater("sample_time", ts, 0.0);
   v::require_greater("plant.environment.stiffness", stiffness, 0.0);
   v::require_at_least("plant.environment.damping", damping, 0.0);
   if (robot_second_order) {
@@ -204,7 +204,7 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopMode
   const auto& z = solver.eigenvalues();
   // the slowest mode, and the least damped oscillatory one
   const auto equivalent = [&](std::complex<double> zi, double& zeta, double& freq_hz) {
-    const std::complex<double> si = std::log(zi) / loop.ts;
+    const std::complex<double> si = std::log(zi) / params.ts;
     freq_hz = std::abs(si) / (2.0 * std::numbers::pi);
     zeta = std::abs(si) > 0.0 ? -si.real() / std::abs(si) : 1.0;
   };
@@ -226,7 +226,7 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopMode
   out.stable = radius < 1.0;
   out.dominant_pole = {dominant.real(), std::abs(dominant.imag())};
   out.slowest_time_constant_s =
-      radius < 1.0 ? -loop.ts / std::log(radius) : std::numeric_limits<double>::infinity();
+      radius < 1.0 ? -params.ts / std::log(radius) : std::numeric_limits<double>::infinity();
   if (radius > 0.0) equivalent(out.dominant_pole, out.dominant_damping_ratio, out.dominant_frequency_hz);
   return out;
 }
@@ -236,13 +236,13 @@ RouthVerdict paper_routh_verdict(const ImpedanceParams& p, double ke) noexcept {
   const double ts = p.ts;
   double c[5] = {};
   int degree = 0;
-  if (p.law == ImpedanceLaw::cic) {
-    // m s^2 + b s + (k + k_e)
+  if (!law_traits(p.law).adaptive) {
+    // m s^2 + b s + (k + k_e) (the admittance's feed-forward is outside the loop)
     c[0] = p.m, c[1] = p.b, c[2] = p.k + ke;
     degree = 2;
   } else {
-    const bool dpavic = p.law == ImpedanceLaw::dpavic;
-    const double kp = dpavic ? p.kp : 1.0, kd = dpavic ? p.kd : 0.0, ki = dpavic ? p.ki : 0.0;
+    const LawGains g = law_gains(p);
+    const double kp = g.kp, kd = g.kd, ki = g.ki;
     c[0] = ts * p.m;
     c[1] = ts * (p.b + kd * ke);
     c[2] = ts * (p.k + kp * ke) + p.sigma * kd * ke;
@@ -307,7 +307,7 @@ std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params,
 }
 
 std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopModel& loop) {
-  if (params.law == ImpedanceLaw::cic) return std::nullopt;
+  if (!law_traits(params.law).adaptive) return std::nullopt;
   ImpedanceParams p = params;
   auto stable_at = [&](double sigma) {
     p.sigma = sigma;

@@ -12,7 +12,10 @@
 #include <iterator>
 #include <stdexcept>
 
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 extern char** environ;
 

@@ -95,9 +95,11 @@ std::vector<std::vector<std::string>> controller_rows(const sim::Scenario& s) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& c : s.controllers) {
     const ImpedanceParams& p = c.params;
-    const bool adaptive = p.law != ImpedanceLaw::cic, dp = p.law == ImpedanceLaw::dpavic;
+    const auto reads = [&](LawParameterGroup group) { return law_reads(p.law, group, p.use_ntd); };
+    const bool adaptive = reads(LawParameterGroup::adaptation), pid = reads(LawParameterGroup::pid);
     rows.push_back({c.name, std::string(to_string(p.law)), g(p.m), g(p.b), g(p.k), adaptive ? g(p.sigma) : "",
-                    dp ? g(p.kp) : "", dp ? g(p.kd) : "", dp ? g(p.ki) : "",
+                    pid ? g(p.kp) : "", pid ? g(p.kd) : "", pid ? g(p.ki) : "",
+                    reads(LawParameterGroup::feedforward) ? g(p.feedforward_compliance) : "",
                     p.use_ntd ? fmt::format("r = {:g}, h = {:g}", p.r, p.h) : "off",
                     adaptive ? (p.adaptation == DampingAdaptation::product ? "product" : "literal λ") : ""});
   }
@@ -154,7 +156,7 @@ std::vector<Block> document(const ReportInput& in) {
     }
     doc.push_back(heading(3, "Plant and parameters"));
     doc.push_back(table({"", ""}, plant_rows(s)));
-    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "NTD", "adaptation"},
+    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "c_ff m/N", "NTD", "adaptation"},
                         controller_rows(s)));
   }
   return doc;

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "grindforce/runtime/protocols.hpp"
+
 namespace grindforce::runtime {
 namespace {
 
@@ -63,6 +65,11 @@ class MapReader {
       fail(key, e.what());
     }
   }
+  // whether `key` is given (and marks it known)
+  bool has(const std::string& key) {
+    known_.insert(key);
+    return node_ && node_[key];
+  }
   // a sub-map
   YAML::Node child(const std::string& key) {
     known_.insert(key);
@@ -84,10 +91,49 @@ class MapReader {
   std::set<std::string> known_;
 };
 
+// the `control:` section: the law by name, every parameter it reads (kImpedanceParameters), the
+// force profile and the start position, validated as the runtime will run them
+RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
+  RuntimeParams r;
+  MapReader in(source, node, "control.");
+  std::string law;
+  in.read("law", law);
+  const std::optional<ImpedanceLaw> chosen = law_from_name(law);
+  if (!chosen) in.fail("law", fmt::format("'{}' is not one of {}", law, law_names()));
+  r.law.law = *chosen;
+  r.controller = law;
+  r.law.use_ntd = law_traits(*chosen).ntd_by_default;
+  in.read("ntd", r.law.use_ntd);
+  in.number("sample_time", r.law.ts, 1e-5, 0.1);
+  for (const LawParameter& f : kImpedanceParameters) {
+    if (!law_reads(r.law.law, f.group, r.law.use_ntd)) continue;
+    const std::string key(f.key);
+    if (f.required && !in.has(key)) in.fail(key, fmt::format("missing (required by law {})", law));
+    in.read(key, r.law.*f.field);
+  }
+  if (law_reads(r.law.law, LawParameterGroup::adaptation, r.law.use_ntd)) {
+    std::string form = "product";
+    in.read("adaptation", form);
+    if (form != "product" && form != "literal_lambda") in.fail("adaptation", fmt::format("'{}' is not one of product, literal_lambda", form));
+    r.law.adaptation = form == "product" ? DampingAdaptation::product : DampingAdaptation::literal_lambda;
+  }
+  in.read("x_start", r.x_start);
+  MapReader force(source, in.child("force"), "control.force.");
+  force.read("desired", r.force.desired);
+  force.read("step_time", r.force.step_time);
+  force.read("step_value", r.force.step_value);
+  force.finish();
+  in.finish();
+  try {
+    r.validate("control");
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(source + ": " + e.what());
+  }
+  return r;
+}
+
 }  // namespace
 
-std::string_view to_string(SensorProtocol p) noexcept { return p == SensorProtocol::ati_rdt ? "ati-rdt" : "grindforce"; }
-std::string_view to_string(RobotProtocol p) noexcept { return p == RobotProtocol::kuka_rsi ? "kuka-rsi" : "grindforce"; }
 std::string_view to_string(CommandMode m) noexcept { return m == CommandMode::pose ? "pose" : "axis"; }
 
 RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& source) {
@@ -102,12 +148,16 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   MapReader top(source, root, "");
   top.read("scenario", c.scenario);
   top.read("controller", c.controller);
+  if (top.has("control")) c.control = read_control(source, top.child("control"));
   top.number("duration", c.duration, 1e-3, 86400.0);
   top.read("output", c.output);
   top.number("startup_timeout", c.startup_timeout, 0.0, 3600.0);
   // the force sensor
   MapReader sensor(source, top.child("sensor"), "sensor.");
-  sensor.choice("protocol", c.sensor.protocol, {"grindforce", "ati-rdt"});
+  std::string sensor_protocol(to_string(c.sensor.protocol));
+  sensor.read("protocol", sensor_protocol);
+  if (const auto p = sensor_protocol_named(sensor_protocol)) c.sensor.protocol = *p;
+  else sensor.fail("protocol", fmt::format("'{}' is not one of {}", sensor_protocol, sensor_protocol_names()));
   sensor.endpoint("local", c.sensor.local);
   sensor.endpoint("remote", c.sensor.remote);
   sensor.number("counts_per_force", c.sensor.counts_per_force, 1e-6, 1e12);
@@ -118,7 +168,10 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   sensor.finish();
   // the robot
   MapReader robot(source, top.child("robot"), "robot.");
-  robot.choice("protocol", c.robot.protocol, {"grindforce", "kuka-rsi"});
+  std::string robot_protocol_name(to_string(c.robot.protocol));
+  robot.read("protocol", robot_protocol_name);
+  if (const auto p = robot_protocol_named(robot_protocol_name)) c.robot.protocol = *p;
+  else robot.fail("protocol", fmt::format("'{}' is not one of {}", robot_protocol_name, robot_protocol_names()));
   robot.choice("command", c.robot.command, {"axis", "pose"});
   robot.endpoint("local", c.robot.local);
   robot.endpoint("remote", c.robot.remote);
@@ -128,8 +181,9 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   c.robot.rsi_axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
   if (!c.robot.rsi_axis.allFinite() || std::abs(c.robot.rsi_axis.norm() - 1.0) > 1e-6)
     robot.fail("rsi_axis", fmt::format("[{}] is not a unit vector", fmt::join(axis, ", ")));
-  if (c.robot.protocol == RobotProtocol::kuka_rsi && c.robot.command == CommandMode::pose)
-    robot.fail("command", "pose is not available with kuka-rsi (RSI takes a correction along rsi_axis)");
+  if (c.robot.command == CommandMode::pose && !robot_protocol(c.robot.protocol).pose_commands)
+    robot.fail("command", fmt::format("pose is not available with {} (it takes a correction along rsi_axis)",
+                                      to_string(c.robot.protocol)));
   robot.finish();
   // the weight and drift compensation
   MapReader gravity(source, top.child("gravity"), "gravity.");

@@ -1,9 +1,6 @@
 #include "grindforce/runtime/loop.hpp"
 
 #include <fmt/format.h>
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <array>
@@ -17,108 +14,22 @@
 #include <thread>
 
 #include "grindforce/runtime/protocol.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 
 namespace grindforce::runtime {
-RealtimeResult enable_realtime(int priority) noexcept {
-  RealtimeResult r;
-  // SCHED_FIFO for this thread
-  sched_param param{};
-  param.sched_priority = priority;
-  const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  r.scheduling = e == 0;
-  if (!r.scheduling) r.warning += fmt::format("SCHED_FIFO {} not permitted ({}); ", priority, std::strerror(e));
-  // every page resident, now and later
-  r.memory_locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
-  if (!r.memory_locked) r.warning += fmt::format("mlockall not permitted ({}); ", std::strerror(errno));
-  return r;
-}
-
-TimingSummary summarise(std::vector<std::int64_t>& values) {
-  TimingSummary s;
-  s.count = values.size();
-  if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  // nearest rank: the smallest value with at least q of the values at or below it
-  const auto rank = [&](double q) {
-    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-    return values[std::clamp<std::size_t>(i, 1, values.size()) - 1];
-  };
-  s.p50 = rank(0.5);
-  s.p99 = rank(0.99);
-  s.p999 = rank(0.999);
-  s.max = values.back();
-  return s;
-}
-
-namespace {
-// one timing summary as a JSON object
-std::string timing_json(const TimingSummary& t) {
-  return fmt::format(R"({{"count": {}, "p50_ns": {}, "p99_ns": {}, "p99_9_ns": {}, "max_ns": {}}})", t.count, t.p50,
-                     t.p99, t.p999, t.max);
-}
-}  // namespace
-
-namespace {
-// one link's packet counts as a JSON object
-std::string counters_json(const LinkCounters& c) {
-  return fmt::format(R"({{"received": {}, "lost": {}, "late": {}, "malformed": {}, "foreign": {}}})", c.received,
-                     c.lost, c.late, c.malformed, c.foreign);
-}
-// one link's packet counts as text
-std::string counters_text(const LinkCounters& c) {
-  return fmt::format("received {}, lost {}, late {}, malformed {}, foreign {}", c.received, c.lost, c.late,
-                     c.malformed, c.foreign);
-}
-}  // namespace
-
-std::string stats_json(const RunStats& s) {
-  return fmt::format(
-      "{{\n  \"cycles\": {},\n  \"period\": {},\n  \"latency\": {},\n  \"deadline_misses\": {},\n"
-      "  \"packets\": {{\"sensor\": {}, \"robot\": {}}},\n  \"robot_late_answers\": {},\n"
-      "  \"stale_cycles\": {},\n  \"log_overflows\": {},\n  \"realtime_scheduling\": {},\n  \"memory_locked\": {},\n"
-      "  \"contact_losses\": {},\n  \"final_state\": \"{}\",\n  \"fault\": \"{}\",\n  \"fault_cycle\": {},\n  \"f_measured_final_mean_N\": {:.6f}\n}}\n",
-      s.cycles, timing_json(s.period), timing_json(s.latency), s.deadline_misses, counters_json(s.sensor_packets),
-      counters_json(s.robot_packets), s.robot_late_answers, s.stale_cycles, s.log_overflows, s.realtime_scheduling,
-      s.memory_locked, s.contact_losses, to_string(s.final_state), to_string(s.fault), s.fault_cycle,
-      s.f_measured_final_mean);
-}
-
-std::string stats_text(const RunStats& s) {
-  const auto us = [](std::int64_t ns) { return static_cast<double>(ns) / 1e3; };
-  return fmt::format(
-      "cycles {}, deadline misses {}\n"
-      "period us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f}\n"
-      "robot latency us: p50 {:.1f}, p99 {:.1f}, p99.9 {:.1f}, max {:.1f} ({} reports)\n"
-      "sensor packets: {}; stale cycles {}\n"
-      "robot packets: {}; late answers the robot counted {}; log overflows {}\n"
-      "realtime: SCHED_FIFO {}, mlockall {}; supervisor {} (fault {}{}); contact losses {}\n"
-      "mean measured force over the last 0.5 s: {:.3f} N\n",
-      s.cycles, s.deadline_misses, us(s.period.p50), us(s.period.p99), us(s.period.p999), us(s.period.max),
-      us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count,
-      counters_text(s.sensor_packets), s.stale_cycles, counters_text(s.robot_packets), s.robot_late_answers,
-      s.log_overflows, s.realtime_scheduling ? "yes" : "no", s.memory_locked ? "yes" : "no", to_string(s.final_state),
-      to_string(s.fault), s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle),
-      s.contact_losses, s.f_measured_final_mean);
-}
-
-RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scenario, std::unique_ptr<SensorLink> sensor,
+RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& params, std::unique_ptr<SensorLink> sensor,
                          std::unique_ptr<RobotLink> robot, std::unique_ptr<PoseReference> pose)
     : config_(config), sensor_(std::move(sensor)), robot_(std::move(robot)), pose_(std::move(pose)) {
   // the links
   if (!sensor_ || !robot_) throw std::invalid_argument("the runtime needs a sensor link and a robot link");
   if (config.robot.command == CommandMode::pose && !pose_)
     throw std::invalid_argument("robot.command: pose needs the scenario's path as poses (an arm scenario)");
-  // controller and supervisor at the scenario's sample time
-  const sim::ControllerSpec* spec = scenario.find_controller(config.controller);
-  if (spec == nullptr)
-    throw std::invalid_argument(fmt::format("scenario {} has no controller '{}'", scenario.name, config.controller));
-  ts_ = scenario.sample_time;
-  force_ = scenario.force;
-  x_reference_ = scenario.x_start();
-  ImpedanceParams params = spec->params;
-  params.ts = ts_;
-  controller_.configure(params);
+  // controller and supervisor at the law's sample time
+  params.validate();
+  ts_ = params.law.ts;
+  force_ = params.force;
+  x_reference_ = params.x_start;
+  controller_.configure(params.law);
   SafetyParams safety = config.safety;
   safety.ts = ts_;
   safety.timeout_cycles = std::max(1, static_cast<int>(std::lround(config.sensor_timeout_ms * 1e-3 / ts_)));
@@ -134,7 +45,7 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const sim::Scenario& scena
     std::ostringstream text;
     text << in.rdbuf();
     compensator_.emplace();
-    compensator_->configure(sim::parse_calibration_yaml(text.str(), config.calibration));
+    compensator_->configure(io::parse_calibration_yaml(text.str(), config.calibration));
   }
   // every per-cycle buffer sized once, here
   const auto cycles = static_cast<std::size_t>(std::ceil(config.duration / ts_)) + 16;

@@ -149,15 +149,4 @@ std::int64_t KukaRsiRobotLink::send(const RobotCommand& command) noexcept {
   return monotonic_ns() - arrival_ns_;
 }
 
-std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference) {
-  return make_robot_link(config, x_reference, UdpSocket(config.local));
-}
-
-std::unique_ptr<RobotLink> make_robot_link(const RobotLinkConfig& config, double x_reference, UdpSocket socket) {
-  const sockaddr_in remote = config.remote.to_sockaddr();
-  if (config.protocol == RobotProtocol::kuka_rsi)
-    return std::make_unique<KukaRsiRobotLink>(std::move(socket), remote, config.rsi_axis, x_reference);
-  return std::make_unique<GrindforceRobotLink>(std::move(socket), remote);
-}
-
 }  // namespace grindforce::runtime

@@ -96,16 +96,4 @@ bool AtiRdtSensorLink::poll(WrenchSample& out, std::uint32_t& gap) noexcept {
   return fresh;
 }
 
-std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config) {
-  return make_sensor_link(config, UdpSocket(config.local));
-}
-
-std::unique_ptr<SensorLink> make_sensor_link(const SensorLinkConfig& config, UdpSocket socket) {
-  const sockaddr_in remote = config.remote.to_sockaddr();
-  if (config.protocol == SensorProtocol::ati_rdt)
-    return std::make_unique<AtiRdtSensorLink>(std::move(socket), remote, config.counts_per_force,
-                                              config.counts_per_torque);
-  return std::make_unique<GrindforceSensorLink>(std::move(socket), remote);
-}
-
 }  // namespace grindforce::runtime

@@ -243,38 +243,28 @@ ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
   ControllerSpec c;
   c.name = name;
   // the law: named by the key itself, or by an explicit `law`
-  const std::vector<std::string> laws{"cic", "avic", "dpavic"};
-  std::size_t fallback = laws.size();
-  for (std::size_t i = 0; i < laws.size(); ++i)
-    if (laws[i] == name) fallback = i;
-  const std::size_t law = in.choice(p + "law", laws, fallback);
-  if (law == laws.size()) in.fail(p + "law", "missing: '" + name + "' is not a law name, so give law: cic | avic | dpavic");
+  const std::optional<ImpedanceLaw> named = law_from_name(name);
+  const std::string law = in.text(p + "law", named ? std::string(to_string(*named)) : "");
+  if (law.empty()) in.fail(p + "law", "missing: '" + name + "' is not a law name, so give law: " + law_names());
+  const std::optional<ImpedanceLaw> chosen = law_from_name(law);
+  if (!chosen) in.fail(p + "law", "'" + law + "' is not one of " + law_names());
   ImpedanceParams& q = c.params;
-  q.law = static_cast<ImpedanceLaw>(law);
+  q.law = *chosen;
   q.ts = ts;
-  // the impedance, for every law
-  q.m = in.number(p + "m");
-  q.b = in.number(p + "b");
-  q.k = in.number(p + "k", 0.0);
-  // the adaptation, for AVIC and DPAVIC
-  if (q.law != ImpedanceLaw::cic) {
-    q.sigma = in.number(p + "sigma");
+  // the tracking differentiator: on by default where the law's table entry says so
+  q.use_ntd = in.boolean(p + "ntd", law_traits(q.law).ntd_by_default);
+  // every numeric field the law reads, required or with the struct's default; r and h are also
+  // accepted (and kept) with the NTD off
+  for (const LawParameter& f : kImpedanceParameters) {
+    const std::string key = p + std::string(f.key);
+    if (law_reads(q.law, f.group, q.use_ntd))
+      q.*f.field = f.required ? in.number(key) : in.number(key, q.*f.field);
+    else if (f.group == LawParameterGroup::ntd)
+      q.*f.field = in.number(key, q.*f.field);
+  }
+  // the adaptation's form, for the adaptive laws
+  if (law_reads(q.law, LawParameterGroup::adaptation, q.use_ntd))
     q.adaptation = static_cast<DampingAdaptation>(in.choice(p + "adaptation", {"product", "literal_lambda"}, 0));
-    q.gamma_limit = in.number(p + "gamma_limit", q.gamma_limit);
-  }
-  // the PID gains, for DPAVIC
-  if (q.law == ImpedanceLaw::dpavic) {
-    q.kp = in.number(p + "kp");
-    q.kd = in.number(p + "kd");
-    q.ki = in.number(p + "ki");
-    q.integral_limit = in.number(p + "integral_limit", q.integral_limit);
-  }
-  // the tracking differentiator: on by default for DPAVIC only
-  q.use_ntd = in.boolean(p + "ntd", q.law == ImpedanceLaw::dpavic);
-  q.r = q.use_ntd ? in.number(p + "r") : in.number(p + "r", q.r);
-  q.h = q.use_ntd ? in.number(p + "h") : in.number(p + "h", q.h);
-  q.lambda = in.number(p + "lambda", q.lambda);
-  q.force_limit = in.number(p + "force_limit", q.force_limit);
   // what the paper reports for it
   c.paper.overshoot_pct = in.numbers(p + "paper.overshoot_pct");
   c.paper.error_N = in.numbers(p + "paper.error_N");

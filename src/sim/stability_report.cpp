@@ -6,12 +6,15 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
 namespace {
 
-std::string json_number(const std::optional<double>& v) { return v ? sim::json_number(*v) : "null"; }
+std::string json_optional(const std::optional<double>& v) { return v ? io::json_number(*v) : "null"; }
 
 // the change to suggest for an unstable loop, as text
 std::string nearest_change(const StabilityReport& r) {
@@ -25,7 +28,6 @@ std::string nearest_change(const StabilityReport& r) {
 
 LoopModel loop_model(const Scenario& s) {
   LoopModel m;
-  m.ts = s.sample_time;
   m.stiffness = s.plant.environment.stiffness;
   m.damping = s.plant.environment.damping;
   m.robot_second_order = s.plant.robot.model == RobotModelKind::second_order;
@@ -148,19 +150,19 @@ std::string stability_json(const Scenario& scenario, const std::vector<Stability
     const StabilityReport& r = reports[i];
     const StabilityVerdict& v = r.verdict;
     const std::string margin =
-        r.margin ? fmt::format("[{}, {}]", json_number(r.margin->lo), json_number(r.margin->hi)) : "null";
+        r.margin ? fmt::format("[{}, {}]", io::json_number(r.margin->lo), io::json_number(r.margin->hi)) : "null";
     out += fmt::format(
         "{}\n  {{\"scenario\": {}, \"controller\": {}, \"stable\": {}, \"exact\": {}, \"spectral_radius\": {}, "
         "\"states\": {}, \"dominant_damping_ratio\": {}, \"dominant_frequency_hz\": {}, "
         "\"least_damping_ratio\": {}, \"least_damped_frequency_hz\": {}, "
         "\"slowest_time_constant_s\": {}, \"stiffness_N_per_m\": {}, \"stiffness_margin_N_per_m\": {}, "
         "\"routh_stable\": {}, \"largest_stable_sigma\": {}, \"smallest_stable_damping\": {}}}",
-        i == 0 ? "" : ",", json_string(scenario.name), json_string(r.controller), v.stable ? "true" : "false",
-        r.adaptation == DampingAdaptation::literal_lambda ? "false" : "true", json_number(v.spectral_radius),
-        v.states, json_number(v.dominant_damping_ratio), json_number(v.dominant_frequency_hz),
-        json_number(v.least_damping_ratio), json_number(v.least_damped_frequency_hz),
-        json_number(v.slowest_time_constant_s), json_number(r.stiffness), margin, r.routh.stable ? "true" : "false",
-        json_number(r.largest_stable_sigma), json_number(r.smallest_stable_damping));
+        i == 0 ? "" : ",", io::json_string(scenario.name), io::json_string(r.controller), v.stable ? "true" : "false",
+        r.adaptation == DampingAdaptation::literal_lambda ? "false" : "true", io::json_number(v.spectral_radius),
+        v.states, io::json_number(v.dominant_damping_ratio), io::json_number(v.dominant_frequency_hz),
+        io::json_number(v.least_damping_ratio), io::json_number(v.least_damped_frequency_hz),
+        io::json_number(v.slowest_time_constant_s), io::json_number(r.stiffness), margin, r.routh.stable ? "true" : "false",
+        json_optional(r.largest_stable_sigma), json_optional(r.smallest_stable_damping));
   }
   return out + "\n]\n";
 }

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 
 namespace {
 
@@ -90,7 +90,7 @@ TEST_F(Calibrate, HelpNamesEveryMode) {
 // synthesize ten noisy poses, identify them: the YAML has every key and the paper's tool
 TEST_F(Calibrate, SynthesizeThenCalibrateRecoversThePapersTool) {
   const std::string csv = synthetic(10);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), grindforce::sim::kPoseCsvHeader);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), grindforce::io::kPoseCsvHeader);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 11);
   const Result r = grindforce("calibrate syn.csv --out calib.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -98,7 +98,7 @@ TEST_F(Calibrate, SynthesizeThenCalibrateRecoversThePapersTool) {
   for (const char* key : {"weight_N:", "com_m:", "tilt_deg:", "force_bias_N:", "torque_bias_Nm:", "residual_rms:",
                           "force_N:", "torque_Nm:", "condition:", "torque_step:", "force_step:", "poses: 10", "outliers: []"})
     EXPECT_NE(yaml.find(key), std::string::npos) << key;
-  const auto p = grindforce::sim::parse_calibration_yaml(yaml, "calib.yaml");
+  const auto p = grindforce::io::parse_calibration_yaml(yaml, "calib.yaml");
   EXPECT_NEAR(p.weight, 8.956, 0.05);
   EXPECT_NEAR(p.com.z(), 0.0455, 1e-3);
   for (const char* word : {"weight G", "8.9", "condition", "outliers             none", "wrote calib.yaml"})
@@ -112,7 +112,7 @@ TEST_F(Calibrate, NoiselessRoundTripThroughATruthFile) {
   ASSERT_EQ(grindforce("calibrate --synthesize 8 --truth truth.yaml --force-noise 0 --torque-noise 0 --out p.csv").code, 0);
   const Result r = grindforce("calibrate p.csv --out back.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto p = grindforce::sim::parse_calibration_yaml(slurp(at("back.yaml")), "back.yaml");
+  const auto p = grindforce::io::parse_calibration_yaml(slurp(at("back.yaml")), "back.yaml");
   EXPECT_NEAR(p.weight, 12.5, 1e-9);
   EXPECT_NEAR(p.com.y(), -0.02, 1e-9);
   EXPECT_NEAR(p.tilt_x * 180.0 / std::numbers::pi, -1.5, 1e-9);
@@ -128,7 +128,7 @@ TEST_F(Calibrate, SuggestPosesPrintsUnitQuaternions) {
   std::istringstream in(r.out);
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line, grindforce::sim::kOrientationCsvHeader);
+  EXPECT_EQ(line, grindforce::io::kOrientationCsvHeader);
   int rows = 0;
   while (std::getline(in, line)) {
     double w, x, y, z;

@@ -24,8 +24,9 @@
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/sim_server.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
+#include "grindforce/simserver/sim_server.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/protocol.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
 #include "support/rsi_messages.hpp"
@@ -192,7 +193,7 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   UdpSocket robot(Endpoint{"127.0.0.1", 0});
   const sockaddr_in loop_address = Endpoint{"127.0.0.1", sensor.local_port()}.to_sockaddr();
   const sockaddr_in peer = Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr();
-  RuntimeLoop loop(c, scenario, std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
+  RuntimeLoop loop(c, simserver::runtime_params(scenario, c.controller), std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
                    std::make_unique<GrindforceRobotLink>(std::move(robot), peer));
   const auto path = std::filesystem::temp_directory_path() / "grindforce-realtime-trace.csv";
   TraceWriter writer(path.string());
@@ -281,7 +282,7 @@ TEST(Realtime, HardwareAdaptersAndSimServerAllocateNothing) {
   std::filesystem::create_directories(dir);
   GravityIdentification calibration;
   calibration.params = GravityParams::paper();
-  std::ofstream(dir / "calib.yaml") << sim::calibration_yaml(calibration);
+  std::ofstream(dir / "calib.yaml") << io::calibration_yaml(calibration);
   sim::Scenario scenario = sim::load_scenario("paper-6.3-curvature");
   scenario.sensor.gravity.enabled = true;
   scenario.sensor.gravity.compensation = sim::GravityCorrection::none;
@@ -297,8 +298,8 @@ TEST(Realtime, HardwareAdaptersAndSimServerAllocateNothing) {
   c.robot.local = {"127.0.0.1", robot.local_port()};
   c.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
   c.robot.remote = {"127.0.0.1", sim_robot.local_port()};
-  SimServer server(c, scenario, make_sim_plant(scenario), std::move(sim_sensor), std::move(sim_robot));
-  RuntimeLoop loop(c, scenario, make_sensor_link(c.sensor, std::move(sensor)),
+  simserver::SimServer server(c, scenario, simserver::make_sim_plant(scenario), std::move(sim_sensor), std::move(sim_robot));
+  RuntimeLoop loop(c, simserver::runtime_params(scenario, c.controller), make_sensor_link(c.sensor, std::move(sensor)),
                    make_robot_link(c.robot, scenario.x_start(), std::move(robot)));
   TraceWriter writer((dir / "trace.csv").string());
   loop.set_writer(&writer);

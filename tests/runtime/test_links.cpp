@@ -12,8 +12,9 @@
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 
@@ -170,7 +171,7 @@ TEST(Gravity, CompensatedAtTheReportedOrientation) {
   test::TempDir dir("gf-links-");
   GravityIdentification calibration;
   calibration.params = GravityParams::paper();
-  test::write_bytes(dir.path() / "calib.yaml", sim::calibration_yaml(calibration));
+  test::write_bytes(dir.path() / "calib.yaml", io::calibration_yaml(calibration));
   RuntimeConfig c = test::cycle_config();
   c.calibration = (dir.path() / "calib.yaml").string();
   const Eigen::Quaterniond q(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()) *

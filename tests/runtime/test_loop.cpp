@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "support/runtime_rig.hpp"

@@ -12,9 +12,10 @@
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
+#include "grindforce/simserver/sim_server.hpp"
 #include "grindforce/sim/panda_arm.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "support/test_support.hpp"
 
@@ -47,7 +48,7 @@ RunTrace read_trace(const std::filesystem::path& path) {
 struct System {
   RuntimeConfig config;
   sim::Scenario scenario;
-  std::unique_ptr<SimServer> server;
+  std::unique_ptr<simserver::SimServer> server;
   std::unique_ptr<RuntimeLoop> loop;
   test::TempDir dir{"gf-system-"};
 
@@ -67,11 +68,11 @@ struct System {
     config.robot.local = {"127.0.0.1", robot.local_port()};
     config.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
     config.robot.remote = {"127.0.0.1", sim_robot.local_port()};
-    server = std::make_unique<SimServer>(config, scenario, make_sim_plant(scenario, config.server.calibration_out), std::move(sim_sensor),
+    server = std::make_unique<simserver::SimServer>(config, scenario, simserver::make_sim_plant(scenario, config.server.calibration_out), std::move(sim_sensor),
                                          std::move(sim_robot));
     std::unique_ptr<PoseReference> pose;
-    if (config.robot.command == CommandMode::pose) pose = make_pose_reference(scenario);
-    loop = std::make_unique<RuntimeLoop>(config, scenario, make_sensor_link(config.sensor, std::move(sensor)),
+    if (config.robot.command == CommandMode::pose) pose = simserver::make_pose_reference(scenario);
+    loop = std::make_unique<RuntimeLoop>(config, simserver::runtime_params(scenario, config.controller), make_sensor_link(config.sensor, std::move(sensor)),
                                          make_robot_link(config.robot, scenario.x_start(), std::move(robot)),
                                          std::move(pose));
   }
@@ -174,23 +175,23 @@ TEST(System, AtiRdtAndKukaRsiReachDesiredForce) {
   EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.1) << stats_text(s);
   EXPECT_NEAR(static_cast<double>(s.robot_packets.received), 750.0, 30.0);
   EXPECT_EQ(s.sensor_packets.malformed + s.robot_packets.malformed, 0u);
-  EXPECT_LE(sys.server->rsi_late(), 2u);  // at start-up at most: the run answered every message
-  EXPECT_FALSE(sys.server->rsi_stopped());
+  EXPECT_LE(sys.server->robot_late(), 2u);  // at start-up at most: the run answered every message
+  EXPECT_FALSE(sys.server->robot_stopped());
   const RunTrace run = sys.trace();
   ASSERT_EQ(run.f_measured.size(), 3000u);
   EXPECT_TRUE(std::isnan(run.f_contact.back()));  // RSI does not report the contact force
   // the controller gone, the robot counts its messages late and stops after 10 in a row: within
   // 11 of its 4 ms ticks (fewer when its last messages went unanswered already), not before one
-  const std::uint64_t late = sys.server->rsi_late();
+  const std::uint64_t late = sys.server->robot_late();
   int cycles = 0;
-  while (!sys.server->rsi_stopped() && cycles < 100) {
+  while (!sys.server->robot_stopped() && cycles < 100) {
     sys.server->cycle(monotonic_ns());
     ++cycles;
   }
-  EXPECT_TRUE(sys.server->rsi_stopped());
+  EXPECT_TRUE(sys.server->robot_stopped());
   EXPECT_LE(cycles, 44);  // the first tick within 4 cycles, then 10 more
-  EXPECT_GE(sys.server->rsi_late() - late, 1u);
-  EXPECT_LE(sys.server->rsi_late() - late, 10u);
+  EXPECT_GE(sys.server->robot_late() - late, 1u);
+  EXPECT_LE(sys.server->robot_late() - late, 10u);
   // stopped, it sends no more and applies no answer
   const std::uint64_t applied = sys.server->commands();
   for (int k = 0; k < 20; ++k) sys.server->cycle(monotonic_ns());
@@ -208,7 +209,7 @@ TEST(System, GravityCompensationInTheLoop) {
   test::TempDir dir("gf-system-calib-");
   RandomEngine rng(3);
   const auto poses = synthesize_poses(GravityParams::paper(), suggest_poses(10, 60.0), 0.05, 0.002, rng);
-  test::write_bytes(dir.path() / "calib.yaml", sim::calibration_yaml(identify_gravity(poses)));
+  test::write_bytes(dir.path() / "calib.yaml", io::calibration_yaml(identify_gravity(poses)));
   const auto last_second_error = [&](const std::string& calibration) {
     RuntimeConfig c;
     c.duration = 4.0;

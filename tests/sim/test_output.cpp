@@ -17,7 +17,10 @@
 #include <string_view>
 #include <vector>
 
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 #include "support/test_support.hpp"
 
 namespace {
@@ -26,7 +29,7 @@ namespace fs = std::filesystem;
 using grindforce::StepMetrics;
 using grindforce::sim::ComparisonRow;
 using grindforce::sim::ControllerSpec;
-using grindforce::sim::OutputBatch;
+using grindforce::io::OutputBatch;
 using grindforce::sim::Scenario;
 using grindforce::sim::Trace;
 using grindforce::test::cells_of;
@@ -395,7 +398,7 @@ TEST(OutputCompareScenario, RowsPerControllerAndStep) {
 TEST(OutputBatchFiles, CommitWritesEveryFile) {
   const TempDir dir;
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(dir.path() / "trace.csv", "t\n0\n");
     batch.add(dir.path() / "metrics.json", "{}\n");
     EXPECT_FALSE(fs::exists(dir.path() / "trace.csv"));
@@ -411,7 +414,7 @@ TEST(OutputBatchFiles, CommitWritesEveryFile) {
 TEST(OutputBatchFiles, CommitReplacesAnExistingFile) {
   const TempDir dir;
   std::ofstream(dir.path() / "compare.csv", std::ios::binary) << "an older and much longer content\n";
-  OutputBatch batch;
+  grindforce::io::OutputBatch batch;
   batch.add(dir.path() / "compare.csv", std::string("new\0bytes", 9));
   EXPECT_EQ(read_bytes(dir.path() / "compare.csv"), "an older and much longer content\n");
   batch.commit();
@@ -423,7 +426,7 @@ TEST(OutputBatchFiles, CommitReplacesAnExistingFile) {
 TEST(OutputBatchFiles, UncommittedBatchLeavesNothing) {
   const TempDir dir;
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(dir.path() / "trace.csv", "t\n0\n");
     batch.add(dir.path() / "metrics.json", "{}\n");
     EXPECT_FALSE(entries_of(dir.path()).empty());
@@ -436,7 +439,7 @@ TEST(OutputBatchFiles, AddIntoMissingDirectoryThrows) {
   const TempDir dir;
   const fs::path target = dir.path() / "no-such-dir" / "trace.csv";
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     try {
       batch.add(target, "t\n");
       ADD_FAILURE() << "add() into a missing directory did not throw";
@@ -453,7 +456,7 @@ TEST(OutputBatchFiles, AddIntoMissingDirectoryThrows) {
 TEST(OutputBatchFiles, FailureAfterAGoodAddLeavesNothing) {
   const TempDir dir;
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(dir.path() / "compare.csv", "a,b\n");
     EXPECT_THROW(batch.add(dir.path() / "missing" / "compare.md", "# x\n"), std::runtime_error);
   }
@@ -465,7 +468,7 @@ TEST(OutputBatchFiles, DirectoryTargetIsRefusedBeforeAnyRename) {
   const TempDir dir;
   fs::create_directories(dir.path() / "b.md" / "inside");
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(dir.path() / "a.csv", "a\n");
     batch.add(dir.path() / "b.md", "# b\n");
     EXPECT_THROW(batch.commit(), std::runtime_error);
@@ -478,7 +481,7 @@ TEST(OutputBatchFiles, DirectoryTargetIsRefusedBeforeAnyRename) {
 TEST(OutputBatchFiles, SameTargetTwiceIsRefused) {
   const TempDir dir;
   {
-    OutputBatch batch;
+    grindforce::io::OutputBatch batch;
     batch.add(dir.path() / "a.csv", "1\n");
     EXPECT_THROW(batch.add(dir.path() / "a.csv", "2\n"), std::runtime_error);
   }

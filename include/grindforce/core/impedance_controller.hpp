@@ -1,6 +1,6 @@
 #pragma once
 //! \file impedance_controller.hpp
-//! \brief The CIC / AVIC / DPAVIC controller: one step function for all three laws.
+//! \brief The impedance controller: one step function for every law of impedance_law.hpp.
 //!
 //! Per sample k (spec, "DPAVIC"), with eps = f_r - f_m (pressing-positive):
 //! ```
@@ -10,7 +10,8 @@
 //! ddx(k)   = [u(k) - b*dx'(k-1) - b*Gamma(k) - k*dx(k-1)]/m
 //! dx'(k)   = dx'(k-1) + ts*ddx(k);   dx(k) = dx(k-1) + ts*dx'(k)
 //! ```
-//! The command to the position controller is x_c(k) = x_r(k) + dx(k).
+//! The command to the position controller is x_c(k) = x_r(k) + dx(k). The admittance law adds the
+//! feed-forward c_ff f_r(k) to dx(k) (the impedance integrates dx(k) - c_ff f_r(k), its own part).
 
 #include <cstdint>
 
@@ -23,6 +24,7 @@ namespace grindforce {
 //! Mutable state of an impedance controller; every value is that of the last valid sample.
 struct ImpedanceState {
   double dx{0.0};           //!< compensation displacement delta x(k), pressing-positive [m]
+  double feedforward{0.0};  //!< its feed-forward part c_ff f_r(k) (admittance; else 0) [m]
   double dx_rate{0.0};      //!< its rate delta xdot(k) [m/s]
   double dx_accel{0.0};     //!< its acceleration delta xddot(k) [m/s^2]
   double gamma{0.0};        //!< adaptation state Gamma(k) [m/s]
@@ -35,7 +37,7 @@ struct ImpedanceState {
   Status last_status{Status::ok};  //!< status of the last step
 };
 
-//! An impedance force controller (CIC, AVIC or DPAVIC by its parameters).
+//! An impedance force controller (CIC, AVIC, DPAVIC or admittance by its parameters).
 //!
 //! configure() validates and may throw; step() is real-time safe: no heap allocation, no
 //! exceptions, no I/O, no locks. On a faulty sample step() returns a non-ok status and leaves the
@@ -62,8 +64,8 @@ class ImpedanceController {
 
  private:
   ImpedanceParams params_{};
-  // gains implied by the law (CIC: kp = 1, kd = ki = sigma = 0; AVIC: kp = 1, kd = ki = 0)
-  double kp_{1.0}, kd_{0.0}, ki_{0.0}, sigma_{0.0};
+  // gains implied by the law (law_gains)
+  LawGains gains_{};
   // 1/ts, 1/m and sigma/b, precomputed at configure
   double inv_ts_{1000.0}, inv_m_{1.0}, sigma_over_b_{0.0};
   TrackingDifferentiator ntd_{};

@@ -1,23 +1,23 @@
 #pragma once
 //! \file impedance_params.hpp
-//! \brief Parameters of the position-based impedance laws CIC, AVIC and DPAVIC.
+//! \brief Parameters of the position-based impedance laws (impedance_law.hpp).
 //!
-//! One discrete law covers all three (shared/spec/control-law.md): DPAVIC as written, AVIC with
-//! kp = 1, kd = 0, ki = 0, and CIC additionally with sigma = 0 (so Gamma stays 0). The `law` field
-//! fixes those gains; the fields a law does not use are ignored and not validated.
+//! One discrete law covers them all (shared/spec/control-law.md): DPAVIC as written, AVIC with
+//! kp = 1, kd = 0, ki = 0, CIC additionally with sigma = 0 (so Gamma stays 0), and admittance as CIC
+//! plus the feed-forward displacement c_ff f_r. The `law` field fixes those gains (law_gains()); the
+//! fields a law does not read (kImpedanceParameters, law_reads()) are ignored and not validated.
+//!
+//! The struct is an aggregate, so C++20 designated initializers name what they set:
+//! `ImpedanceParams{.law = ImpedanceLaw::cic, .m = 1.0, .b = 10.0, .use_ntd = false}`.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string_view>
 
-namespace grindforce {
+#include "grindforce/core/impedance_law.hpp"
 
-//! Which of the paper's impedance laws a controller runs.
-enum class ImpedanceLaw : std::uint8_t {
-  cic,     //!< conventional impedance control (Eq. 5-11): fixed m, b, k
-  avic,    //!< adaptive variable impedance (Eq. 12-17): damping adapted by the force error
-  dpavic,  //!< dual PID adaptive variable impedance (Eq. 18-20): PD drive, PID damping update
-};
+namespace grindforce {
 
 //! How the adapted damping enters the impedance equation.
 enum class DampingAdaptation : std::uint8_t {
@@ -32,16 +32,6 @@ enum class DampingAdaptation : std::uint8_t {
   literal_lambda,
 };
 
-//! Short lowercase name of a law ("cic", "avic", "dpavic").
-constexpr std::string_view to_string(ImpedanceLaw law) noexcept {
-  switch (law) {
-    case ImpedanceLaw::cic: return "cic";
-    case ImpedanceLaw::avic: return "avic";
-    case ImpedanceLaw::dpavic: return "dpavic";
-  }
-  return "unknown";
-}
-
 //! Parameters of an impedance controller. Plain values with defaults, checked once by validate().
 struct ImpedanceParams {
   ImpedanceLaw law{ImpedanceLaw::dpavic};  //!< which law runs
@@ -55,7 +45,11 @@ struct ImpedanceParams {
   bool use_ntd{true};   //!< smooth the desired force through the tracking differentiator
   double r{100.0};      //!< NTD acceleration bound [N/s^2]; > 0 (when use_ntd)
   double h{0.01};       //!< NTD filter factor [s]; >= ts (when use_ntd)
-  double ts{0.001};     //!< sample time [s]; > 0
+  //! admittance: feed-forward compliance c_ff, the estimated 1/k_e of the contact [m/N]; >= 0
+  double feedforward_compliance{0.0};
+  //! sample time [s]; > 0. The one sample time of the law: the stability analysis of these
+  //! parameters runs at it too.
+  double ts{0.001};
   double lambda{0.1};   //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]; > 0
   DampingAdaptation adaptation{DampingAdaptation::product};  //!< product (default) or the literal form
   //! Anti-windup bound on |Gamma| [m/s]; infinity (the default) means off.
@@ -79,6 +73,55 @@ struct ImpedanceParams {
   //! DPAVIC with the given impedance, gains and NTD.
   static ImpedanceParams dpavic(double m, double b, double k, double sigma, double kp, double kd,
                                 double ki, double r, double h);
+  //! Admittance with feed-forward compliance c_ff [m/N], with the NTD (r, h) on the reference.
+  static ImpedanceParams admittance(double m, double b, double k, double compliance, double r, double h);
 };
+
+//! The gains a law implies: what the step and the stability analysis actually run on.
+struct LawGains {
+  double kp{1.0};           //!< proportional gain on the force error [-]
+  double kd{0.0};           //!< derivative gain [s]
+  double ki{0.0};           //!< integral gain of the damping update [1/s]
+  double sigma{0.0};        //!< damping update rate [-]; 0: Gamma stays 0
+  double feedforward{0.0};  //!< feed-forward compliance c_ff [m/N]; 0: none
+};
+
+//! The gains of `p.law` from `p` (CIC: kp = 1, the rest 0; AVIC: kp = 1 and sigma; DPAVIC: all
+//! but the feed-forward; admittance: kp = 1 and c_ff).
+constexpr LawGains law_gains(const ImpedanceParams& p) noexcept {
+  const LawTraits& t = law_traits(p.law);
+  LawGains g;
+  if (t.pid) g.kp = p.kp, g.kd = p.kd, g.ki = p.ki;
+  if (t.adaptive) g.sigma = p.sigma;
+  if (t.feedforward) g.feedforward = p.feedforward_compliance;
+  return g;
+}
+
+//! One numeric field of ImpedanceParams as a scenario names it (`controllers.<name>.<key>`).
+struct LawParameter {
+  std::string_view key;              //!< the YAML key, which is the field's name
+  double ImpedanceParams::*field;    //!< the field
+  LawParameterGroup group;           //!< read by the laws that read this group
+  bool required;                     //!< a scenario must give it when the group is read
+};
+
+//! Every numeric field a scenario sets, in the order a scenario lists them.
+inline constexpr std::array<LawParameter, 15> kImpedanceParameters{{
+    {"m", &ImpedanceParams::m, LawParameterGroup::impedance, true},
+    {"b", &ImpedanceParams::b, LawParameterGroup::impedance, true},
+    {"k", &ImpedanceParams::k, LawParameterGroup::impedance, false},
+    {"sigma", &ImpedanceParams::sigma, LawParameterGroup::adaptation, true},
+    {"gamma_limit", &ImpedanceParams::gamma_limit, LawParameterGroup::adaptation, false},
+    {"kp", &ImpedanceParams::kp, LawParameterGroup::pid, true},
+    {"kd", &ImpedanceParams::kd, LawParameterGroup::pid, true},
+    {"ki", &ImpedanceParams::ki, LawParameterGroup::pid, true},
+    {"integral_limit", &ImpedanceParams::integral_limit, LawParameterGroup::pid, false},
+    {"feedforward_compliance", &ImpedanceParams::feedforward_compliance, LawParameterGroup::feedforward, true},
+    {"r", &ImpedanceParams::r, LawParameterGroup::ntd, true},
+    {"h", &ImpedanceParams::h, LawParameterGroup::ntd, true},
+    {"lambda", &ImpedanceParams::lambda, LawParameterGroup::common, false},
+    {"force_limit", &ImpedanceParams::force_limit, LawParameterGroup::common, false},
+    {"displacement_limit", &ImpedanceParams::displacement_limit, LawParameterGroup::common, false},
+}};
 
 }  // namespace grindforce

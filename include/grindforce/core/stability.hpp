@@ -27,8 +27,8 @@
 namespace grindforce {
 
 //! The loop around the controller, as the stability analysis sees it (`plant.*`, `sensor.*`).
+//! It has no sample time of its own: the loop runs at the law's, ImpedanceParams::ts.
 struct LoopModel {
-  double ts{0.001};            //!< sample time [s]; > 0
   double stiffness{2000.0};    //!< contact stiffness k_e [N/m]; > 0
   double damping{0.0};         //!< contact damping c_e [N*s/m]; >= 0
   bool robot_second_order{false};     //!< robot: ideal (false) or second-order lag (true)
@@ -68,7 +68,7 @@ struct StabilityVerdict {
   std::array<std::complex<double>, LoopModel::kMaxStates> poles{};
 };
 
-//! The exact verdict. Real-time safe (fixed-size storage, no allocation, no exceptions), but it
+//! The exact verdict, at the law's sample time `params.ts` (the one sample time). Real-time safe (fixed-size storage, no allocation, no exceptions), but it
 //! needs about 100 KB of stack for its fixed-size eigen-solver: give a real-time thread that runs it
 //! at least 256 KB. The inputs must have been validated. A loop larger than kMaxStates gives
 //! spectral_radius = NaN.

@@ -22,6 +22,8 @@ struct TrackingDifferentiatorParams {
   void validate() const;
 };
 
+//! The NTD's own helper functions, out of the top namespace.
+namespace ntd {
 //! sign(x) with sign(0) = 0, as Han's fhan uses it (branch-free).
 constexpr double sign(double x) noexcept {
   return static_cast<double>(static_cast<int>(x > 0.0) - static_cast<int>(x < 0.0));
@@ -29,10 +31,13 @@ constexpr double sign(double x) noexcept {
 
 //! fsg(x, d) = (sign(x + d) - sign(x - d)) / 2: 1 strictly inside |x| < d, 1/2 on the edge, else 0.
 constexpr double fsg(double x, double d) noexcept { return 0.5 * (sign(x + d) - sign(x - d)); }
+}  // namespace ntd
 
 namespace detail {
 //! fhan with d = r*h^2 precomputed; the per-sample form.
 inline double fhan(double x1, double x2, double r, double h, double d) noexcept {
+  using ntd::fsg;
+  using ntd::sign;
   // the predicted error one step ahead
   const double a0 = h * x2;
   const double y = x1 + a0;

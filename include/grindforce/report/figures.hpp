@@ -38,7 +38,7 @@ std::vector<std::filesystem::path> plot_runs(const FigureRequest& request);
 
 //! The paper's Figure 8 for a calibration: the raw and the compensated force and torque per pose,
 //! from a CSV with columns pose, fx, fy, fz, mx, my, mz (raw), then the same six compensated
-//! (sim::calibration_wrench_csv). Writes calibration-wrench.png and .svg (1400x900) in `out_dir`.
+//! (io::calibration_wrench_csv). Writes calibration-wrench.png and .svg (1400x900) in `out_dir`.
 std::vector<std::filesystem::path> plot_calibration(const std::filesystem::path& csv,
                                                     const std::filesystem::path& out_dir, const std::string& title);
 

@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::report {

@@ -9,10 +9,12 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "grindforce/core/safety_supervisor.hpp"
+#include "grindforce/runtime/runtime_params.hpp"
 #include "grindforce/runtime/udp.hpp"
 
 namespace grindforce::runtime {
@@ -74,6 +76,9 @@ struct SimServerConfig {
 struct RuntimeConfig {
   std::string scenario{"paper-6.1-flat"};  //!< built-in scenario or YAML file: f_d, plant, ts
   std::string controller{"dpavic"};        //!< the scenario's controller to run
+  //! `control.*`: the law, force and start given in the config itself; when set, `run` reads no
+  //! scenario (a real cell); `sim-server` still plays `scenario`'s plant
+  std::optional<RuntimeParams> control{};
   double duration{2.0};                    //!< how long `run` controls [s]; > 0
   SensorLinkConfig sensor{};               //!< the force sensor
   RobotLinkConfig robot{};                 //!< the robot

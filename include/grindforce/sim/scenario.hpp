@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grindforce/core/force_profile.hpp"
 #include "grindforce/core/impedance_params.hpp"
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/sim/environment.hpp"
@@ -21,16 +22,6 @@
 #include "grindforce/sim/robot_model.hpp"
 
 namespace grindforce::sim {
-
-//! The desired force over time: `desired` from t = 0, then optionally `step_value` from `step_time`.
-struct ForceProfile {
-  double desired{5.0};  //!< desired force from t = 0 [N], pressing-positive
-  double step_time{std::numeric_limits<double>::infinity()};  //!< time of a second step [s]; inf = none
-  double step_value{0.0};  //!< desired force after step_time [N]
-
-  //! The desired force at time t [N].
-  double at(double t) const noexcept { return t < step_time ? desired : step_value; }
-};
 
 //! Which plant a scenario runs on.
 enum class PlantModel : std::uint8_t {

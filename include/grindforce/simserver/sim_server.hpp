@@ -18,7 +18,8 @@
 //! simulation's: the wrench of sample k is measured at the position the commands up to sample k-1
 //! produced, so a run reproduces the offline trace up to the delays the network adds.
 //!
-//! KUKA RSI as simulated: the robot sends `<Rob>` every `sim_server.rsi_cycle_ms` with IPOC (ms)
+//! The protocols are the peers of runtime/protocols.hpp's list (hardware_peer.hpp); the server
+//! itself knows none of them. KUKA RSI as simulated: the robot sends `<Rob>` every `sim_server.rsi_cycle_ms` with IPOC (ms)
 //! and `RIst` (the plant's TCP position in mm and the sensor's orientation as A B C; the 1-D plant's
 //! nominal geometry starts at (400, 0, 200) mm and presses along -z of the base); an answer
 //! echoing that IPOC before the next message is on time and its correction is applied, a missing
@@ -32,27 +33,18 @@
 #include <memory>
 
 #include "grindforce/runtime/config.hpp"
+#include "grindforce/runtime/hardware_peer.hpp"
 #include "grindforce/runtime/udp.hpp"
 #include "grindforce/sim/scenario.hpp"
 
-namespace grindforce::runtime {
+namespace grindforce::simserver {
 
-//! What the simulated hardware measures after a sample.
-struct PlantSample {
-  std::array<double, 6> wrench{};  //!< the sensor's raw reading in {S}: fx fy fz [N], tx ty tz [N*m]
-  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
-  Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< {S} in the base frame
-  double x_measured{0.0};  //!< position along the force axis, pressing-positive, 0 on the surface path [m]
-  double f_contact{0.0};   //!< the true contact force [N]
-};
+using runtime::RuntimeConfig;
+using runtime::UdpSocket;
 
-//! What the controller last commanded.
-struct PlantCommand {
-  double x_command{0.0};  //!< position along the force axis [m]
-  bool pose{false};       //!< the pose below was commanded
-  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position [m]
-  Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< TCP orientation
-};
+
+using runtime::PlantCommand;
+using runtime::PlantSample;
 
 //! A simulated plant stepped one control sample at a time; step() is real-time safe.
 class SimPlant {
@@ -89,55 +81,29 @@ class SimServer {
   //! Commands applied.
   std::uint64_t commands() const noexcept { return commands_; }
   //! Datagrams dropped: from other sources, or malformed.
-  std::uint64_t dropped() const noexcept { return dropped_; }
-  //! kuka-rsi: answers that came late (or never), and whether the robot stopped for them.
-  std::uint64_t rsi_late() const noexcept { return rsi_late_; }
-  //! kuka-rsi: the robot stopped after `rsi_timeout_count` late answers in a row.
-  bool rsi_stopped() const noexcept { return rsi_stopped_; }
+  std::uint64_t dropped() const noexcept { return sensor_->dropped() + robot_->dropped(); }
+  //! Answers that came late (or never), for a robot that speaks first (kuka-rsi); else 0.
+  std::uint64_t robot_late() const noexcept { return robot_->late(); }
+  //! The robot stopped after `rsi_timeout_count` late answers in a row (kuka-rsi).
+  bool robot_stopped() const noexcept { return robot_->stopped(); }
   //! The port the sensor listens on.
-  std::uint16_t sensor_port() const noexcept { return sensor_socket_.local_port(); }
+  std::uint16_t sensor_port() const noexcept { return sensor_->port(); }
   //! The port the robot listens on.
-  std::uint16_t robot_port() const noexcept { return robot_socket_.local_port(); }
+  std::uint16_t robot_port() const noexcept { return robot_->port(); }
 
  private:
-  // takes the controller's sensor requests (ati-rdt) and publishes the wrench
-  void serve_sensor() noexcept;
-  // takes the controller's commands (answering grindforce ones with the state)
-  void take_commands(std::int64_t now_ns) noexcept;
-  // kuka-rsi: the robot's message of this RSI cycle, and the lateness bookkeeping
-  void rsi_cycle() noexcept;
-  // grindforce: the state record answering command `sequence` sent at `timestamp_ns`
-  void send_state(std::uint32_t sequence, std::uint64_t timestamp_ns) noexcept;
-
   RuntimeConfig config_;
   double ts_{0.001};
   std::unique_ptr<SimPlant> plant_;
-  UdpSocket sensor_socket_;
-  UdpSocket robot_socket_;
-  sockaddr_in sensor_peer_{};
-  sockaddr_in robot_peer_{};
+  std::unique_ptr<runtime::SensorPeer> sensor_;
+  std::unique_ptr<runtime::RobotPeer> robot_;
   PlantSample sample_{};
   PlantCommand command_{};
   std::uint64_t k_{0};
   bool started_{false};
-  std::uint32_t wrench_sequence_{0};
-  std::uint32_t state_sequence_{0};
-  std::uint64_t commands_{0};
-  std::uint64_t dropped_{0};
   bool have_command_{false};
-  std::uint32_t last_command_sequence_{0};
+  std::uint64_t commands_{0};
   std::int64_t last_command_ns_{0};
-  // ati-rdt
-  bool rdt_streaming_{false};
-  std::uint32_t rdt_remaining_{0};  // records left to send; 0 while streaming: forever
-  std::array<double, 6> rdt_bias_{};
-  // kuka-rsi
-  int rsi_period_cycles_{4};
-  std::uint64_t rsi_ipoc_{0};
-  bool rsi_waiting_{false};
-  int rsi_late_in_row_{0};
-  std::uint64_t rsi_late_{0};
-  bool rsi_stopped_{false};
 };
 
-}  // namespace grindforce::runtime
+}  // namespace grindforce::simserver

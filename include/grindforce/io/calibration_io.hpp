@@ -1,6 +1,7 @@
 #pragma once
-//! \file pose_io.hpp
-//! \brief Calibration files: pose CSV in and out, the calibration YAML out and back in.
+//! \file calibration_io.hpp
+//! \brief Calibration files: pose CSV in and out, the calibration YAML out and back in (the files
+//! the GravityCompensator is configured from; used by `calibrate`, the simulator and the runtime).
 //!
 //! Pose CSV: the header `qw,qx,qy,qz,fx,fy,fz,mx,my,mz`, then one pose per row: the sensor's
 //! orientation in {B} as a unit quaternion, then the raw wrench in {S} [N, N*m]. Reading is strict:
@@ -14,7 +15,7 @@
 
 #include "grindforce/core/gravity_identification.hpp"
 
-namespace grindforce::sim {
+namespace grindforce::io {
 
 //! The exact header line of a pose CSV (without the newline).
 inline constexpr std::string_view kPoseCsvHeader = "qw,qx,qy,qz,fx,fy,fz,mx,my,mz";
@@ -52,4 +53,4 @@ std::string calibration_yaml(const GravityIdentification& calibration);
 //! the key on a missing, unknown or malformed key, or a parameter out of range.
 GravityParams parse_calibration_yaml(std::string_view text, std::string_view source);
 
-}  // namespace grindforce::sim
+}  // namespace grindforce::io

@@ -1,16 +1,15 @@
-// the Panda arm behind the sim-server, and the scenario's path as poses for `robot.command: pose`
+// the Panda arm behind the sim-server
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 
-#include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/sim_server.hpp"
+#include "grindforce/simserver/sim_server.hpp"
 #include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/output.hpp"
+#include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/panda_plant.hpp"
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 
-namespace grindforce::runtime {
+namespace grindforce::simserver {
 
 std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out);
 
@@ -31,8 +30,8 @@ class PandaSimPlant final : public SimPlant {
       const GravityIdentification calibration = plant_.calibrate(scenario.sensor.gravity.calibration_seed);
       const std::filesystem::path parent = std::filesystem::path(calibration_out).parent_path();
       if (!parent.empty()) std::filesystem::create_directories(parent);
-      sim::OutputBatch batch;
-      batch.add(calibration_out, sim::calibration_yaml(calibration));
+      io::OutputBatch batch;
+      batch.add(calibration_out, io::calibration_yaml(calibration));
       batch.commit();
     }
     plant_.reset();
@@ -70,19 +69,6 @@ class PandaSimPlant final : public SimPlant {
   sim::PandaPlantSample last_{};
 };
 
-// the arm's path: PandaPlant::command_pose, on a plant built for it alone
-class PandaPathReference final : public PoseReference {
- public:
-  // builds the arm (MuJoCo) only to know the path and the start orientation
-  explicit PandaPathReference(const sim::Scenario& scenario) : plant_(scenario) {}
-  void pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& q) const noexcept override {
-    plant_.command_pose(t, x_command, p, q);
-  }
-
- private:
-  sim::PandaPlant plant_;
-};
-
 }  // namespace
 
 std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out) {
@@ -91,13 +77,4 @@ std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, co
   return std::make_unique<PandaSimPlant>(scenario, calibration_out);
 }
 
-std::unique_ptr<PoseReference> make_pose_reference(const sim::Scenario& scenario) {
-  if (scenario.plant.model != sim::PlantModel::panda)
-    throw std::invalid_argument(scenario.name + ": robot.command: pose needs an arm scenario (plant.model: panda); "
-                                "the 1-D plant has no pose");
-  if (!sim::panda_available())
-    throw std::invalid_argument(scenario.name + ": robot.command: pose needs grindforce built with MuJoCo");
-  return std::make_unique<PandaPathReference>(scenario);
-}
-
-}  // namespace grindforce::runtime
+}  // namespace grindforce::simserver

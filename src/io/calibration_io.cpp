@@ -1,4 +1,4 @@
-#include "grindforce/sim/pose_io.hpp"
+#include "grindforce/io/calibration_io.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -10,7 +10,7 @@
 #include <set>
 #include <stdexcept>
 
-namespace grindforce::sim {
+namespace grindforce::io {
 namespace {
 
 constexpr std::array<std::string_view, 10> kColumns = {"qw", "qx", "qy", "qz", "fx", "fy", "fz", "mx", "my", "mz"};
@@ -219,4 +219,4 @@ std::string calibration_wrench_csv(std::span<const GravityPose> poses, const Gra
   return out;
 }
 
-}  // namespace grindforce::sim
+}  // namespace grindforce::io

@@ -1,0 +1,47 @@
+#pragma once
+//! \file comparison.hpp
+//! \brief A comparison of a scenario's controllers: each run's metrics.json, the rows of compare.csv
+//! and compare.md, and the runner that produces them.
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "grindforce/core/metrics.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/simulation.hpp"
+
+namespace grindforce::sim {
+
+//! The metrics of one run as a JSON object: scenario, controller, law, the first step's
+//! overshoot_pct, settling_time_s (null if never settled), max_abs_error_N, rms_error_N,
+//! mean_error_N, faults, and a `steps` array with the metrics of every step.
+std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
+                         const std::vector<StepMetrics>& steps, std::size_t faults);
+
+//! One row of a comparison: one controller on one step of one scenario.
+struct ComparisonRow {
+  std::string scenario;    //!< scenario name
+  std::string controller;  //!< controller name; "name@Ts" for a later step at T seconds
+  StepMetrics metrics{};   //!< what we measured
+  std::size_t faults{0};   //!< faulty control samples in the run
+  std::optional<double> paper_overshoot_pct;  //!< what the paper reports [%], if it does
+  std::optional<double> paper_error_N;        //!< what the paper reports [N], if it does
+};
+
+//! Called after each controller's run of a comparison, with its trace and step metrics.
+using RunObserver = std::function<void(const ControllerSpec&, const Trace&, const std::vector<StepMetrics>&)>;
+
+//! Runs every controller of a scenario and returns one row per controller and step; `on_run`, if
+//! given, sees each run as it finishes.
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run = {});
+
+//! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
+//! rms_error_N,paper_overshoot_pct,paper_error_N`, then the rows; empty cells where there is nothing.
+std::string comparison_csv(const std::vector<ComparisonRow>& rows);
+
+//! One Markdown table per scenario (in the order of the rows), ours beside the paper's figures.
+std::string comparison_markdown(const std::vector<ComparisonRow>& rows);
+
+}  // namespace grindforce::sim

@@ -1,0 +1,110 @@
+#include "grindforce/sim/comparison.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+
+#include "grindforce/io/json.hpp"
+
+namespace grindforce::sim {
+
+namespace {
+
+std::string step_json(const StepMetrics& m, std::string_view indent) {
+  return fmt::format(
+      "{0}\"step_time_s\": {1},\n{0}\"f_initial_N\": {2},\n{0}\"f_desired_N\": {3},\n"
+      "{0}\"peak_N\": {4},\n{0}\"overshoot_pct\": {5},\n{0}\"settled\": {6},\n"
+      "{0}\"settling_time_s\": {7},\n{0}\"steady_window_start_s\": {8},\n"
+      "{0}\"max_abs_error_N\": {9},\n{0}\"rms_error_N\": {10},\n{0}\"mean_error_N\": {11}",
+      indent, io::json_number(m.step_time), io::json_number(m.f_initial), io::json_number(m.f_desired),
+      io::json_number(m.peak), io::json_number(m.overshoot_pct), m.settled ? "true" : "false",
+      io::json_number(m.settling_time), io::json_number(m.steady_start), io::json_number(m.max_abs_error),
+      io::json_number(m.rms_error), io::json_number(m.mean_error));
+}
+
+// a table cell: fixed decimals, or "-" for nothing
+std::string cell(double v, int decimals) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-";
+}
+std::string cell(const std::optional<double>& v, int decimals) { return v ? cell(*v, decimals) : ""; }
+
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : ""; }
+std::string csv_number(const std::optional<double>& v) { return v ? csv_number(*v) : ""; }
+
+}  // namespace
+
+std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
+                         const std::vector<StepMetrics>& steps, std::size_t faults) {
+  std::string out = "{\n";
+  out += fmt::format("  \"scenario\": {},\n  \"controller\": {},\n  \"law\": {},\n",
+                     io::json_string(scenario.name), io::json_string(controller.name),
+                     io::json_string(to_string(controller.params.law)));
+  const StepMetrics first = steps.empty() ? StepMetrics{} : steps.front();
+  out += fmt::format(
+      "  \"overshoot_pct\": {},\n  \"settling_time_s\": {},\n  \"max_abs_error_N\": {},\n"
+      "  \"rms_error_N\": {},\n  \"mean_error_N\": {},\n  \"band_N\": {},\n  \"faults\": {},\n",
+      io::json_number(first.overshoot_pct), io::json_number(first.settling_time), io::json_number(first.max_abs_error),
+      io::json_number(first.rms_error), io::json_number(first.mean_error), io::json_number(scenario.metrics.band), faults);
+  out += "  \"steps\": [";
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    out += fmt::format("{}\n    {{\n{}\n    }}", i == 0 ? "" : ",", step_json(steps[i], "      "));
+  out += "\n  ]\n}\n";
+  return out;
+}
+
+std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run) {
+  std::vector<ComparisonRow> rows;
+  Trace trace;
+  for (const auto& c : scenario.controllers) {
+    Simulation sim(scenario, c);
+    sim.run(trace);
+    const auto steps = evaluate(scenario, trace);
+    if (on_run) on_run(c, trace, steps);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      ComparisonRow row;
+      row.scenario = scenario.name;
+      row.controller = i == 0 ? c.name : fmt::format("{}@{}s", c.name, steps[i].step_time);
+      row.metrics = steps[i];
+      row.faults = trace.faults;
+      if (i < c.paper.overshoot_pct.size()) row.paper_overshoot_pct = c.paper.overshoot_pct[i];
+      if (i < c.paper.error_N.size()) row.paper_error_N = c.paper.error_N[i];
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
+  std::string out =
+      "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,"
+      "paper_overshoot_pct,paper_error_N\n";
+  for (const auto& r : rows)
+    out += fmt::format("{},{},{},{},{},{},{},{}\n", r.scenario, r.controller,
+                       csv_number(r.metrics.overshoot_pct), csv_number(r.metrics.settling_time),
+                       csv_number(r.metrics.max_abs_error), csv_number(r.metrics.rms_error),
+                       csv_number(r.paper_overshoot_pct), csv_number(r.paper_error_N));
+  return out;
+}
+
+std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
+  std::string out;
+  std::string current;
+  for (const auto& r : rows) {
+    // a heading and a table header at each new scenario
+    if (r.scenario != current) {
+      current = r.scenario;
+      out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
+      out += "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |\n";
+      out += "|---|---:|---:|---:|---:|---:|---:|\n";
+    }
+    const std::string settling = r.metrics.settled ? cell(r.metrics.settling_time, 3) : "never";
+    out += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} |\n", r.controller,
+                       r.faults > 0 ? fmt::format(" ({} faults)", r.faults) : "",
+                       cell(r.metrics.overshoot_pct, 2), settling, cell(r.metrics.max_abs_error, 3),
+                       cell(r.metrics.rms_error, 3), cell(r.paper_overshoot_pct, 2), cell(r.paper_error_N, 3));
+  }
+  return out;
+}
+
+}  // namespace grindforce::sim

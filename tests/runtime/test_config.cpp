@@ -1,0 +1,121 @@
+// the runtime's own parameters (`control:`), read without a scenario, and the one list of protocols
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+#include <typeinfo>
+
+#include "grindforce/runtime/config.hpp"
+#include "grindforce/runtime/protocols.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
+#include "support/test_support.hpp"
+
+namespace grindforce::runtime {
+namespace {
+
+using test::has_all;
+
+// paper-6.1-flat's DPAVIC, written in a runtime config
+const std::string kControl = R"(control:
+  law: dpavic
+  m: 1.0
+  b: 5.0
+  sigma: 0.003
+  kp: 0.4
+  kd: 0.1
+  ki: 0.001
+  r: 100.0
+  h: 0.01
+  x_start: -0.002
+  force: {desired: 5.0}
+)";
+
+// the message of the config's refusal
+std::string refusal(const std::string& yaml) {
+  try {
+    parse_runtime_config(yaml, "cell.yaml");
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// a cell's config gives the law itself: exactly what the scenario's controller would give
+TEST(RuntimeControl, ConfigSectionEqualsTheScenariosController) {
+  const RuntimeConfig c = parse_runtime_config(kControl, "cell.yaml");
+  ASSERT_TRUE(c.control.has_value());
+  const RuntimeParams from_scenario = simserver::runtime_params(sim::load_scenario("paper-6.1-flat"), "dpavic");
+  const RuntimeParams& p = *c.control;
+  EXPECT_EQ(p.law.law, from_scenario.law.law);
+  for (const LawParameter& f : kImpedanceParameters)
+    EXPECT_EQ(p.law.*f.field, from_scenario.law.*f.field) << f.key;
+  EXPECT_EQ(p.law.use_ntd, from_scenario.law.use_ntd);
+  EXPECT_EQ(p.law.ts, from_scenario.law.ts);
+  EXPECT_EQ(p.force.desired, from_scenario.force.desired);
+  EXPECT_EQ(p.force.step_time, from_scenario.force.step_time);
+  EXPECT_EQ(p.x_start, from_scenario.x_start);
+}
+
+// no section: the scenario's controller is used, as before
+TEST(RuntimeControl, AbsentSectionLeavesTheScenario) {
+  EXPECT_FALSE(parse_runtime_config("scenario: paper-6.1-flat\n", "cell.yaml").control.has_value());
+}
+
+// what the law needs is required, what it does not read is unknown, values are range-checked
+TEST(RuntimeControl, BadSectionsNameTheKey) {
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "  kp: 0.4\n", "")), {"cell.yaml", "control.kp", "missing"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: pid")),
+                      {"control.law", "'pid' is not one of cic | avic | dpavic | admittance"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: cic")), {"control.sigma", "not a known key"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "sigma: 0.003", "sigma: 3")),
+                      {"cell.yaml", "control.law.sigma = 3", "0 < sigma < 1"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "x_start: -0.002", "x_start: 5")), {"control.x_start = 5"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "{desired: 5.0}", "{desired: 5.0, step: 1}")),
+                      {"control.force.step", "not a known key"}));
+}
+
+// every protocol is one row: its name read back, its link and its peer of the right kind
+TEST(ProtocolList, EveryRowIsItsEnumeratorsAndBuildsItsLinkAndPeer) {
+  RuntimeConfig c;
+  c.sensor.local = {"127.0.0.1", 0};
+  c.robot.local = {"127.0.0.1", 0};
+  for (std::size_t i = 0; i < sensor_protocols().size(); ++i) {
+    const SensorProtocolInfo& p = sensor_protocols()[i];
+    EXPECT_EQ(static_cast<std::size_t>(p.protocol), i);
+    EXPECT_EQ(&sensor_protocol(p.protocol), &p);
+    EXPECT_EQ(sensor_protocol_named(p.name), p.protocol);
+    EXPECT_EQ(to_string(p.protocol), p.name);
+    c.sensor.protocol = p.protocol;
+    const auto link = make_sensor_link(c.sensor);
+    const auto peer = p.make_peer(c, UdpSocket(Endpoint{"127.0.0.1", 0}));
+    const bool rdt = p.protocol == SensorProtocol::ati_rdt;
+    EXPECT_EQ(rdt, dynamic_cast<AtiRdtSensorLink*>(link.get()) != nullptr) << p.name;
+    EXPECT_EQ(rdt, dynamic_cast<AtiRdtSensorPeer*>(peer.get()) != nullptr) << p.name;
+  }
+  for (std::size_t i = 0; i < robot_protocols().size(); ++i) {
+    const RobotProtocolInfo& p = robot_protocols()[i];
+    EXPECT_EQ(static_cast<std::size_t>(p.protocol), i);
+    EXPECT_EQ(&robot_protocol(p.protocol), &p);
+    EXPECT_EQ(robot_protocol_named(p.name), p.protocol);
+    c.robot.protocol = p.protocol;
+    const auto link = make_robot_link(c.robot, -0.002);
+    const auto peer = p.make_peer(c, 0.001, -0.002, UdpSocket(Endpoint{"127.0.0.1", 0}));
+    const bool rsi = p.protocol == RobotProtocol::kuka_rsi;
+    EXPECT_EQ(rsi, dynamic_cast<KukaRsiRobotLink*>(link.get()) != nullptr) << p.name;
+    EXPECT_EQ(rsi, dynamic_cast<KukaRsiRobotPeer*>(peer.get()) != nullptr) << p.name;
+    EXPECT_EQ(p.pose_commands, !rsi);
+  }
+  EXPECT_EQ(sensor_protocol_names(), "grindforce, ati-rdt");
+  EXPECT_EQ(robot_protocol_names(), "grindforce, kuka-rsi");
+}
+
+// an unknown protocol is refused with the list, never taken for the grindforce one
+TEST(ProtocolList, UnknownNamesAreRefusedWithTheList) {
+  EXPECT_TRUE(has_all(refusal("sensor: {protocol: netft}\n"),
+                      {"sensor.protocol", "'netft' is not one of grindforce, ati-rdt"}));
+  EXPECT_TRUE(has_all(refusal("robot: {protocol: rsi}\n"), {"robot.protocol", "'rsi' is not one of grindforce, kuka-rsi"}));
+}
+
+}  // namespace
+}  // namespace grindforce::runtime
