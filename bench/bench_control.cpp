@@ -60,7 +60,7 @@ BENCHMARK(BM_TrackingDifferentiatorUpdate);
 // filter; 12 states), as a tuning loop would call it
 void BM_StabilityVerdict(benchmark::State& state) {
   const auto scenario = grindforce::sim::load_scenario("paper-6.1-flat");
-  const grindforce::LoopModel m = grindforce::sim::loop_model(scenario);
+  const grindforce::LoopPlant m = grindforce::sim::loop_plant(scenario);
   const auto& p = scenario.find_controller("dpavic")->params;
   for (auto _ : state) benchmark::DoNotOptimize(grindforce::analyze_stability(p, m));
 }

@@ -55,7 +55,7 @@ add_custom_command(OUTPUT ${builtin_cpp}
 
 # sim: 1-D plant, the Panda arm, sensor, scenarios, runs, their output
 add_library(grindforce_sim
-  sim/robot_model.cpp
+  sim/position_loop.cpp
   sim/environment.cpp
   sim/thin_wall.cpp
   sim/force_sensor.cpp
@@ -65,7 +65,7 @@ add_library(grindforce_sim
   sim/comparison.cpp
   sim/stability_report.cpp
   sim/sensor_gravity.cpp
-  sim/panda_model.cpp
+  sim/panda_description.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

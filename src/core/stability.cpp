@@ -13,7 +13,7 @@
 namespace grindforce {
 namespace {
 
-constexpr int kMax = LoopModel::kMaxStates;
+constexpr int kMax = LoopPlant::kMaxStates;
 using Row = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMax>;
 using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -29,7 +29,7 @@ struct Layout {
 
 // the discrete loop matrix A with s(k+1) = A s(k), built by propagating each quantity of one
 // sample as a linear form (a row) over the state at its start, in the simulator's order
-int build_loop(const ImpedanceParams& p, const LoopModel& m, Matrix& a) {
+int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   // the gains the law runs on; its feed-forward acts on f_r, outside the loop, and drops out
   const LawTraits& law = law_traits(p.law);
   const LawGains g = law_gains(p);
@@ -165,7 +165,7 @@ void routh(const double* coef, int degree, double* first) {
 
 }  // namespace
 
-void LoopModel::validate() const {
+void LoopPlant::validate() const {
   namespace v = validation;
   v::require_greater("plant.environment.stiffness", stiffness, 0.0);
   v::require_at_least("plant.environment.damping", damping, 0.0);
@@ -180,7 +180,7 @@ void LoopModel::validate() const {
                              robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 10.0);
 }
 
-StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopModel& loop) noexcept {
+StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlant& loop) noexcept {
   StabilityVerdict out;
   Matrix a;
   int n = build_loop(params, loop, a);
@@ -262,12 +262,12 @@ RouthVerdict paper_routh_verdict(const ImpedanceParams& p, double ke) noexcept {
   return out;
 }
 
-std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopModel& loop,
+std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop,
                                                   double lo, double hi, int grid) {
   validation::require_greater("stiffness range low end", lo, 0.0);
   validation::require_greater("stiffness range high end", hi, lo);
   grid = std::max(grid, 2);
-  LoopModel m = loop;
+  LoopPlant m = loop;
   auto stable_at = [&](double ke) {
     m.stiffness = ke;
     return analyze_stability(params, m).stable;
@@ -306,7 +306,7 @@ std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params,
   return best;
 }
 
-std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopModel& loop) {
+std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopPlant& loop) {
   if (!law_traits(params.law).adaptive) return std::nullopt;
   ImpedanceParams p = params;
   auto stable_at = [&](double sigma) {
@@ -329,7 +329,7 @@ std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const 
   return good;
 }
 
-std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopModel& loop) {
+std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopPlant& loop) {
   ImpedanceParams p = params;
   auto stable_at = [&](double b) {
     p.b = b;

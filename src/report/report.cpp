@@ -71,7 +71,7 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
   return {
       {"duration, sample time", fmt::format("{:g} s, {:g} s", s.duration, s.sample_time)},
       {"desired force", desired},
-      {"robot position loop", robot.model == sim::RobotModelKind::ideal
+      {"robot position loop", robot.model == sim::PositionLoopKind::ideal
                                   ? fmt::format("ideal, {} samples of delay", robot.delay_samples)
                                   : fmt::format("second order, {:g} Hz, damping ratio {:g}, {} samples of delay",
                                                 robot.natural_frequency_hz, robot.damping_ratio, robot.delay_samples)},

@@ -366,7 +366,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   s.force.step_value = in.number("force.step_value", s.force.desired);
 
   // the plant model: the 1-D plant, or the Panda arm and its parameters
-  s.plant.model = static_cast<PlantModel>(in.choice("plant.model", {"1d", "panda"}, 0));
+  s.plant.model = static_cast<PlantKind>(in.choice("plant.model", {"1d", "panda"}, 0));
   PandaPlantParams& panda = s.plant.panda;
   if (in.has("plant.panda.path_start")) {
     const auto start = in.numbers("plant.panda.path_start");
@@ -378,11 +378,11 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   panda.feed_heading_deg = in.number("plant.panda.feed_heading_deg", panda.feed_heading_deg);
 
   // the robot
-  RobotModelParams& robot = s.plant.robot;
-  robot.model = static_cast<RobotModelKind>(in.choice("plant.robot.model", {"ideal", "second_order"}, 0));
+  PositionLoopParams& robot = s.plant.robot;
+  robot.model = static_cast<PositionLoopKind>(in.choice("plant.robot.model", {"ideal", "second_order"}, 0));
   robot.natural_frequency_hz = in.number("plant.robot.natural_frequency_hz", robot.natural_frequency_hz);
   robot.damping_ratio = in.number("plant.robot.damping_ratio", robot.damping_ratio);
-  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0, 0, RobotModelParams::kMaxDelay));
+  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0, 0, PositionLoopParams::kMaxDelay));
 
   // the environment and its surface
   EnvironmentParams& env = s.plant.environment;

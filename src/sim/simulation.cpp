@@ -19,7 +19,7 @@ Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controlle
   sensor_.configure(scenario.sensor, scenario.sample_time);
   gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
   // the arm replaces the 1-D robot, contact and sensor gravity
-  if (scenario.plant.model == PlantModel::panda) {
+  if (scenario.plant.model == PlantKind::panda) {
     if (!panda_available())
       throw std::invalid_argument(scenario.name + ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
     panda_ = std::make_unique<PandaRun>(scenario, params);

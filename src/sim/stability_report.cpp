@@ -26,11 +26,11 @@ std::string nearest_change(const StabilityReport& r) {
 
 }  // namespace
 
-LoopModel loop_model(const Scenario& s) {
-  LoopModel m;
+LoopPlant loop_plant(const Scenario& s) {
+  LoopPlant m;
   m.stiffness = s.plant.environment.stiffness;
   m.damping = s.plant.environment.damping;
-  m.robot_second_order = s.plant.robot.model == RobotModelKind::second_order;
+  m.robot_second_order = s.plant.robot.model == PositionLoopKind::second_order;
   m.robot_natural_frequency_hz = s.plant.robot.natural_frequency_hz;
   m.robot_damping_ratio = s.plant.robot.damping_ratio;
   m.robot_delay_samples = s.plant.robot.delay_samples;
@@ -41,7 +41,7 @@ LoopModel loop_model(const Scenario& s) {
 }
 
 StabilityReport stability_report(const Scenario& scenario, const ControllerSpec& controller, double lo, double hi) {
-  const LoopModel loop = loop_model(scenario);
+  const LoopPlant loop = loop_plant(scenario);
   loop.validate();
   ImpedanceParams p = controller.params;
   p.ts = scenario.sample_time;
@@ -83,7 +83,7 @@ std::pair<double, double> stiffness_extremes(const Scenario& s) {
 }
 
 std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller) {
-  LoopModel loop = loop_model(scenario);
+  LoopPlant loop = loop_plant(scenario);
   // a loop too large for the fixed-size analysis cannot be judged: say so rather than guess
   try {
     loop.validate();

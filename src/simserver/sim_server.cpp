@@ -10,7 +10,7 @@
 #include "grindforce/runtime/protocols.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/position_loop.hpp"
 #include "grindforce/sim/sensor_gravity.hpp"
 
 namespace grindforce::simserver {
@@ -64,7 +64,7 @@ class OneDimensionalPlant final : public SimPlant {
   }
 
   double ts_{0.001};
-  sim::RobotModel robot_{};
+  sim::PositionLoop robot_{};
   sim::Environment environment_{};
   sim::ForceSensor sensor_{};
   sim::SensorGravity gravity_{};
@@ -79,7 +79,7 @@ class OneDimensionalPlant final : public SimPlant {
 std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out);
 
 std::unique_ptr<SimPlant> make_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out) {
-  if (scenario.plant.model == sim::PlantModel::panda) return make_panda_sim_plant(scenario, calibration_out);
+  if (scenario.plant.model == sim::PlantKind::panda) return make_panda_sim_plant(scenario, calibration_out);
   if (!calibration_out.empty())
     throw std::invalid_argument("sim_server.calibration_out: the 1-D plant has no arm to calibrate on "
                                 "(use `grindforce calibrate --synthesize`)");

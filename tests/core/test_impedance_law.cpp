@@ -107,7 +107,7 @@ TEST(AdmittanceLaw, MatchedFeedForwardHoldsTheForceWithoutError) {
 
 // the feed-forward acts outside the loop: the verdict is CIC's with the same impedance
 TEST(AdmittanceLaw, StabilityIsCicsAndRouthIsTheSecondOrderOne) {
-  LoopModel loop;
+  LoopPlant loop;
   loop.stiffness = 3000.0;
   loop.robot_second_order = true;
   loop.robot_natural_frequency_hz = 50.0;
@@ -124,7 +124,7 @@ TEST(AdmittanceLaw, StabilityIsCicsAndRouthIsTheSecondOrderOne) {
 // one sample time: the verdict is taken at the law's own ts, so changing it changes the verdict
 TEST(StabilitySampleTime, TheVerdictRunsAtTheLawsSampleTime) {
   // AVIC on an ideal robot: stable for sigma < ts b / m, so at 1 ms (0.008) but not at 0.25 ms
-  LoopModel loop;
+  LoopPlant loop;
   loop.stiffness = 300.0;
   ImpedanceParams p = ImpedanceParams::avic(1.0, 8.0, 0.0, 0.003);
   const StabilityVerdict at_1ms = analyze_stability(p, loop);

@@ -123,7 +123,7 @@ TEST(Realtime, EveryLawStepAllocatesNothing) {
 // the exact stability verdict on the 6.1 plant (12 states) allocates nothing
 TEST(Realtime, StabilityVerdictAllocatesNothing) {
   const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
-  const LoopModel m = sim::loop_model(scenario);
+  const LoopPlant m = sim::loop_plant(scenario);
   const ImpedanceParams& p = scenario.find_controller("dpavic")->params;
   StabilityVerdict v;
   EXPECT_EQ(allocations_in([&] { v = analyze_stability(p, m); }), 0);

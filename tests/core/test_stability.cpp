@@ -10,8 +10,8 @@
 namespace grindforce {
 namespace {
 
-LoopModel ideal_loop(double ke) {
-  LoopModel m;
+LoopPlant ideal_loop(double ke) {
+  LoopPlant m;
   m.stiffness = ke;
   return m;
 }
@@ -91,7 +91,7 @@ TEST(Stability, NonFeedingStatesAreDropped) {
 // the robot's lag and delays add states and cost stability
 TEST(Stability, LagAndDelaysShrinkTheMargin) {
   const ImpedanceParams p = ImpedanceParams::cic(1, 10, 0);
-  LoopModel m = ideal_loop(2000.0);
+  LoopPlant m = ideal_loop(2000.0);
   const double ideal = analyze_stability(p, m).spectral_radius;
   m.robot_second_order = true;
   m.robot_natural_frequency_hz = 25.0;
@@ -147,7 +147,7 @@ TEST(Stability, PaperRouthApproximation) {
 
 // the verdict allocates nothing and is bounded in size
 TEST(Stability, TooLargeALoopIsReportedNotRun) {
-  LoopModel m = ideal_loop(2000.0);
+  LoopPlant m = ideal_loop(2000.0);
   m.robot_delay_samples = 20;
   m.sensor_delay_samples = 20;
   EXPECT_THROW(m.validate(), std::invalid_argument);

@@ -194,7 +194,7 @@ TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
   std::size_t scenarios = 0;
   for (const std::string& name : builtin_scenario_names()) {
     const Scenario s = load_scenario(name);
-    if (s.plant.model != PlantModel::panda) continue;
+    if (s.plant.model != PlantKind::panda) continue;
     ++scenarios;
     for (const auto& c : s.controllers) {
       SCOPED_TRACE(std::string(name) + " " + c.name);

@@ -9,7 +9,7 @@
 
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/position_loop.hpp"
 #include "grindforce/sim/thin_wall.hpp"
 
 namespace grindforce::sim {
@@ -18,9 +18,9 @@ namespace {
 constexpr double kTs = 0.001;
 
 // ideal robot: x(k+1) = x_c(k - N)
-TEST(RobotModel, IdealFollowsTheCommandAfterTheDelay) {
-  RobotModel robot;
-  robot.configure(RobotModelParams{RobotModelKind::ideal, 30.0, 0.8, 3}, kTs);
+TEST(PositionLoop, IdealFollowsTheCommandAfterTheDelay) {
+  PositionLoop robot;
+  robot.configure(PositionLoopParams{PositionLoopKind::ideal, 30.0, 0.8, 3}, kTs);
   robot.reset(0.0);
   std::vector<double> x;
   for (int k = 0; k < 8; ++k) x.push_back(robot.step(k >= 2 ? 1.0 : 0.0));
@@ -30,10 +30,10 @@ TEST(RobotModel, IdealFollowsTheCommandAfterTheDelay) {
 }
 
 // second-order lag: at the samples, the exact continuous step response
-TEST(RobotModel, SecondOrderMatchesTheContinuousStepResponse) {
+TEST(PositionLoop, SecondOrderMatchesTheContinuousStepResponse) {
   const double fn = 20.0, zeta = 0.6;
-  RobotModel robot;
-  robot.configure(RobotModelParams{RobotModelKind::second_order, fn, zeta, 0}, kTs);
+  PositionLoop robot;
+  robot.configure(PositionLoopParams{PositionLoopKind::second_order, fn, zeta, 0}, kTs);
   robot.reset(0.0);
   const double wn = 2.0 * std::numbers::pi * fn, wd = wn * std::sqrt(1.0 - zeta * zeta);
   for (int k = 0; k < 200; ++k) {
@@ -45,15 +45,15 @@ TEST(RobotModel, SecondOrderMatchesTheContinuousStepResponse) {
   }
 }
 
-TEST(RobotModel, ValidationNamesTheField) {
-  RobotModelParams p{RobotModelKind::second_order, -1.0, 0.8, 0};
+TEST(PositionLoop, ValidationNamesTheField) {
+  PositionLoopParams p{PositionLoopKind::second_order, -1.0, 0.8, 0};
   try {
     p.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("plant.robot.natural_frequency_hz = -1"), std::string::npos) << e.what();
   }
-  EXPECT_THROW((RobotModelParams{RobotModelKind::ideal, 30.0, 0.8, 65}.validate()), std::invalid_argument);
+  EXPECT_THROW((PositionLoopParams{PositionLoopKind::ideal, 30.0, 0.8, 65}.validate()), std::invalid_argument);
 }
 
 // unilateral spring-damper: nothing off the surface, never pulls

@@ -133,7 +133,7 @@ TEST(ScenarioBuiltins, FlatHasThePapersParameters) {
   EXPECT_EQ(s.plant.environment.stiffness, 300.0);
   EXPECT_EQ(s.plant.environment.damping, 5.0);
   EXPECT_EQ(s.plant.gap, 0.002);
-  EXPECT_EQ(s.plant.robot.model, grindforce::sim::RobotModelKind::second_order);
+  EXPECT_EQ(s.plant.robot.model, grindforce::sim::PositionLoopKind::second_order);
   EXPECT_EQ(s.plant.robot.natural_frequency_hz, 50.0);
   EXPECT_EQ(s.plant.robot.delay_samples, 1);
   EXPECT_EQ(s.sensor.model, grindforce::sim::SensorModelKind::realistic);
@@ -188,7 +188,7 @@ TEST(ScenarioBuiltins, NtdHasTheStepAndBothControllers) {
   EXPECT_EQ(s.force.at(2.0), 5.0);
   EXPECT_EQ(s.force.at(3.5), 5.0);
   EXPECT_EQ(s.plant.environment.stiffness, 2000.0);
-  EXPECT_EQ(s.plant.robot.model, grindforce::sim::RobotModelKind::ideal);
+  EXPECT_EQ(s.plant.robot.model, grindforce::sim::PositionLoopKind::ideal);
   EXPECT_EQ(s.sensor.model, grindforce::sim::SensorModelKind::ideal);
   EXPECT_EQ(controller_names(s), (std::vector<std::string>{"cic", "cic_ntd"}));
 

@@ -49,7 +49,7 @@ Scenario random_scenario(RandomEngine& rng) {
   s.plant.environment.stiffness = log_uniform(rng, 100.0, 30000.0);
   s.plant.environment.damping = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 0.0, 10.0);
   if (uniform_open01(rng) < 0.5) {
-    s.plant.robot.model = RobotModelKind::second_order;
+    s.plant.robot.model = PositionLoopKind::second_order;
     s.plant.robot.natural_frequency_hz = uniform(rng, 15.0, 80.0);
     s.plant.robot.damping_ratio = uniform(rng, 0.5, 1.0);
   }
@@ -80,7 +80,7 @@ TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) {
   for (int i = 0; i < 400 && compared < 200; ++i) {
     const Scenario s = random_scenario(rng);
     ImpedanceParams p = s.controllers.front().params;
-    const StabilityVerdict v = analyze_stability(p, loop_model(s));
+    const StabilityVerdict v = analyze_stability(p, loop_plant(s));
     // within 1e-3 of the unit circle a 20 s run cannot tell
     if (std::abs(v.spectral_radius - 1.0) < 1e-3) {
       ++skipped;

@@ -28,7 +28,7 @@ namespace grindforce {
 
 //! The loop around the controller, as the stability analysis sees it (`plant.*`, `sensor.*`).
 //! It has no sample time of its own: the loop runs at the law's, ImpedanceParams::ts.
-struct LoopModel {
+struct LoopPlant {
   double stiffness{2000.0};    //!< contact stiffness k_e [N/m]; > 0
   double damping{0.0};         //!< contact damping c_e [N*s/m]; >= 0
   bool robot_second_order{false};     //!< robot: ideal (false) or second-order lag (true)
@@ -65,14 +65,14 @@ struct StabilityVerdict {
   //! time constant -ts/ln|z| of the slowest mode [s]; infinite on or outside the unit circle
   double slowest_time_constant_s{0.0};
   //! every eigenvalue of the loop, the first `states` entries valid
-  std::array<std::complex<double>, LoopModel::kMaxStates> poles{};
+  std::array<std::complex<double>, LoopPlant::kMaxStates> poles{};
 };
 
 //! The exact verdict, at the law's sample time `params.ts` (the one sample time). Real-time safe (fixed-size storage, no allocation, no exceptions), but it
 //! needs about 100 KB of stack for its fixed-size eigen-solver: give a real-time thread that runs it
 //! at least 256 KB. The inputs must have been validated. A loop larger than kMaxStates gives
 //! spectral_radius = NaN.
-StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopModel& loop) noexcept;
+StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlant& loop) noexcept;
 
 //! The paper's approximation (Eq. 27-31), re-derived for the law as it runs: the adaptation's sum of
 //! delayed errors replaced by 1/(ts s), giving, with an ideal position loop and no contact damping,
@@ -98,16 +98,16 @@ struct StiffnessInterval {
 //! The interval of k_e within [lo, hi] over which the loop is stable: the one containing the model's
 //! own stiffness when that is stable, else the widest found; std::nullopt when none is. Searched on
 //! a logarithmic grid of `grid` points, its ends refined by bisection to 1e-6 relative.
-std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopModel& loop,
+std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop,
                                                   double lo, double hi, int grid = 200);
 
 //! The largest update rate sigma in (0, params.sigma] for which the loop is stable (AVIC, DPAVIC),
 //! found by bisection to 1e-6 relative; std::nullopt when even the smallest tried is unstable.
-std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopModel& loop);
+std::optional<double> largest_stable_sigma(const ImpedanceParams& params, const LoopPlant& loop);
 
 //! The smallest damping b >= params.b for which the loop is stable, searched by doubling then
 //! bisection up to min(1000 b, 2 m/ts) (beyond 2 m/ts the explicit integration itself diverges);
 //! std::nullopt when none is. Assumes stability is monotone in b over that range.
-std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopModel& loop);
+std::optional<double> smallest_stable_damping(const ImpedanceParams& params, const LoopPlant& loop);
 
 }  // namespace grindforce

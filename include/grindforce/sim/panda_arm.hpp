@@ -19,7 +19,7 @@
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/sim/environment.hpp"
-#include "grindforce/sim/panda_model.hpp"
+#include "grindforce/sim/panda_description.hpp"
 
 namespace grindforce::sim {
 

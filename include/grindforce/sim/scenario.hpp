@@ -19,12 +19,12 @@
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/position_loop.hpp"
 
 namespace grindforce::sim {
 
 //! Which plant a scenario runs on.
-enum class PlantModel : std::uint8_t {
+enum class PlantKind : std::uint8_t {
   one_d,  //!< the 1-D plant: position-loop model, spring contact (`plant.model: 1d`, the default)
   panda,  //!< the Panda arm in MuJoCo (`plant.model: panda`), see panda_arm.hpp
 };
@@ -42,9 +42,9 @@ struct PandaPlantParams {
 
 //! The plant: robot position loop, contact environment and the initial gap.
 struct PlantParams {
-  PlantModel model{PlantModel::one_d};  //!< the 1-D plant or the Panda arm
+  PlantKind model{PlantKind::one_d};  //!< the 1-D plant or the Panda arm
   PandaPlantParams panda{};             //!< the arm's parameters (`plant.model: panda`)
-  RobotModelParams robot{};              //!< the robot's position loop (`plant.robot.*`)
+  PositionLoopParams robot{};              //!< the robot's position loop (`plant.robot.*`)
   EnvironmentParams environment{};       //!< the contact (`plant.environment.*`)
   double gap{0.0};  //!< free distance from the tool's start to the surface [m]; >= 0
 };

@@ -21,7 +21,7 @@
 #include "grindforce/sim/force_sensor.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/panda_run.hpp"
-#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/position_loop.hpp"
 #include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::sim {
@@ -68,7 +68,7 @@ class Simulation {
  private:
   Scenario scenario_;  // a copy, so a Simulation never outlives what it runs
   ImpedanceController controller_{};
-  RobotModel robot_{};
+  PositionLoop robot_{};
   Environment environment_{};
   ForceSensor sensor_{};
   SensorGravity gravity_{};

@@ -13,7 +13,7 @@
 namespace grindforce::sim {
 
 //! The loop a scenario's plant and sensor make around a controller, at the nominal stiffness.
-LoopModel loop_model(const Scenario& scenario);
+LoopPlant loop_plant(const Scenario& scenario);
 
 //! Everything `grindforce stability` reports for one controller.
 struct StabilityReport {

@@ -1,5 +1,5 @@
 #pragma once
-//! \file panda_model.hpp
+//! \file panda_description.hpp
 //! \brief The Franka Emika Panda as published (shared/spec/panda.md): modified-DH kinematics, joint
 //! limits, Gaz et al.'s inertial parameters, and the project's MJCF model written from them.
 //!

@@ -1,5 +1,5 @@
 #pragma once
-//! \file robot_model.hpp
+//! \file position_loop.hpp
 //! \brief The 1-D robot position loop: ideal, or a second-order lag, plus a transport delay.
 
 #include <array>
@@ -11,14 +11,14 @@
 namespace grindforce::sim {
 
 //! Which position-loop model the robot follows.
-enum class RobotModelKind : std::uint8_t {
+enum class PositionLoopKind : std::uint8_t {
   ideal,         //!< x(k+1) = x_c(k - N)
   second_order,  //!< x'' = wn^2 (u - x) - 2 zeta wn x', u = x_c(k - N), exact zero-order-hold step
 };
 
 //! Parameters of the robot's position loop along the pressing axis.
-struct RobotModelParams {
-  RobotModelKind model{RobotModelKind::ideal};  //!< ideal or second_order
+struct PositionLoopParams {
+  PositionLoopKind model{PositionLoopKind::ideal};  //!< ideal or second_order
   double natural_frequency_hz{30.0};  //!< position-loop natural frequency [Hz]; > 0 (second_order)
   double damping_ratio{0.8};          //!< position-loop damping ratio [-]; > 0 (second_order)
   int delay_samples{0};               //!< transport delay of the command [samples]; 0..kMaxDelay
@@ -30,10 +30,10 @@ struct RobotModelParams {
 };
 
 //! The robot's position loop driven by commanded positions; real-time safe after configure().
-class RobotModel {
+class PositionLoop {
  public:
   //! Validates and stores the parameters and precomputes the discrete step; throws on bad params.
-  void configure(const RobotModelParams& params, double ts);
+  void configure(const PositionLoopParams& params, double ts);
   //! Puts the robot at rest at `x0` [m], with the delay line full of `x0`.
   void reset(double x0) noexcept;
   //! Applies command x_c(k) [m] and returns the position x(k+1) [m].
@@ -42,9 +42,9 @@ class RobotModel {
   double position() const noexcept { return x_; }
 
  private:
-  RobotModelParams params_{};
+  PositionLoopParams params_{};
   SecondOrderLagStep lag_{};  // zero-order-hold step of (x, v)
-  std::array<double, RobotModelParams::kMaxDelay + 1> delay_line_{};
+  std::array<double, PositionLoopParams::kMaxDelay + 1> delay_line_{};
   int head_{0};
   double x_{0.0};
   double v_{0.0};

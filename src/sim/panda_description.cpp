@@ -1,4 +1,4 @@
-#include "grindforce/sim/panda_model.hpp"
+#include "grindforce/sim/panda_description.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "grindforce/sim/robot_model.hpp"
+#include "grindforce/sim/position_loop.hpp"
 
 #include <string>
 
@@ -6,42 +6,42 @@
 
 namespace grindforce::sim {
 
-void RobotModelParams::validate(std::string_view prefix) const {
+void PositionLoopParams::validate(std::string_view prefix) const {
   const std::string p = std::string(prefix) + ".";
-  if (model == RobotModelKind::second_order) {
+  if (model == PositionLoopKind::second_order) {
     validation::require_greater(p + "natural_frequency_hz", natural_frequency_hz, 0.0);
     validation::require_greater(p + "damping_ratio", damping_ratio, 0.0);
   }
   validation::require_closed_interval(p + "delay_samples", delay_samples, 0.0, kMaxDelay);
 }
 
-void RobotModel::configure(const RobotModelParams& params, double ts) {
+void PositionLoop::configure(const PositionLoopParams& params, double ts) {
   params.validate();
   validation::require_greater("sample_time", ts, 0.0);
   params_ = params;
-  if (params.model == RobotModelKind::second_order) {
+  if (params.model == PositionLoopKind::second_order) {
     lag_ = discretize_second_order_lag(params.natural_frequency_hz, params.damping_ratio, ts);
   }
   reset(0.0);
 }
 
-void RobotModel::reset(double x0) noexcept {
+void PositionLoop::reset(double x0) noexcept {
   delay_line_.fill(x0);
   head_ = 0;
   x_ = x0;
   v_ = 0.0;
 }
 
-double RobotModel::step(double x_command) noexcept {
+double PositionLoop::step(double x_command) noexcept {
   // the delay line: write the new command, read the one N samples old
   const int n = params_.delay_samples;
-  constexpr int size = RobotModelParams::kMaxDelay + 1;
+  constexpr int size = PositionLoopParams::kMaxDelay + 1;
   delay_line_[static_cast<std::size_t>(head_)] = x_command;
   const int read = (head_ - n + size) % size;
   const double u = delay_line_[static_cast<std::size_t>(read)];
   head_ = (head_ + 1) % size;
   // the position loop
-  if (params_.model == RobotModelKind::ideal) {
+  if (params_.model == PositionLoopKind::ideal) {
     v_ = 0.0;
     x_ = u;
   } else {
