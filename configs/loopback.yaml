@@ -1,4 +1,5 @@
 # grindforce run / sim-server on this machine: paper-6.1-flat with DPAVIC over loopback UDP.
+# (configs/cell.yaml: the same with the law in the config's `control:` section, as a real cell.)
 # (configs/panda-loopback.yaml: the Panda arm behind the sim-server, full poses, weight compensation.)
 # `run` binds the two `local` endpoints; `sim-server` plays the sensor and the robot on the two
 # `remote` ones (see docs/runtime.md). Everything binds to loopback unless an address is named.

@@ -1,14 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# grindforce_add_test(name sources...): one GoogleTest program, its tests registered with ctest
+# grindforce_add_test(name sources... [LOCK resource]): one GoogleTest program, its tests registered
+# with ctest; LOCK runs them one at a time with any other test holding the same resource
 function(grindforce_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LOCK" "")
+  set(lock "")
+  if(arg_LOCK)
+    set(lock RESOURCE_LOCK ${arg_LOCK})
+  endif()
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE grindforce::grindforce GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   grindforce_set_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>")
+    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>" ${lock})
   target_compile_definitions(${name} PRIVATE GRINDFORCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
@@ -81,7 +87,8 @@ grindforce_add_test(test_runtime
   runtime/test_system.cpp
   runtime/test_config.cpp)
 if(TARGET grindforce_cli)
-  grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp)
+  # its configs take "free" ports by binding and releasing them: one such test at a time
+  grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp LOCK free_udp_ports)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
 

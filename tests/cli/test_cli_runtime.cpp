@@ -79,6 +79,29 @@ TEST(CliRuntime, RunAgainstSimServer) {
   }
 }
 
+// a real cell: `run` takes the law from the config's `control:` section and reads no scenario (the
+// one it names does not exist); the sim-server, a simulator, plays paper-6.1-flat's plant
+TEST(CliRuntime, RunFromTheConfigsControlSectionReadsNoScenario) {
+  test::TempDir dir("gf-cli-runtime-");
+  const std::string server = config(2.0);
+  std::string cell = test::replaced(server, "scenario: paper-6.1-flat\ncontroller: dpavic\n",
+                                    "scenario: no-such-scenario.yaml\ncontrol:\n  law: dpavic\n  m: 1.0\n  b: 5.0\n"
+                                    "  sigma: 0.003\n  kp: 0.4\n  kd: 0.1\n  ki: 0.001\n  r: 100.0\n  h: 0.01\n"
+                                    "  x_start: -0.002\n  force: {desired: 5.0}\n");
+  test::write_bytes(dir.path() / "server.yaml", server);
+  test::write_bytes(dir.path() / "cell.yaml", cell);
+  const std::string exe = quote(test::exe());
+  const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
+                             " sim-server server.yaml >server.txt 2>&1 & s=$!; " + exe +
+                             " run cell.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
+  const int status = std::system(script.c_str());
+  const std::string run = test::read_text(dir.path() / "run.txt");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
+  EXPECT_TRUE(test::has_all(run, {"config / dpavic over UDP", "cycles 2000", "fault none"})) << run;
+  const std::string json = test::read_text(dir.path() / "out" / "stats.json");
+  EXPECT_NEAR(json_number(json, "f_measured_final_mean_N"), 5.0, 0.3) << json;
+}
+
 // `run` killed with SIGKILL in the middle of a run leaves a valid trace.csv up to its last flush
 // (every 100 ms): the header, then only whole lines of every column, cycles counting up from 0
 TEST(CliRuntime, KilledRunLeavesAValidTrace) {

@@ -57,6 +57,19 @@ TEST(RuntimeControl, ConfigSectionEqualsTheScenariosController) {
   EXPECT_EQ(p.x_start, from_scenario.x_start);
 }
 
+// the shipped cell config carries the same law
+TEST(RuntimeControl, ShippedCellConfigIsTheScenariosDpavic) {
+  const RuntimeConfig c = load_runtime_config(std::string(GRINDFORCE_SOURCE_DIR) + "/configs/cell.yaml");
+  ASSERT_TRUE(c.control.has_value());
+  const RuntimeParams s = simserver::runtime_params(sim::load_scenario("paper-6.1-flat"), "dpavic");
+  for (const LawParameter& f : kImpedanceParameters)
+    if (f.key != "force_limit") {
+      EXPECT_EQ(c.control->law.*f.field, s.law.*f.field) << f.key;
+    }
+  EXPECT_EQ(c.control->law.force_limit, 50.0);
+  EXPECT_EQ(c.control->x_start, s.x_start);
+}
+
 // no section: the scenario's controller is used, as before
 TEST(RuntimeControl, AbsentSectionLeavesTheScenario) {
   EXPECT_FALSE(parse_runtime_config("scenario: paper-6.1-flat\n", "cell.yaml").control.has_value());
