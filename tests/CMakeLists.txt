@@ -24,7 +24,8 @@ grindforce_add_test(test_core
   core/test_metrics.cpp
   core/test_random.cpp
   core/test_stability.cpp
-  core/test_impedance_law.cpp)
+  core/test_impedance_law.cpp
+  core/test_contact_transition.cpp)
 
 # the allocation counter replaces global operator new, so it gets a program of its own
 grindforce_add_test(test_realtime core/test_realtime.cpp)

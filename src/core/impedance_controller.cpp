@@ -47,11 +47,20 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   if (std::abs(f_desired) > p.force_limit || std::abs(f_measured) > p.force_limit)
     return s.last_status = Status::input_out_of_range;
 
-  // reference force: the NTD's output, or the desired force itself
+  // the contact transition: free space until the measured force first exceeds the threshold
+  const bool in_contact = s.phase != ContactPhase::free_space || f_measured > p.contact_threshold;
+  const ContactPhase phase = s.phase != ContactPhase::free_space ? ContactPhase::force_control
+                             : in_contact                       ? ContactPhase::contact
+                                                                : ContactPhase::free_space;
+  const bool guarded = p.approach_speed > 0.0;
+
+  // reference force: the NTD's output (restarted from the measured force at the end of a guarded
+  // approach, held during it), or the desired force itself
   TrackingDifferentiator ntd = ntd_;
   double f_ref = f_desired;
   if (p.use_ntd) {
-    ntd.update(f_desired);
+    if (guarded && phase == ContactPhase::contact) ntd.reset(f_measured);
+    if (!guarded || in_contact) ntd.update(f_desired);
     f_ref = ntd.reference();
   }
 
@@ -59,11 +68,16 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   const double eps = f_ref - f_measured;
   const double eps_rate = s.samples == 0 ? 0.0 : (eps - s.error) * inv_ts_;
 
-  // damping update from the previous sample's PID of the error, then the integral
+  // damping update from the previous sample's PID of the error, then the integral; gated, the
+  // adaptation runs from the contact sample, which is its first (no derivative from it)
   const LawGains& g = gains_;
-  const double pid_prev = g.kp * s.error + g.kd * s.error_rate + g.ki * s.integral;
-  const double gamma = bound(s.gamma - sigma_over_b_ * pid_prev, p.gamma_limit);
-  const double integral = bound(s.integral + p.ts * eps, p.integral_limit);
+  const bool gate = p.adapt_from_contact;
+  const bool adapting = !gate || in_contact;
+  const bool adapted_before = !gate || s.phase != ContactPhase::free_space;
+  const double rate_prev = gate && s.phase == ContactPhase::contact ? 0.0 : s.error_rate;
+  const double pid_prev = adapted_before ? g.kp * s.error + g.kd * rate_prev + g.ki * s.integral : 0.0;
+  const double gamma = adapting ? bound(s.gamma - sigma_over_b_ * pid_prev, p.gamma_limit) : 0.0;
+  const double integral = adapting ? bound(s.integral + p.ts * eps, p.integral_limit) : 0.0;
 
   // the adaptation term: b*Gamma (product form) or the paper's literal lambda form in project signs
   const double adapt = p.adaptation == DampingAdaptation::product
@@ -72,10 +86,12 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
 
   // impedance dynamics, integrated semi-implicitly as the spec writes them, on the impedance's own
   // displacement (the command offset without the feed-forward)
+  // (a guarded approach instead moves at its speed until contact)
   const double u = g.kp * eps + g.kd * eps_rate;
   const double own = s.dx - s.feedforward;
-  const double accel = (u - p.b * s.dx_rate - adapt - p.k * own) * inv_m_;
-  const double rate = s.dx_rate + p.ts * accel;
+  const bool approaching = guarded && !in_contact;
+  const double accel = approaching ? 0.0 : (u - p.b * s.dx_rate - adapt - p.k * own) * inv_m_;
+  const double rate = approaching ? p.approach_speed : s.dx_rate + p.ts * accel;
   const double moved = own + p.ts * rate;
 
   // the feed-forward displacement the reference force needs on the estimated contact (admittance)
@@ -100,6 +116,8 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   s.error_rate = eps_rate;
   s.f_reference = f_ref;
   s.delta_b = delta_b;
+  if (phase == ContactPhase::contact) s.contact_sample = s.samples;
+  s.phase = phase;
   ++s.samples;
   return s.last_status = Status::ok;
 }

@@ -30,6 +30,9 @@ void ImpedanceParams::validate(std::string_view prefix) const {
     v::require_greater(p + "r", r, 0.0);
     v::require_at_least(p + "h", h, ts);
   }
+  // the contact transition
+  v::require_greater(p + "contact_threshold", contact_threshold, 0.0);
+  v::require_closed_interval(p + "approach_speed", approach_speed, 0.0, 1.0);
   // the optional bounds (infinity = off)
   v::require_positive_limit(p + "gamma_limit", gamma_limit);
   v::require_positive_limit(p + "integral_limit", integral_limit);

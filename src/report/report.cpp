@@ -101,7 +101,10 @@ std::vector<std::vector<std::string>> controller_rows(const sim::Scenario& s) {
                     pid ? g(p.kp) : "", pid ? g(p.kd) : "", pid ? g(p.ki) : "",
                     reads(LawParameterGroup::feedforward) ? g(p.feedforward_compliance) : "",
                     p.use_ntd ? fmt::format("r = {:g}, h = {:g}", p.r, p.h) : "off",
-                    adaptive ? (p.adaptation == DampingAdaptation::product ? "product" : "literal λ") : ""});
+                    adaptive ? std::string(p.adaptation == DampingAdaptation::product ? "product" : "literal λ") +
+                                   (p.adapt_from_contact ? ", from contact" : ", from t = 0")
+                             : "",
+                    p.approach_speed > 0.0 ? fmt::format("{:g} mm/s", 1e3 * p.approach_speed) : "off"});
   }
   return rows;
 }
@@ -156,7 +159,7 @@ std::vector<Block> document(const ReportInput& in) {
     }
     doc.push_back(heading(3, "Plant and parameters"));
     doc.push_back(table({"", ""}, plant_rows(s)));
-    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "c_ff m/N", "NTD", "adaptation"},
+    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "c_ff m/N", "NTD", "adaptation", "guarded approach"},
                         controller_rows(s)));
   }
   return doc;

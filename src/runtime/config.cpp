@@ -116,6 +116,7 @@ RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
     in.read("adaptation", form);
     if (form != "product" && form != "literal_lambda") in.fail("adaptation", fmt::format("'{}' is not one of product, literal_lambda", form));
     r.law.adaptation = form == "product" ? DampingAdaptation::product : DampingAdaptation::literal_lambda;
+    in.read("adapt_from_contact", r.law.adapt_from_contact);
   }
   in.read("x_start", r.x_start);
   MapReader force(source, in.child("force"), "control.force.");

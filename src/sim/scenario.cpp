@@ -263,8 +263,10 @@ ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
       q.*f.field = in.number(key, q.*f.field);
   }
   // the adaptation's form, for the adaptive laws
-  if (law_reads(q.law, LawParameterGroup::adaptation, q.use_ntd))
+  if (law_reads(q.law, LawParameterGroup::adaptation, q.use_ntd)) {
     q.adaptation = static_cast<DampingAdaptation>(in.choice(p + "adaptation", {"product", "literal_lambda"}, 0));
+    q.adapt_from_contact = in.boolean(p + "adapt_from_contact", q.adapt_from_contact);
+  }
   // what the paper reports for it
   c.paper.overshoot_pct = in.numbers(p + "paper.overshoot_pct");
   c.paper.error_N = in.numbers(p + "paper.error_N");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/stability.hpp"
@@ -74,11 +75,21 @@ bool settles(const Scenario& s) {
   return std::isfinite(*lo) && std::isfinite(*hi) && *hi - *lo < 1e-3 && *lo > 0.0;
 }
 
-TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) {
-  RandomEngine rng(4242);
+// the verdict against 20 s runs of 200 random sets that are not within 1e-3 of the unit circle;
+// with `transition`, each starts in free space behind a gap, its adaptation gated until contact
+// and, for half of them, a guarded approach: the verdict is the law's in contact
+void expect_agreement(std::uint64_t seed, bool transition) {
+  RandomEngine rng(seed);
   int compared = 0, stable = 0, unstable = 0, skipped = 0;
   for (int i = 0; i < 400 && compared < 200; ++i) {
-    const Scenario s = random_scenario(rng);
+    Scenario s = random_scenario(rng);
+    if (transition) {
+      ImpedanceParams& q = s.controllers.front().params;
+      q.adapt_from_contact = true;
+      q.contact_threshold = uniform(rng, 0.02, 0.2);
+      q.approach_speed = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 0.002, 0.02);
+      s.plant.gap = uniform(rng, 0.0, 0.003);
+    }
     ImpedanceParams p = s.controllers.front().params;
     const StabilityVerdict v = analyze_stability(p, loop_plant(s));
     // within 1e-3 of the unit circle a 20 s run cannot tell
@@ -100,6 +111,11 @@ TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) {
   std::printf("compared %d sets (%d stable, %d unstable), skipped %d near the unit circle\n", compared, stable,
               unstable, skipped);
 }
+
+TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) { expect_agreement(4242, false); }
+
+// the contact transition: the verdict covers the law after the gate (and the guarded approach)
+TEST(StabilityAgreement, VerdictMatchesTheGatedLawOnRandomSets) { expect_agreement(777, true); }
 
 // every built-in scenario's controllers are stable on their own plant
 TEST(StabilityAgreement, BuiltinScenariosAreStable) {

@@ -12,14 +12,41 @@
 //! ```
 //! The command to the position controller is x_c(k) = x_r(k) + dx(k). The admittance law adds the
 //! feed-forward c_ff f_r(k) to dx(k) (the impedance integrates dx(k) - c_ff f_r(k), its own part).
+//!
+//! The contact transition (every law): the phase is free space until the measured force first
+//! exceeds `contact_threshold`; that sample is the contact sample k_c, every later one force control
+//! (contact is latched until reset). With `adapt_from_contact`, the adaptation runs as the law above
+//! started at k_c: I(k) = Gamma(k) = 0 for k < k_c, I(k_c) = ts eps(k_c), Gamma(k_c) = 0, and the
+//! first update after it, Gamma(k_c + 1), takes eps(k_c), no derivative (as at k = 0) and I(k_c); the
+//! PD drive of the impedance runs throughout. With `approach_speed` > 0 (a guarded approach) the
+//! free-space command offset moves at that speed, dx(k) = dx(k-1) + ts v, dx'(k) = v, and at k_c the
+//! NTD restarts from the measured force and the impedance takes over from the moving tool.
 
 #include <cstdint>
+#include <string_view>
 
 #include "grindforce/core/impedance_params.hpp"
 #include "grindforce/core/status.hpp"
 #include "grindforce/core/tracking_differentiator.hpp"
 
 namespace grindforce {
+
+//! Where the tool is in the contact transition.
+enum class ContactPhase : std::uint8_t {
+  free_space,     //!< the measured force has not yet exceeded the contact threshold
+  contact,        //!< this is the first sample above it (k_c)
+  force_control,  //!< a later sample
+};
+
+//! A short lowercase name ("free_space", "contact", "force_control").
+constexpr std::string_view to_string(ContactPhase p) noexcept {
+  switch (p) {
+    case ContactPhase::free_space: return "free_space";
+    case ContactPhase::contact: return "contact";
+    case ContactPhase::force_control: return "force_control";
+  }
+  return "unknown";
+}
 
 //! Mutable state of an impedance controller; every value is that of the last valid sample.
 struct ImpedanceState {
@@ -34,6 +61,8 @@ struct ImpedanceState {
   double f_reference{0.0};  //!< reference force f_r(k) (NTD output, or f_d without NTD) [N]
   double delta_b{0.0};      //!< logged damping change b*Gamma(k)/(|dx'(k-1)| + lambda) [N*s/m]
   std::uint64_t samples{0};  //!< number of valid samples processed since reset
+  ContactPhase phase{ContactPhase::free_space};  //!< the contact transition's phase
+  std::uint64_t contact_sample{0};  //!< k_c, the sample (0-based since reset) contact was detected at
   Status last_status{Status::ok};  //!< status of the last step
 };
 

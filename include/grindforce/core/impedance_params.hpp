@@ -52,6 +52,14 @@ struct ImpedanceParams {
   double ts{0.001};
   double lambda{0.1};   //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]; > 0
   DampingAdaptation adaptation{DampingAdaptation::product};  //!< product (default) or the literal form
+  //! The contact transition's gate (adaptive laws): hold Gamma, the integral I and the PID memory
+  //! that feeds Gamma at 0 until contact, then run the adaptation as from its own first sample.
+  bool adapt_from_contact{false};
+  //! The measured force that marks contact: the first sample above it ends free space [N]; > 0
+  double contact_threshold{0.05};
+  //! Guarded approach: in free space the command offset moves toward the surface at this speed,
+  //! and the NTD restarts from the measured force at contact [m/s]; 0 (default) = off, else <= 1
+  double approach_speed{0.0};
   //! Anti-windup bound on |Gamma| [m/s]; infinity (the default) means off.
   double gamma_limit{std::numeric_limits<double>::infinity()};
   //! Anti-windup bound on |I|, the integral of the force error [N*s]; infinity (default) means off.
@@ -106,7 +114,7 @@ struct LawParameter {
 };
 
 //! Every numeric field a scenario sets, in the order a scenario lists them.
-inline constexpr std::array<LawParameter, 15> kImpedanceParameters{{
+inline constexpr std::array<LawParameter, 17> kImpedanceParameters{{
     {"m", &ImpedanceParams::m, LawParameterGroup::impedance, true},
     {"b", &ImpedanceParams::b, LawParameterGroup::impedance, true},
     {"k", &ImpedanceParams::k, LawParameterGroup::impedance, false},
@@ -122,6 +130,8 @@ inline constexpr std::array<LawParameter, 15> kImpedanceParameters{{
     {"lambda", &ImpedanceParams::lambda, LawParameterGroup::common, false},
     {"force_limit", &ImpedanceParams::force_limit, LawParameterGroup::common, false},
     {"displacement_limit", &ImpedanceParams::displacement_limit, LawParameterGroup::common, false},
+    {"contact_threshold", &ImpedanceParams::contact_threshold, LawParameterGroup::common, false},
+    {"approach_speed", &ImpedanceParams::approach_speed, LawParameterGroup::common, false},
 }};
 
 }  // namespace grindforce

@@ -15,6 +15,9 @@
 //! Accuracy: the eigenvalues are taken without balancing; for stiff contact with high kd and several
 //! samples of delay the spectral radius can be off by about 1e-4, so a radius within 1e-3 of 1 is
 //! a marginal verdict.
+//! The law analysed is the law in contact: after the contact transition's gate has opened and a
+//! guarded approach has handed over (impedance_controller.hpp), which is when the loop is closed
+//! through the contact at all; free space is open loop.
 //! The literal-lambda option is analysed as its linearisation at rest (dx' = 0, Gamma = 0), where
 //! the adaptation has no first-order effect.
 
