@@ -16,6 +16,8 @@ control:
   ki: 0.001
   r: 100.0               # NTD acceleration bound [N/s^2]
   h: 0.01                # NTD filter factor [s]
+  adapt_from_contact: true  # the contact transition: adapt only once the force exceeds the threshold
+  contact_threshold: 0.1    # [N]; above the sensor's noise
   force_limit: 50.0      # the sensor's range: a larger reading is a fault [N]
   x_start: -0.002        # start position along the force axis, 0 on the surface [m]
   force: {desired: 5.0}  # [N]; optionally step_time [s] and step_value [N]

@@ -13,10 +13,15 @@
 # - Sensor: 0.03 N of transducer noise before a 100 Hz analog low-pass (0.017 N after it), 16 bits
 #   over +-200 N (as the paper's analog chain), one sample of transport delay (UDP to the PC).
 # - Gap: the tool starts 2 mm above the plate and approaches through free space.
-# What this plant does not reproduce: the paper has AVIC overshooting less than CIC (13.54 % against
-# 34.31 %). Here AVIC, with the paper's lower damping (b = 8 against 10) and its integral adaptation
-# running from the first sample, overshoots more than CIC; DPAVIC, whose NTD ramps the reference,
-# overshoots least, as in the paper.
+# The contact transition (docs/control-law.md, "The contact transition"): the adaptive laws hold
+# their adaptation at 0 until the measured force first exceeds 0.1 N (adapt_from_contact; the
+# threshold is above the 0.03 N noise, which 0.05 N is not), and AVIC runs on the NTD-smoothed
+# reference f_r with DPAVIC's r and h (Eq. 17 writes f_r). With these two readings this plant gives
+# all three of the paper's 6.1 overshoots within 7 % (CIC 34.35 %, AVIC 12.81 %, DPAVIC 1.44 %).
+# The spec's default reading, the adaptation from t = 0 and AVIC on f_d, is one override away
+# (--set controllers.avic.adapt_from_contact=false --set controllers.avic.ntd=false
+#  --set controllers.dpavic.adapt_from_contact=false): AVIC then overshoots 64.8 %, more than CIC,
+# because every N*s the approach misses is repaid as overshoot.
 name: paper-6.1-flat
 description: >-
   Section 6.1, flat surface: 5 N for 10 s while feeding 0.3 m along x; the paper's CIC, AVIC and
@@ -61,6 +66,11 @@ controllers:
     b: 8.0
     k: 0.0
     sigma: 0.003
+    ntd: true                  # on f_r (Eq. 17)
+    r: 100.0                   # with DPAVIC's NTD
+    h: 0.01                    # (the same r and h)
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 13.54, error_N: 0.25}
   dpavic:
     m: 1.0
@@ -72,4 +82,6 @@ controllers:
     ki: 0.001
     r: 100.0
     h: 0.01
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 1.35, error_N: 0.2}  # "within +-0.2 N"

@@ -5,6 +5,10 @@
 # 30 mm/s * tan(10 deg) = 5.3 mm/s and the path, planned flat at the start height, must be
 # corrected by the controller. With k = 0, CIC keeps a steady error of b * 5.3 mm/s (0.042 N for
 # b = 8); the adaptive laws integrate it away.
+# The contact transition and AVIC on f_r, as in paper-6.1-flat. On this plant they bring AVIC to
+# 13.71 % (paper 12.45 %) and DPAVIC to 6.83 % (paper 1.02 %; 12.79 % under the spec's default
+# reading); CIC's 41.66 % (paper 29.46 %) is the plant's. No plant shared with 6.1 and 6.3 that
+# reproduces all three of this section's overshoots has been found yet (issue 12 stays open).
 name: paper-6.2-slope
 description: >-
   Section 6.2, slope: 5 N for 10 s on a 10 degree slope fed at 30 mm/s; the paper's CIC, AVIC and DPAVIC sets.
@@ -49,6 +53,11 @@ controllers:
     b: 5.0
     k: 0.0
     sigma: 0.003
+    ntd: true                  # on f_r (Eq. 17)
+    r: 100.0                   # with DPAVIC's NTD
+    h: 0.01                    # (the same r and h)
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 12.45, error_N: 0.247}
   dpavic:
     m: 1.0
@@ -60,4 +69,6 @@ controllers:
     ki: 0.001
     r: 100.0
     h: 0.01
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 1.02, error_N: 0.2}  # "less than 1.02 %", "within +-0.2 N"

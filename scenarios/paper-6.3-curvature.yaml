@@ -6,6 +6,10 @@
 # at the apex and then recedes; its acceleration along the axis is v^2 R^2/(R^2 - u^2)^(3/2) at a
 # distance u from the apex: 3.6 mm/s^2 at the apex, 7.0 mm/s^2 at the path's ends. The 1-D plant
 # keeps the pressing axis vertical; the arm issue tilts it along the normal (up to 37 deg here).
+# The contact transition and AVIC on f_r, as in paper-6.1-flat. On this plant they bring AVIC to
+# 15.36 % (paper 7.25 %) and DPAVIC to 9.96 % (paper 1.51 %); CIC's 47.23 % (paper 10.26 %) is the
+# plant's: the surface rises toward the arriving tool at up to 22.5 mm/s. No plant shared with 6.1
+# and 6.2 that reproduces all three of this section's overshoots has been found yet (issue 12).
 name: paper-6.3-curvature
 description: >-
   Section 6.3, large curvature: 5 N for 10 s over a convex arc of radius 0.25 m fed at 30 mm/s; the paper's CIC, AVIC and DPAVIC sets.
@@ -52,6 +56,11 @@ controllers:
     b: 8.0
     k: 0.0
     sigma: 0.003
+    ntd: true                  # on f_r (Eq. 17)
+    r: 100.0                   # with DPAVIC's NTD
+    h: 0.01                    # (the same r and h)
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 7.25, error_N: 0.252}
   dpavic:
     m: 1.0
@@ -63,4 +72,6 @@ controllers:
     ki: 0.001
     r: 100.0
     h: 0.01
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 1.51, error_N: 0.2}  # "within +-0.2 N"

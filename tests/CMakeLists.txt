@@ -40,7 +40,8 @@ grindforce_add_test(test_sim
   sim/test_scenario.cpp
   sim/test_output.cpp
   sim/test_stability_agreement.cpp
-  sim/test_admittance_scenario.cpp)
+  sim/test_admittance_scenario.cpp
+  sim/test_section6.cpp)
 
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli cli/test_cli.cpp)

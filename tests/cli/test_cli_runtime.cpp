@@ -87,6 +87,7 @@ TEST(CliRuntime, RunFromTheConfigsControlSectionReadsNoScenario) {
   std::string cell = test::replaced(server, "scenario: paper-6.1-flat\ncontroller: dpavic\n",
                                     "scenario: no-such-scenario.yaml\ncontrol:\n  law: dpavic\n  m: 1.0\n  b: 5.0\n"
                                     "  sigma: 0.003\n  kp: 0.4\n  kd: 0.1\n  ki: 0.001\n  r: 100.0\n  h: 0.01\n"
+                                    "  adapt_from_contact: true\n  contact_threshold: 0.1\n"
                                     "  x_start: -0.002\n  force: {desired: 5.0}\n");
   test::write_bytes(dir.path() / "server.yaml", server);
   test::write_bytes(dir.path() / "cell.yaml", cell);

@@ -27,6 +27,8 @@ const std::string kControl = R"(control:
   ki: 0.001
   r: 100.0
   h: 0.01
+  adapt_from_contact: true
+  contact_threshold: 0.1
   x_start: -0.002
   force: {desired: 5.0}
 )";
@@ -51,6 +53,7 @@ TEST(RuntimeControl, ConfigSectionEqualsTheScenariosController) {
   for (const LawParameter& f : kImpedanceParameters)
     EXPECT_EQ(p.law.*f.field, from_scenario.law.*f.field) << f.key;
   EXPECT_EQ(p.law.use_ntd, from_scenario.law.use_ntd);
+  EXPECT_EQ(p.law.adapt_from_contact, from_scenario.law.adapt_from_contact);
   EXPECT_EQ(p.law.ts, from_scenario.law.ts);
   EXPECT_EQ(p.force.desired, from_scenario.force.desired);
   EXPECT_EQ(p.force.step_time, from_scenario.force.step_time);

@@ -157,7 +157,13 @@ TEST(ScenarioBuiltins, FlatHasThePapersParameters) {
   EXPECT_EQ(avic.b, 8.0);
   EXPECT_EQ(avic.sigma, 0.003);
   EXPECT_EQ(avic.adaptation, DampingAdaptation::product);
-  EXPECT_FALSE(avic.use_ntd);
+  // the contact transition's readings: AVIC on f_r with DPAVIC's NTD, both adaptations gated
+  EXPECT_TRUE(avic.use_ntd);
+  EXPECT_EQ(avic.r, 100.0);
+  EXPECT_TRUE(avic.adapt_from_contact);
+  EXPECT_EQ(avic.contact_threshold, 0.1);
+  EXPECT_TRUE(controller(s, "dpavic").params.adapt_from_contact);
+  EXPECT_FALSE(controller(s, "cic").params.adapt_from_contact);
 
   const auto& dp = controller(s, "dpavic").params;
   EXPECT_EQ(dp.law, ImpedanceLaw::dpavic);
