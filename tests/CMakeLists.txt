@@ -1,20 +1,27 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# grindforce_add_test(name sources... [LOCK resource]): one GoogleTest program, its tests registered
-# with ctest; LOCK runs them one at a time with any other test holding the same resource
+# grindforce_add_test(name sources... [CLI] [LOCK resource]): one GoogleTest program, its tests
+# registered with ctest; CLI gives them the grindforce binary (GRINDFORCE_EXE, and a build
+# dependency on it), LOCK runs them one at a time with any other test holding the same resource
 function(grindforce_add_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 arg "" "LOCK" "")
-  set(lock "")
+  cmake_parse_arguments(PARSE_ARGV 1 arg "CLI" "LOCK" "")
+  set(props "")
+  if(arg_CLI)
+    list(APPEND props ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>")
+  endif()
   if(arg_LOCK)
-    set(lock RESOURCE_LOCK ${arg_LOCK})
+    list(APPEND props RESOURCE_LOCK ${arg_LOCK})
   endif()
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE grindforce::grindforce GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   grindforce_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "GRINDFORCE_EXE=$<TARGET_FILE:grindforce_cli>" ${lock})
+  if(props)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
   target_compile_definitions(${name} PRIVATE GRINDFORCE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endfunction()
 
@@ -44,7 +51,7 @@ grindforce_add_test(test_sim
   sim/test_section6.cpp)
 
 if(TARGET grindforce_cli)
-  grindforce_add_test(test_cli cli/test_cli.cpp)
+  grindforce_add_test(test_cli cli/test_cli.cpp CLI)
   add_dependencies(test_cli grindforce_cli)
 endif()
 
@@ -56,13 +63,13 @@ grindforce_add_test(test_gravity
 # figures and the report: decodes the PNGs with libpng
 find_package(PNG REQUIRED)
 if(TARGET grindforce_cli)
-  grindforce_add_test(test_report report/test_report.cpp)
+  grindforce_add_test(test_report report/test_report.cpp CLI)
   target_link_libraries(test_report PRIVATE PNG::PNG)
   add_dependencies(test_report grindforce_cli)
 endif()
 grindforce_add_test(test_sensor_gravity sim/test_sensor_gravity.cpp)
 if(TARGET grindforce_cli)
-  grindforce_add_test(test_cli_calibrate cli/test_cli_calibrate.cpp)
+  grindforce_add_test(test_cli_calibrate cli/test_cli_calibrate.cpp CLI)
   add_dependencies(test_cli_calibrate grindforce_cli)
 endif()
 
@@ -90,7 +97,7 @@ grindforce_add_test(test_runtime
   runtime/test_config.cpp)
 if(TARGET grindforce_cli)
   # its configs take "free" ports by binding and releasing them: one such test at a time
-  grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp LOCK free_udp_ports)
+  grindforce_add_test(test_cli_runtime cli/test_cli_runtime.cpp CLI LOCK free_udp_ports)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
 
