@@ -51,6 +51,16 @@ double json_number(const std::string& json, const std::string& key) {
   return std::strtod(json.c_str() + at + key.size() + 4, nullptr);
 }
 
+// `sim-server SERVER` in the background and `run RUN` in `dir` (both YAML files there); the exit
+// status of the shell, run's output in run.txt and the server's in server.txt
+int run_against_server(const std::filesystem::path& dir, const std::string& server, const std::string& run) {
+  const std::string exe = quote(test::exe());
+  const std::string script = "cd " + quote(dir.string()) + " && (" + exe + " sim-server " + server +
+                             " >server.txt 2>&1 & s=$!; " + exe + " run " + run +
+                             " >run.txt 2>&1; r=$?; wait $s; exit $r)";
+  return std::system(script.c_str());
+}
+
 // 2 s of DPAVIC on paper-6.1-flat across two processes: no fault, every cycle logged, and the mean
 // measured force over the last 0.5 s within 0.3 N of the desired 5 N (offline it is within 0.02 N;
 // the margin is for a loaded machine's late cycles)
@@ -59,11 +69,7 @@ TEST(CliRuntime, RunAgainstSimServer) {
   for (const auto& [sensor, robot] : {std::pair{"grindforce", "grindforce"}, std::pair{"ati-rdt", "kuka-rsi"}}) {
     test::TempDir dir("gf-cli-runtime-");
     test::write_bytes(dir.path() / "loop.yaml", config(2.0, sensor, robot));
-    const std::string exe = quote(test::exe());
-    const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
-                               " sim-server loop.yaml >server.txt 2>&1 & s=$!; " + exe +
-                               " run loop.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
-    const int status = std::system(script.c_str());
+    const int status = run_against_server(dir.path(), "loop.yaml", "loop.yaml");
     const std::string run = test::read_text(dir.path() / "run.txt");
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
     EXPECT_TRUE(test::has_all(run, {"cycles 2000", "period us: p50", "p99.9", "sensor packets: received",
@@ -91,11 +97,7 @@ TEST(CliRuntime, RunFromTheConfigsControlSectionReadsNoScenario) {
                                     "  x_start: -0.002\n  force: {desired: 5.0}\n");
   test::write_bytes(dir.path() / "server.yaml", server);
   test::write_bytes(dir.path() / "cell.yaml", cell);
-  const std::string exe = quote(test::exe());
-  const std::string script = "cd " + quote(dir.path().string()) + " && (" + exe +
-                             " sim-server server.yaml >server.txt 2>&1 & s=$!; " + exe +
-                             " run cell.yaml >run.txt 2>&1; r=$?; wait $s; exit $r)";
-  const int status = std::system(script.c_str());
+  const int status = run_against_server(dir.path(), "server.yaml", "cell.yaml");
   const std::string run = test::read_text(dir.path() / "run.txt");
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
   EXPECT_TRUE(test::has_all(run, {"config / dpavic over UDP", "cycles 2000", "fault none"})) << run;
