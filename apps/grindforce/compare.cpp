@@ -91,7 +91,14 @@ int run_compare(const CompareOptions& o) {
     for (const auto& [path, text] : files) batch.add(path, text);
     batch.commit();
   }
-  report::ReportInput input{scenarios, rows, out, false};
+  // the same scenarios under the spec's default reading, where theirs differs, for the report
+  std::vector<sim::ComparisonRow> default_rows;
+  for (const auto& s : scenarios)
+    if (const auto d = sim::spec_default_reading(s)) {
+      const auto part = sim::compare_scenario(*d);
+      default_rows.insert(default_rows.end(), part.begin(), part.end());
+    }
+  report::ReportInput input{scenarios, rows, default_rows, out, false};
   write_report(input);
   fmt::print("{}\nwrote {}/compare.csv, compare.md, report.md, report.html and each run's trace.csv and metrics.json\n",
              markdown, o.out);

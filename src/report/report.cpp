@@ -90,6 +90,54 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
   };
 }
 
+// the contact transition's reading a controller runs
+std::string reading(const ImpedanceParams& p) {
+  if (!law_traits(p.law).adaptive) return "—";
+  std::string r = p.adapt_from_contact ? fmt::format("adapts from contact ({:g} N)", p.contact_threshold)
+                                       : std::string("adapts from t = 0");
+  return r + (p.use_ntd ? ", on f_r" : ", on f_d");
+}
+
+// the plant a scenario runs on, in a few words
+std::string plant_summary(const sim::Scenario& s) {
+  const auto& e = s.plant.environment;
+  if (s.plant.model == sim::PlantKind::panda) return fmt::format("Panda arm, {:g} N/m, {:g} N·s/m", e.stiffness, e.damping);
+  const auto& r = s.plant.robot;
+  const std::string robot = r.model == sim::PositionLoopKind::ideal
+                                ? std::string("ideal robot")
+                                : fmt::format("{:g} Hz ζ {:g} robot", r.natural_frequency_hz, r.damping_ratio);
+  return fmt::format("{:g} N/m, {:g} N·s/m, {:g} mm gap, {}, {} + {} samples of delay", e.stiffness, e.damping,
+                     1e3 * s.plant.gap, robot, r.delay_samples, s.sensor.delay_samples);
+}
+
+// (ours - paper) / paper as a signed percentage, or empty
+std::string relative(double ours, const std::optional<double>& paper) {
+  if (!paper || *paper == 0.0) return "";
+  return fmt::format("{:+.1f} %", 100.0 * (ours - *paper) / *paper);
+}
+
+// one row per reported overshoot: ours, the paper's, the reading and plant, the default reading's
+std::vector<std::vector<std::string>> figure_rows(const ReportInput& in) {
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : in.rows) {
+    if (!r.paper_overshoot_pct) continue;
+    const sim::Scenario* s = nullptr;
+    for (const auto& sc : in.scenarios)
+      if (sc.name == r.scenario) s = &sc;
+    if (s == nullptr) continue;
+    const std::string base = r.controller.substr(0, r.controller.find('@'));
+    const sim::ControllerSpec* c = s->find_controller(base);
+    std::string other, other_diff;
+    for (const auto& d : in.default_rows)
+      if (d.scenario == r.scenario && d.controller == r.controller && c != nullptr && law_traits(c->params.law).adaptive)
+        other = num(d.metrics.overshoot_pct, 2), other_diff = relative(d.metrics.overshoot_pct, r.paper_overshoot_pct);
+    rows.push_back({r.scenario, r.controller, num(r.paper_overshoot_pct, 2), num(r.metrics.overshoot_pct, 2),
+                    relative(r.metrics.overshoot_pct, r.paper_overshoot_pct), c ? reading(c->params) : "",
+                    plant_summary(*s), other, other_diff});
+  }
+  return rows;
+}
+
 // the controllers' parameters, one row each
 std::vector<std::vector<std::string>> controller_rows(const sim::Scenario& s) {
   std::vector<std::vector<std::string>> rows;
@@ -132,6 +180,16 @@ std::vector<Block> document(const ReportInput& in) {
     doc.push_back(heading(3, "Claims that do not hold"));
     doc.push_back(bullets(missed));
   }
+  // ours against the paper's, figure by figure, and under the spec's default reading
+  doc.push_back(heading(2, "Ours against the paper's, figure by figure"));
+  doc.push_back(paragraph(
+      "Every overshoot the paper reports, ours beside it with the relative difference (ours − paper) / paper, the "
+      "reading of the contact transition the run used and the plant it ran on (each scenario's YAML header gives "
+      "the plant's reasons); where the scenario's reading is not the spec's default (adaptation from t = 0, AVIC on "
+      "f_d), the default reading's figure beside it."));
+  doc.push_back(table({"scenario", "controller", "paper %", "ours %", "difference", "reading", "plant", "default reading %",
+                       "difference"},
+                      figure_rows(in)));
   // a section per scenario
   for (const auto& s : in.scenarios) {
     doc.push_back(heading(2, s.name));

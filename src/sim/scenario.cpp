@@ -275,6 +275,21 @@ ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
 
 }  // namespace
 
+std::optional<Scenario> spec_default_reading(const Scenario& scenario) {
+  Scenario out = scenario;
+  bool changed = false;
+  for (auto& c : out.controllers) {
+    ImpedanceParams& p = c.params;
+    const LawTraits& t = law_traits(p.law);
+    if (!t.adaptive) continue;
+    changed = changed || p.adapt_from_contact || p.use_ntd != t.ntd_by_default;
+    p.adapt_from_contact = false;
+    p.use_ntd = t.ntd_by_default;
+  }
+  if (!changed) return std::nullopt;
+  return out;
+}
+
 std::size_t Scenario::samples() const noexcept {
   return static_cast<std::size_t>(std::llround(duration / sample_time));
 }

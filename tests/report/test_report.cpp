@@ -209,6 +209,37 @@ TEST_F(ReportTest, CalibratePlotDrawsTheWrenchBeforeAndAfter) {
   EXPECT_NE(run("calibrate --synthesize 10 --plot --out p2.csv").code, 0);
 }
 
+// figure by figure: ours and the paper's with the relative difference, the reading, and the spec's
+// default reading's figure beside the adaptive laws of a scenario that reads the transition otherwise
+TEST(ReportSummary, FigureByFigureShowsBothReadings) {
+  ReportInput in;
+  in.scenarios.push_back(sim::load_scenario("paper-6.1-flat"));
+  auto row = [](const char* name, double overshoot, std::optional<double> paper) {
+    sim::ComparisonRow r;
+    r.scenario = "paper-6.1-flat";
+    r.controller = name;
+    r.metrics.overshoot_pct = overshoot;
+    r.paper_overshoot_pct = paper;
+    return r;
+  };
+  in.rows = {row("cic", 34.0, 34.0), row("avic", 12.0, 15.0)};
+  in.default_rows = {row("cic", 34.0, 34.0), row("avic", 60.0, 15.0)};
+  const std::string md = report_markdown(in);
+  EXPECT_NE(md.find("| paper-6.1-flat | avic | 15.00 | 12.00 | -20.0 % | adapts from contact (0.1 N), on f_r | 300 N/m"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 60.00 | +300.0 % |"), std::string::npos) << md;
+  // CIC does not adapt: no reading, no default-reading figure
+  EXPECT_NE(md.find("| paper-6.1-flat | cic | 34.00 | 34.00 | +0.0 % | — |"), std::string::npos) << md;
+  // and the scenario's default reading is what the report was given it from
+  const auto d = sim::spec_default_reading(in.scenarios.front());
+  ASSERT_TRUE(d.has_value());
+  EXPECT_FALSE(d->find_controller("avic")->params.adapt_from_contact);
+  EXPECT_FALSE(d->find_controller("avic")->params.use_ntd);
+  EXPECT_TRUE(d->find_controller("dpavic")->params.use_ntd);
+  EXPECT_FALSE(sim::spec_default_reading(sim::load_scenario("paper-5-curved")).has_value());
+}
+
 // the summary's verdicts follow the rows
 TEST(ReportSummary, FindingsFollowTheFigures) {
   ReportInput in;

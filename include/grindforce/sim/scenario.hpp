@@ -110,4 +110,9 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
 //! Loads a built-in scenario by name, or else a YAML file by path, then applies the overrides.
 Scenario load_scenario(std::string_view name_or_path, const std::vector<Override>& overrides = {});
 
+//! The scenario under the spec's default reading of the contact transition: every adaptive law
+//! adapts from t = 0 (adapt_from_contact off) on the reference its law's table row defaults to (the
+//! NTD on or off as LawTraits::ntd_by_default). std::nullopt when no controller reads differently.
+std::optional<Scenario> spec_default_reading(const Scenario& scenario);
+
 }  // namespace grindforce::sim
