@@ -81,3 +81,16 @@ controllers:
     r: 100.0
     h: 0.01
     paper: {error_N: 0.2}  # Figure 10: "stable within the range of +-0.2 N"
+  dpavic_tuned:                # the set above with kp 0.8 and r 10, adapting from contact: tuned by hand on the arm
+    law: dpavic
+    m: 1.0
+    b: 50.0
+    k: 0.0
+    sigma: 0.01
+    kp: 0.8
+    kd: 0.1
+    ki: 0.01
+    r: 10.0
+    h: 0.01
+    adapt_from_contact: true
+    contact_threshold: 0.1

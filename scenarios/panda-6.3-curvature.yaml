@@ -67,6 +67,11 @@ controllers:
     b: 8.0
     k: 0.0
     sigma: 0.003
+    ntd: true                  # on f_r (Eq. 17)
+    r: 100.0                   # with DPAVIC's NTD
+    h: 0.01                    # (the same r and h)
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 7.25, error_N: 0.252}
   dpavic:
     m: 1.0
@@ -78,4 +83,19 @@ controllers:
     ki: 0.001
     r: 100.0
     h: 0.01
+    adapt_from_contact: true   # the contact transition
+    contact_threshold: 0.1
     paper: {overshoot_pct: 1.51, error_N: 0.2}  # "within +-0.2 N"
+  dpavic_tuned:                # the set above with kp 0.8 and r 10, adapting from contact: tuned by hand on the arm
+    law: dpavic
+    m: 1.0
+    b: 5.0
+    k: 0.0
+    sigma: 0.01
+    kp: 0.8
+    kd: 0.05
+    ki: 0.001
+    r: 10.0
+    h: 0.01
+    adapt_from_contact: true
+    contact_threshold: 0.1

@@ -189,6 +189,28 @@ TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
   EXPECT_NEAR(axis_y(trace.arm.back()), -std::sin(0.6), 0.01);
 }
 
+// the contact transition on the arm: the hand-tuned DPAVIC (kp 0.8, r 10, adapting from contact)
+// overshoots at most 3 % and holds +-0.2 N on the Section 6 plates and the curved panel
+TEST(PandaScenario, TunedDpavicWithTheTransitionMeetsTheSurfaceGently) {
+  for (const char* name : {"panda-5-curved", "panda-6.1-flat", "panda-6.2-slope", "panda-6.3-curvature",
+                           "panda-6.4-grinding"}) {
+    const Scenario s = load_scenario(name);
+    const ControllerSpec* c = s.find_controller("dpavic_tuned");
+    ASSERT_NE(c, nullptr) << name;
+    EXPECT_TRUE(c->params.adapt_from_contact) << name;
+    Simulation sim(s, *c);
+    Trace trace;
+    sim.run(trace);
+    const auto steps = evaluate(s, trace);
+    std::printf("%s dpavic_tuned: overshoot %.2f %%, max |error| %.3f N\n", name, steps[0].overshoot_pct,
+                steps[0].max_abs_error);
+    EXPECT_LE(steps[0].overshoot_pct, 3.0) << name;
+    EXPECT_TRUE(steps[0].settled) << name;
+    EXPECT_LT(steps[0].max_abs_error, 0.2) << name;
+    EXPECT_EQ(trace.faults, 0u) << name;
+  }
+}
+
 // every controller of every built-in Panda scenario keeps the arm inside its limits
 TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
   std::size_t scenarios = 0;
