@@ -4,9 +4,9 @@
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/stability.hpp"
+#include "grindforce/core/tracking_differentiator.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/stability_report.hpp"
-#include "grindforce/core/tracking_differentiator.hpp"
 
 #include <array>
 

@@ -18,8 +18,8 @@ void BM_PandaFlat10s(benchmark::State& state) {
     sim.run(trace);
     benchmark::DoNotOptimize(trace.f_contact.data());
   }
-  state.counters["real_time_factor"] =
-      benchmark::Counter(scenario.duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] = benchmark::Counter(scenario.duration * static_cast<double>(state.iterations()),
+                                                          benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PandaFlat10s)->Unit(benchmark::kMillisecond);
 

@@ -5,8 +5,8 @@
 
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 
 namespace {
 
@@ -26,7 +26,8 @@ void BM_RuntimeCycle(benchmark::State& state) {
   UdpSocket robot(Endpoint{"127.0.0.1", 0});
   const sockaddr_in to = Endpoint{"127.0.0.1", sensor.local_port()}.to_sockaddr();
   const sockaddr_in peer = Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr();
-  RuntimeLoop loop(c, grindforce::simserver::runtime_params(scenario, c.controller), std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
+  RuntimeLoop loop(c, grindforce::simserver::runtime_params(scenario, c.controller),
+                   std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
                    std::make_unique<GrindforceRobotLink>(std::move(robot), peer));
   std::array<std::uint8_t, kWrenchSize> bytes{};
   std::array<std::uint8_t, 256> sink{};

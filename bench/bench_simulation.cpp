@@ -4,9 +4,9 @@
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/comparison.hpp"
-#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace {
 
@@ -37,8 +37,8 @@ void BM_WriteTraceCsv(benchmark::State& state) {
     append_trace_csv(trace, out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["rows_per_s"] =
-      benchmark::Counter(static_cast<double>(trace.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(trace.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_WriteTraceCsv)->Unit(benchmark::kMillisecond);
 
@@ -57,8 +57,8 @@ void BM_WriteTraceCsvFile(benchmark::State& state) {
     batch.commit();
   }
   std::filesystem::remove(path);
-  state.counters["rows_per_s"] =
-      benchmark::Counter(static_cast<double>(trace.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rows_per_s"] = benchmark::Counter(static_cast<double>(trace.size()),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_WriteTraceCsvFile)->Unit(benchmark::kMillisecond);
 

@@ -14,7 +14,7 @@ namespace {
 
 // a stand-in cell: a tool 2 mm from a 300 N/m pad, a position loop one sample behind the command
 struct StandInCell {
-  double x{-0.002};         // tool position along the force axis, 0 on the pad [m]
+  double x{-0.002};  // tool position along the force axis, 0 on the pad [m]
   double x_commanded{-0.002};
   double read_force() const { return x > 0.0 ? 300.0 * x : 0.0; }  // [N]
   void send_position(double x_c) {
@@ -29,16 +29,16 @@ int main() {
   using namespace grindforce;
   // configure once, outside the loop: validate() throws here, never in the loop
   const ImpedanceParams params{.law = ImpedanceLaw::dpavic,
-                               .m = 1.0,       // target mass [kg]
-                               .b = 5.0,       // target damping [N*s/m]
+                               .m = 1.0,        // target mass [kg]
+                               .b = 5.0,        // target damping [N*s/m]
                                .sigma = 0.003,  // damping update rate [-]
                                .kp = 0.4,
                                .kd = 0.1,
                                .ki = 0.001,
                                .use_ntd = true,
-                               .r = 100.0,  // NTD acceleration bound [N/s^2]
-                               .h = 0.01,   // NTD filter factor [s]
-                               .ts = 0.001,  // your loop's period [s]
+                               .r = 100.0,            // NTD acceleration bound [N/s^2]
+                               .h = 0.01,             // NTD filter factor [s]
+                               .ts = 0.001,           // your loop's period [s]
                                .force_limit = 50.0};  // the sensor's range [N]
   ImpedanceController controller;
   controller.configure(params);

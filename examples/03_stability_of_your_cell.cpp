@@ -11,12 +11,20 @@
 int main() {
   using namespace grindforce;
   // the law you intend to run (the paper's Section 6 DPAVIC), at your loop's 1 kHz
-  const ImpedanceParams law{.law = ImpedanceLaw::dpavic, .m = 1.0, .b = 5.0, .sigma = 0.003, .kp = 0.4,
-                            .kd = 0.1, .ki = 0.001, .r = 100.0, .h = 0.01, .ts = 0.001};
+  const ImpedanceParams law{.law = ImpedanceLaw::dpavic,
+                            .m = 1.0,
+                            .b = 5.0,
+                            .sigma = 0.003,
+                            .kp = 0.4,
+                            .kd = 0.1,
+                            .ki = 0.001,
+                            .r = 100.0,
+                            .h = 0.01,
+                            .ts = 0.001};
   // your cell: a 2000 N/m pad, a 40 Hz position loop two samples behind, a 200 Hz sensor filter
   LoopPlant cell;
-  cell.stiffness = 2000.0;            // [N/m]
-  cell.damping = 5.0;                 // [N*s/m]
+  cell.stiffness = 2000.0;  // [N/m]
+  cell.damping = 5.0;       // [N*s/m]
   cell.robot_second_order = true;
   cell.robot_natural_frequency_hz = 40.0;
   cell.robot_damping_ratio = 0.9;
@@ -33,7 +41,8 @@ int main() {
   // the contact stiffness over which it stays stable, and the paper's Routh approximation beside it
   const auto margin = stiffness_margin(law, cell, 10.0, 1e6);
   if (margin) std::printf("stable for k_e in [%.0f, %.0f] N/m\n", margin->lo, margin->hi);
-  std::printf("Routh (paper, ideal robot, no delay): %s\n", paper_routh_verdict(law, cell.stiffness).stable ? "stable" : "unstable");
+  std::printf("Routh (paper, ideal robot, no delay): %s\n",
+              paper_routh_verdict(law, cell.stiffness).stable ? "stable" : "unstable");
   const auto sigma = largest_stable_sigma(law, cell);
   if (sigma) std::printf("largest stable sigma: %.4g\n", *sigma);
   return v.stable && margin && margin->lo <= cell.stiffness && cell.stiffness <= margin->hi ? 0 : 1;

@@ -10,12 +10,12 @@
 
 #include "commands.hpp"
 #include "grindforce/core/gravity_identification.hpp"
-#include "grindforce/report/figures.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/report/figures.hpp"
 #include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/trace_csv.hpp"
-#include "grindforce/io/calibration_io.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -72,7 +72,8 @@ void print_summary(const GravityIdentification& c, const std::string& source) {
   fmt::print("  residual RMS         force {} N, torque {} N*m\n", triple(c.force_rms, 4), triple(c.torque_rms, 5));
   fmt::print("  condition            torque step {:.3g}, force step {:.3g}\n", c.torque_condition, c.force_condition);
   std::string outliers;
-  for (const auto i : c.outliers) outliers += fmt::format("{}pose {} (row {})", outliers.empty() ? "" : ", ", i + 1, i + 1);
+  for (const auto i : c.outliers)
+    outliers += fmt::format("{}pose {} (row {})", outliers.empty() ? "" : ", ", i + 1, i + 1);
   fmt::print("  outliers             {}\n", outliers.empty() ? "none" : outliers);
 }
 
@@ -97,14 +98,16 @@ int run_identify(const CalibrateOptions& o) {
 
 // calibrate --synthesize N: noisy poses of a known tool at suggested orientations
 int run_synthesize(const CalibrateOptions& o) {
-  const GravityParams truth = o.truth.empty() ? GravityParams::paper() : io::parse_calibration_yaml(read_file(o.truth), o.truth);
+  const GravityParams truth = o.truth.empty() ? GravityParams::paper()
+                                              : io::parse_calibration_yaml(read_file(o.truth), o.truth);
   const auto orientations = suggest_poses(o.synthesize, o.max_tilt);
   RandomEngine rng(o.seed);
   const auto poses = synthesize_poses(truth, orientations, o.force_noise, o.torque_noise, rng);
   const std::string out = o.out.empty() ? "poses.csv" : o.out;
   write_whole(out, io::poses_csv(poses));
-  fmt::print("wrote {} poses to {}: truth {}, tilt cone {} deg, seed {}, noise {} N and {} N*m per axis\n", poses.size(), out,
-             o.truth.empty() ? "the paper's Tables 1 and 2" : o.truth, o.max_tilt, o.seed, o.force_noise, o.torque_noise);
+  fmt::print("wrote {} poses to {}: truth {}, tilt cone {} deg, seed {}, noise {} N and {} N*m per axis\n", poses.size(),
+             out, o.truth.empty() ? "the paper's Tables 1 and 2" : o.truth, o.max_tilt, o.seed, o.force_noise,
+             o.torque_noise);
   return 0;
 }
 
@@ -114,7 +117,8 @@ int run_suggest(const CalibrateOptions& o) {
   const auto [torque, force] = pose_set_condition(orientations, GravityParams::paper());
   const std::string summary = fmt::format(
       "{} orientations within {} deg of the tool hanging straight down; condition (for the paper's tool) "
-      "torque step {:.3g}, force step {:.3g}\n", orientations.size(), o.max_tilt, torque, force);
+      "torque step {:.3g}, force step {:.3g}\n",
+      orientations.size(), o.max_tilt, torque, force);
   if (o.out.empty()) {
     fmt::print("{}", io::orientations_csv(orientations));
     fmt::print(stderr, "{}", summary);
@@ -128,7 +132,8 @@ int run_suggest(const CalibrateOptions& o) {
 int run_calibrate(const CalibrateOptions& o) {
   // exactly one of the three modes
   const int modes = (o.poses.empty() ? 0 : 1) + (o.synthesize > 0 ? 1 : 0) + (o.suggest > 0 ? 1 : 0);
-  if (modes != 1) throw std::invalid_argument("calibrate: give exactly one of POSES.csv, --synthesize N or --suggest-poses N");
+  if (modes != 1)
+    throw std::invalid_argument("calibrate: give exactly one of POSES.csv, --synthesize N or --suggest-poses N");
   if (o.plot && o.poses.empty()) throw std::invalid_argument("calibrate: --plot goes with POSES.csv");
   if (o.synthesize > 0) return run_synthesize(o);
   if (o.suggest > 0) return run_suggest(o);
@@ -144,17 +149,26 @@ Command add_calibrate(CLI::App& app) {
   cmd->add_option("poses", o->poses, "Pose CSV: qw,qx,qy,qz,fx,fy,fz,mx,my,mz (sensor in the base frame; raw wrench)");
   cmd->add_option("--out", o->out, "Output file (calib.yaml; --synthesize: poses.csv; --suggest-poses: stdout)");
   cmd->add_option("--synthesize", o->synthesize, "Write N synthetic noisy poses of a known tool instead")->type_name("N");
-  cmd->add_option("--suggest-poses", o->suggest, "Print N well-conditioned orientations to drive the robot to")->type_name("N");
+  cmd->add_option("--suggest-poses", o->suggest, "Print N well-conditioned orientations to drive the robot to")
+      ->type_name("N");
   cmd->add_option("--seed", o->seed, "Seed of the synthetic noise")->capture_default_str();
-  cmd->add_option("--force-noise", o->force_noise, "Synthetic force noise per axis [N]")->capture_default_str()->type_name("N");
-  cmd->add_option("--torque-noise", o->torque_noise, "Synthetic torque noise per axis [N*m]")->capture_default_str()->type_name("NM");
-  cmd->add_option("--truth", o->truth, "Calibration YAML of the tool to synthesize (default: the paper's Tables 1 and 2)");
-  cmd->add_option("--max-tilt", o->max_tilt, "Tilt cone of suggested or synthetic poses [deg]")->capture_default_str()->type_name("DEG");
+  cmd->add_option("--force-noise", o->force_noise, "Synthetic force noise per axis [N]")
+      ->capture_default_str()
+      ->type_name("N");
+  cmd->add_option("--torque-noise", o->torque_noise, "Synthetic torque noise per axis [N*m]")
+      ->capture_default_str()
+      ->type_name("NM");
+  cmd->add_option("--truth", o->truth,
+                  "Calibration YAML of the tool to synthesize (default: the paper's Tables 1 and 2)");
+  cmd->add_option("--max-tilt", o->max_tilt, "Tilt cone of suggested or synthetic poses [deg]")
+      ->capture_default_str()
+      ->type_name("DEG");
   cmd->add_flag("--plot", o->plot,
                 "With POSES.csv: draw each pose's wrench before and after compensation (calibration-wrench.png/.svg, "
                 "needs gnuplot) beside the YAML");
-  cmd->footer("Writes YAML keys weight_N, com_m, tilt_deg, force_bias_N, torque_bias_Nm, residual_rms {force_N,\n"
-              "torque_Nm}, condition {torque_step, force_step}, poses, outliers; a bad file writes nothing.");
+  cmd->footer(
+      "Writes YAML keys weight_N, com_m, tilt_deg, force_bias_N, torque_bias_Nm, residual_rms {force_N,\n"
+      "torque_Nm}, condition {torque_step, force_step}, poses, outliers; a bad file writes nothing.");
   return [o] { return run_calibrate(*o); };
 }
 

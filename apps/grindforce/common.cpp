@@ -17,8 +17,8 @@ const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, con
   if (const auto* c = scenario.find_controller(name)) return *c;
   std::string names;
   for (const auto& c : scenario.controllers) names += (names.empty() ? "" : ", ") + c.name;
-  throw std::invalid_argument((scenario.source == "built-in" ? scenario.name : scenario.source) +
-                              ": no controller '" + name + "' in this scenario (it has: " + names + ")");
+  throw std::invalid_argument((scenario.source == "built-in" ? scenario.name : scenario.source) + ": no controller '" +
+                              name + "' in this scenario (it has: " + names + ")");
 }
 
 void refuse_unstable(const sim::Scenario& scenario, const sim::ControllerSpec& controller) {

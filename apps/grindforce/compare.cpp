@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "grindforce/report/figures.hpp"
-#include "grindforce/report/report.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/report/figures.hpp"
+#include "grindforce/report/report.hpp"
 #include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 #include "progress.hpp"

@@ -34,12 +34,12 @@ class ProgressBar {
     // the estimate: the mean time per unit so far, times the units left
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count();
     const std::string left = done_ > 0 ? fmt::format("{:.0f} s left", elapsed / static_cast<double>(done_) *
-                                                                            static_cast<double>(total_ - done_))
+                                                                          static_cast<double>(total_ - done_))
                                        : std::string("estimating");
     constexpr std::size_t width = 30;
     const std::size_t filled = total_ > 0 ? width * done_ / total_ : width;
-    fmt::print(stderr, "\r\033[K[{}{}] {}/{} {} ({})", std::string(filled, '#'), std::string(width - filled, '.'),
-               done_, total_, label, left);
+    fmt::print(stderr, "\r\033[K[{}{}] {}/{} {} ({})", std::string(filled, '#'), std::string(width - filled, '.'), done_,
+               total_, label, left);
     std::fflush(stderr);
     drawn_ = true;
   }

@@ -78,8 +78,9 @@ int run_run(const std::string& path) {
   stats.log_overflows = writer.overflows();
   const auto json_path = std::filesystem::path(c.output) / "stats.json";
   std::ofstream(json_path) << runtime::stats_json(stats);
-  fmt::print("{} / {} over UDP (sensor {}, robot {} {}): {}", params.name, params.controller, to_string(c.sensor.protocol),
-             to_string(c.robot.protocol), to_string(c.robot.command), runtime::stats_text(stats));
+  fmt::print("{} / {} over UDP (sensor {}, robot {} {}): {}", params.name, params.controller,
+             to_string(c.sensor.protocol), to_string(c.robot.protocol), to_string(c.robot.command),
+             runtime::stats_text(stats));
   fmt::print("wrote {}/trace.csv and {}\n", c.output, json_path.string());
   return stats.fault == FaultCause::none ? 0 : 2;
 }
@@ -103,7 +104,8 @@ int run_sim_server(const std::string& path) {
              scenario.name, to_string(c.sensor.protocol), c.sensor.remote.address, c.sensor.remote.port,
              to_string(c.robot.protocol), c.robot.remote.address, c.robot.remote.port, c.sensor.local.address,
              c.sensor.local.port, c.robot.local.address, c.robot.local.port);
-  if (!c.server.calibration_out.empty()) fmt::print("sim-server: wrote the arm's sensor calibration to {}\n", c.server.calibration_out);
+  if (!c.server.calibration_out.empty())
+    fmt::print("sim-server: wrote the arm's sensor calibration to {}\n", c.server.calibration_out);
   std::fflush(stdout);
   rt.join();
   if (error) std::rethrow_exception(error);
@@ -120,14 +122,16 @@ Command add_run(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("run", "Run the 1 kHz force loop against a sensor and robot over UDP");
   cmd->add_option("config", *path, "Runtime YAML config (see docs/runtime.md)")->required();
-  cmd->footer("Writes OUTPUT/trace.csv (every cycle) and OUTPUT/stats.json (timing and packet counts).\n"
-              "Exit code 2 when the safety supervisor latched a fault.");
+  cmd->footer(
+      "Writes OUTPUT/trace.csv (every cycle) and OUTPUT/stats.json (timing and packet counts).\n"
+      "Exit code 2 when the safety supervisor latched a fault.");
   return [path] { return run_run(*path); };
 }
 
 Command add_sim_server(CLI::App& app) {
   auto path = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("sim-server", "Serve the scenario's plant (1-D or the Panda arm) as a UDP sensor and robot");
+  CLI::App* cmd = app.add_subcommand("sim-server",
+                                     "Serve the scenario's plant (1-D or the Panda arm) as a UDP sensor and robot");
   cmd->add_option("config", *path, "Runtime YAML config (the same file `run` reads)")->required();
   return [path] { return run_sim_server(*path); };
 }

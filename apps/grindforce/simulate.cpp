@@ -4,12 +4,12 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "grindforce/report/figures.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/report/figures.hpp"
 #include "grindforce/sim/comparison.hpp"
-#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -26,8 +26,8 @@ struct SimulateOptions {
 int run_simulate(const SimulateOptions& o) {
   // load and check everything before anything is written
   const sim::Scenario scenario = sim::load_scenario(o.scenario, parse_overrides(o.sets));
-  const sim::ControllerSpec* controller =
-      o.controller.empty() ? &scenario.controllers.back() : &require_controller(scenario, o.controller);
+  const sim::ControllerSpec* controller = o.controller.empty() ? &scenario.controllers.back()
+                                                               : &require_controller(scenario, o.controller);
   if (!o.allow_unstable) refuse_unstable(scenario, *controller);
 
   // run into memory
@@ -54,13 +54,13 @@ int run_simulate(const SimulateOptions& o) {
   const auto& m = steps.front();
   fmt::print("{} / {}: {} samples, overshoot {:.2f} %, settling {}, max |error| {:.3f} N, RMS {:.3f} N{}\n",
              scenario.name, controller->name, trace.size(), m.overshoot_pct,
-             m.settled ? fmt::format("{:.3f} s", m.settling_time) : std::string("never"), m.max_abs_error,
-             m.rms_error, trace.faults > 0 ? fmt::format(", {} faulty samples", trace.faults) : "");
+             m.settled ? fmt::format("{:.3f} s", m.settling_time) : std::string("never"), m.max_abs_error, m.rms_error,
+             trace.faults > 0 ? fmt::format(", {} faulty samples", trace.faults) : "");
   fmt::print("wrote {}/trace.csv{} and {}/metrics.json\n", o.out, trace.arm.empty() ? "" : ", joints.csv", o.out);
   // the figures, from the data just written
   if (o.plot) {
-    report::plot_runs({scenario.name, {{controller->name, std::filesystem::path(o.out) / "trace.csv"}},
-                       scenario.metrics.band, o.out});
+    report::plot_runs(
+        {scenario.name, {{controller->name, std::filesystem::path(o.out) / "trace.csv"}}, scenario.metrics.band, o.out});
     fmt::print("drew force, force-transient, dx and gamma (.png, .svg) in {}\n", o.out);
   }
   return 0;
@@ -75,11 +75,14 @@ Command add_simulate(CLI::App& app) {
   cmd->add_option("--controller", options->controller,
                   "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
   cmd->add_option("--out", options->out, "Output directory for trace.csv and metrics.json")->capture_default_str();
-  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")->allow_extra_args(false)->type_name("KEY=VALUE");
+  cmd->add_option("--set", options->sets, "Override a scenario value, KEY=VALUE (repeatable)")
+      ->allow_extra_args(false)
+      ->type_name("KEY=VALUE");
   cmd->add_flag("--plot", options->plot, "Draw the figures (PNG and SVG, needs gnuplot) next to the data");
   cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if the loop's exact stability test fails");
-  cmd->footer("Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
-              "SI units, one row per sample) and DIR/metrics.json.");
+  cmd->footer(
+      "Writes DIR/trace.csv (t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma;\n"
+      "SI units, one row per sample) and DIR/metrics.json.");
   return [options] { return run_simulate(*options); };
 }
 

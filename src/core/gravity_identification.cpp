@@ -93,8 +93,7 @@ std::vector<Eigen::Matrix3d> rotations_of(std::span<const GravityPose> poses) {
   std::vector<Eigen::Matrix3d> out;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const Eigen::Quaterniond& q = poses[i].orientation;
-    const bool finite = q.coeffs().allFinite() && poses[i].wrench.force.allFinite() &&
-                        poses[i].wrench.torque.allFinite();
+    const bool finite = q.coeffs().allFinite() && poses[i].wrench.force.allFinite() && poses[i].wrench.torque.allFinite();
     if (!finite) throw std::invalid_argument("pose " + std::to_string(i + 1) + ": a non-finite value");
     if (!(std::abs(q.norm() - 1.0) <= GravityCompensator::kQuaternionTolerance))
       throw std::invalid_argument("pose " + std::to_string(i + 1) + ": the quaternion's norm is " + show(q.norm(), 8) +
@@ -143,11 +142,12 @@ void check_pose_set(const std::vector<Eigen::Matrix3d>& rotations, const Identif
   const auto [cond, null] = condition_of(force_regressor(rotations));
   if (!(cond <= o.max_condition)) {
     const Eigen::Vector3d u = null.head<3>().normalized();
-    throw std::invalid_argument(
-        "the force step is rank-deficient (condition " + show(cond) + " > " + show(o.max_condition) +
-        "): the rotations are all about one axis, base-frame direction (" + show(u.x()) + ", " + show(u.y()) +
-        ", " + show(u.z()) + "), so the weight along it cannot be told from the zero drift; add poses rotated "
-        "about an axis perpendicular to it");
+    throw std::invalid_argument("the force step is rank-deficient (condition " + show(cond) + " > " +
+                                show(o.max_condition) +
+                                "): the rotations are all about one axis, base-frame direction (" + show(u.x()) + ", " +
+                                show(u.y()) + ", " + show(u.z()) +
+                                "), so the weight along it cannot be told from the zero drift; add poses rotated "
+                                "about an axis perpendicular to it");
   }
 }
 
@@ -224,8 +224,8 @@ GravityIdentification identify_gravity(std::span<const GravityPose> poses, const
   const double fmed = median(out.force_residual), mmed = median(out.torque_residual);
   for (std::size_t i = 0; i < n; ++i) {
     const bool force_out = out.force_residual[i] > std::max(options.outlier_factor * fmed, options.outlier_floor_force);
-    const bool torque_out =
-        out.torque_residual[i] > std::max(options.outlier_factor * mmed, options.outlier_floor_torque);
+    const bool torque_out = out.torque_residual[i] >
+                            std::max(options.outlier_factor * mmed, options.outlier_floor_torque);
     if (force_out || torque_out) out.outliers.push_back(i);
   }
   return out;
@@ -257,7 +257,8 @@ std::vector<Eigen::Quaterniond> suggest_poses(std::size_t n, double max_tilt_deg
     const double azimuth = golden * static_cast<double>(i);
     const double spin = 2.0 * golden * static_cast<double>(i) + std::numbers::pi / 3.0;
     const Eigen::Vector3d axis(-std::sin(azimuth), std::cos(azimuth), 0.0);
-    out.push_back((Eigen::AngleAxisd(tilt, axis) * home * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ())).normalized());
+    out.push_back(
+        (Eigen::AngleAxisd(tilt, axis) * home * Eigen::AngleAxisd(spin, Eigen::Vector3d::UnitZ())).normalized());
   }
   return out;
 }

@@ -50,8 +50,8 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   // the contact transition: free space until the measured force first exceeds the threshold
   const bool in_contact = s.phase != ContactPhase::free_space || f_measured > p.contact_threshold;
   const ContactPhase phase = s.phase != ContactPhase::free_space ? ContactPhase::force_control
-                             : in_contact                       ? ContactPhase::contact
-                                                                : ContactPhase::free_space;
+                             : in_contact                        ? ContactPhase::contact
+                                                                 : ContactPhase::free_space;
   const bool guarded = p.approach_speed > 0.0;
 
   // reference force: the NTD's output (restarted from the measured force at the end of a guarded
@@ -80,9 +80,8 @@ Status ImpedanceController::step(double f_desired, double f_measured) noexcept {
   const double integral = adapting ? bound(s.integral + p.ts * eps, p.integral_limit) : 0.0;
 
   // the adaptation term: b*Gamma (product form) or the paper's literal lambda form in project signs
-  const double adapt = p.adaptation == DampingAdaptation::product
-                           ? p.b * gamma
-                           : p.b * gamma * s.dx_rate / (s.dx_rate - p.lambda);
+  const double adapt = p.adaptation == DampingAdaptation::product ? p.b * gamma
+                                                                  : p.b * gamma * s.dx_rate / (s.dx_rate - p.lambda);
 
   // impedance dynamics, integrated semi-implicitly as the spec writes them, on the impedance's own
   // displacement (the command offset without the feed-forward)

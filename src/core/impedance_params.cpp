@@ -57,8 +57,8 @@ ImpedanceParams ImpedanceParams::avic(double m, double b, double k, double sigma
   return p;
 }
 
-ImpedanceParams ImpedanceParams::dpavic(double m, double b, double k, double sigma, double kp,
-                                        double kd, double ki, double r, double h) {
+ImpedanceParams ImpedanceParams::dpavic(double m, double b, double k, double sigma, double kp, double kd, double ki,
+                                        double r, double h) {
   ImpedanceParams p = avic(m, b, k, sigma);
   p.law = ImpedanceLaw::dpavic;
   p.kp = kp;

@@ -13,9 +13,8 @@ void MetricsOptions::validate() const {
   if (!std::isnan(steady_after)) validation::require_at_least("metrics.steady_after", steady_after, 0.0);
 }
 
-StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time,
-                         double window_end, double f_initial, double f_desired,
-                         const MetricsOptions& options) noexcept {
+StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time, double window_end,
+                         double f_initial, double f_desired, const MetricsOptions& options) noexcept {
   StepMetrics m;
   m.step_time = step_time;
   m.window_end = window_end;

@@ -18,14 +18,17 @@ void require(bool ok, const char* field, double value, const char* range) {
 
 void SafetyParams::validate() const {
   require(std::isfinite(ts) && ts > 0.0, "ts", ts, "(0, inf)");
-  require(std::isfinite(force_limit) && force_limit > 0.0 && force_limit <= 200.0, "force_limit", force_limit, "(0, 200]");
+  require(std::isfinite(force_limit) && force_limit > 0.0 && force_limit <= 200.0, "force_limit", force_limit,
+          "(0, 200]");
   require(timeout_cycles >= 1, "timeout_cycles", timeout_cycles, "[1, inf)");
   require(robot_timeout_cycles >= 1, "robot_timeout_cycles", robot_timeout_cycles, "[1, inf)");
   require(hold_cycles >= 0, "hold_cycles", hold_cycles, "[0, inf)");
-  require(std::isfinite(displacement_limit) && displacement_limit > 0.0, "displacement_limit", displacement_limit, "(0, inf)");
+  require(std::isfinite(displacement_limit) && displacement_limit > 0.0, "displacement_limit", displacement_limit,
+          "(0, inf)");
   require(std::isfinite(displacement_rate_limit) && displacement_rate_limit > 0.0, "displacement_rate_limit",
           displacement_rate_limit, "(0, inf)");
-  require(std::isfinite(command_rate_limit) && command_rate_limit > 0.0, "command_rate_limit", command_rate_limit, "(0, inf)");
+  require(std::isfinite(command_rate_limit) && command_rate_limit > 0.0, "command_rate_limit", command_rate_limit,
+          "(0, inf)");
   require(std::isfinite(retract_distance) && retract_distance >= 0.0, "retract_distance", retract_distance, "[0, inf)");
   require(std::isfinite(contact_force) && contact_force > 0.0, "contact_force", contact_force, "(0, inf)");
   require(contact_loss_cycles >= 1, "contact_loss_cycles", contact_loss_cycles, "[1, inf)");
@@ -100,8 +103,7 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
     silent_cycles_ = in.fresh ? 0 : silent_cycles_ + 1;
     const bool finite = std::isfinite(in.f_measured) && std::isfinite(in.dx) && std::isfinite(in.x_reference);
     const double dx_rate = have_dx_ ? (in.dx - dx_prev_) / params_.ts : 0.0;
-    if (!finite)
-      latch(FaultCause::non_finite, SafetyState::retract);
+    if (!finite) latch(FaultCause::non_finite, SafetyState::retract);
     else if (std::abs(in.f_measured) > params_.force_limit)
       latch(FaultCause::force_limit, SafetyState::retract);
     else if (in.sensor_error)

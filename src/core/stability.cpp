@@ -80,7 +80,8 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   const Row eps_rate = s.ed1 >= 0 ? Row((eps - e1) / ts) : zero;
   Row gamma = zero, integral = zero;
   if (s.gamma >= 0) {
-    const Row pid_prev = kp * e1 + kd * (s.ed1 >= 0 ? unit(s.ed1) : zero) + ki * (s.integral >= 0 ? unit(s.integral) : zero);
+    const Row pid_prev = kp * e1 + kd * (s.ed1 >= 0 ? unit(s.ed1) : zero) +
+                         ki * (s.integral >= 0 ? unit(s.integral) : zero);
     gamma = unit(s.gamma) - sigma / p.b * pid_prev;
   }
   if (s.integral >= 0) integral = unit(s.integral) + ts * eps;
@@ -93,8 +94,7 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   const Row u = nr > 0 ? unit(s.cmd0 + nr - 1) : dx;
   Row x = u, vr = zero;
   if (s.vr >= 0) {
-    const SecondOrderLagStep lag =
-        discretize_second_order_lag(m.robot_natural_frequency_hz, m.robot_damping_ratio, ts);
+    const SecondOrderLagStep lag = discretize_second_order_lag(m.robot_natural_frequency_hz, m.robot_damping_ratio, ts);
     x = lag.phi[0][0] * unit(s.x) + lag.phi[0][1] * unit(s.vr) + lag.gamma[0] * u;
     vr = lag.phi[1][0] * unit(s.x) + lag.phi[1][1] * unit(s.vr) + lag.gamma[1] * u;
   }
@@ -225,8 +225,7 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlan
   out.spectral_radius = radius;
   out.stable = radius < 1.0;
   out.dominant_pole = {dominant.real(), std::abs(dominant.imag())};
-  out.slowest_time_constant_s =
-      radius < 1.0 ? -params.ts / std::log(radius) : std::numeric_limits<double>::infinity();
+  out.slowest_time_constant_s = radius < 1.0 ? -params.ts / std::log(radius) : std::numeric_limits<double>::infinity();
   if (radius > 0.0) equivalent(out.dominant_pole, out.dominant_damping_ratio, out.dominant_frequency_hz);
   return out;
 }
@@ -262,8 +261,8 @@ RouthVerdict paper_routh_verdict(const ImpedanceParams& p, double ke) noexcept {
   return out;
 }
 
-std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop,
-                                                  double lo, double hi, int grid) {
+std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop, double lo,
+                                                  double hi, int grid) {
   validation::require_greater("stiffness range low end", lo, 0.0);
   validation::require_greater("stiffness range high end", hi, lo);
   grid = std::max(grid, 2);

@@ -56,8 +56,7 @@ void require_closed_interval(std::string_view field, double value, double lo, do
 }
 
 void require_positive_limit(std::string_view field, double value) {
-  if (std::isnan(value) || !(value > 0.0))
-    fail(field, value, "be > 0 (use inf for no limit)");
+  if (std::isnan(value) || !(value > 0.0)) fail(field, value, "be > 0 (use inf for no limit)");
 }
 
 }  // namespace grindforce::validation

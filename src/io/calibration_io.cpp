@@ -83,14 +83,16 @@ Eigen::VectorXd yaml_numbers(const YAML::Node& root, const std::string& key, Eig
   const std::string where = fmt::format("{}: key '{}'", src, key);
   if (!node) throw std::invalid_argument(where + ": missing (required)");
   if (n == 1 ? !node.IsScalar() : !(node.IsSequence() && node.size() == static_cast<std::size_t>(n)))
-    throw std::invalid_argument(where + ": expected " + (n == 1 ? std::string("a number") : fmt::format("a list of {} numbers", n)));
+    throw std::invalid_argument(where + ": expected " +
+                                (n == 1 ? std::string("a number") : fmt::format("a list of {} numbers", n)));
   Eigen::VectorXd out(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const YAML::Node item = n == 1 ? node : node[static_cast<std::size_t>(i)];
     try {
       out[i] = item.as<double>();
     } catch (const YAML::Exception&) {
-      throw std::invalid_argument(fmt::format("{}: expected a number, got '{}'", where, item.IsScalar() ? item.Scalar() : "a list"));
+      throw std::invalid_argument(
+          fmt::format("{}: expected a number, got '{}'", where, item.IsScalar() ? item.Scalar() : "a list"));
     }
     if (!std::isfinite(out[i])) throw std::invalid_argument(where + ": expected a finite number");
   }
@@ -102,7 +104,8 @@ Eigen::VectorXd yaml_numbers(const YAML::Node& root, const std::string& key, Eig
 std::vector<GravityPose> parse_poses_csv(std::string_view text, std::string_view source) {
   const std::string src(source);
   const auto lines = lines_of(text);
-  if (lines.empty()) throw std::invalid_argument(src + ": empty file (expected the header " + std::string(kPoseCsvHeader) + ")");
+  if (lines.empty())
+    throw std::invalid_argument(src + ": empty file (expected the header " + std::string(kPoseCsvHeader) + ")");
   check_header(lines.front(), src);
   std::vector<GravityPose> poses;
   for (std::size_t l = 1; l < lines.size(); ++l) {
@@ -112,10 +115,12 @@ std::vector<GravityPose> parse_poses_csv(std::string_view text, std::string_view
     // exactly ten cells
     if (cells.size() < kColumns.size())
       throw std::invalid_argument(fmt::format("{}, column {} {}: missing (the row has {} of {} cells)", at,
-                                              cells.size() + 1, column_name(cells.size()), cells.size(), kColumns.size()));
+                                              cells.size() + 1, column_name(cells.size()), cells.size(),
+                                              kColumns.size()));
     if (cells.size() > kColumns.size())
       throw std::invalid_argument(fmt::format("{}, column {}: an extra cell '{}' (a row has {} cells: {})", at,
-                                              kColumns.size() + 1, cells[kColumns.size()], kColumns.size(), kPoseCsvHeader));
+                                              kColumns.size() + 1, cells[kColumns.size()], kColumns.size(),
+                                              kPoseCsvHeader));
     // ten finite numbers
     std::array<double, 10> v{};
     for (std::size_t c = 0; c < kColumns.size(); ++c)
@@ -125,8 +130,10 @@ std::vector<GravityPose> parse_poses_csv(std::string_view text, std::string_view
     pose.orientation = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
     const double norm = pose.orientation.norm();
     if (!(std::abs(norm - 1.0) <= GravityCompensator::kQuaternionTolerance))
-      throw std::invalid_argument(fmt::format("{}, columns 1-4 'qw'..'qz': the quaternion's norm is {:.6g}, off from 1 by "
-                                              "more than 1e-3", at, norm));
+      throw std::invalid_argument(
+          fmt::format("{}, columns 1-4 'qw'..'qz': the quaternion's norm is {:.6g}, off from 1 by "
+                      "more than 1e-3",
+                      at, norm));
     pose.wrench.force = {v[4], v[5], v[6]};
     pose.wrench.torque = {v[7], v[8], v[9]};
     poses.push_back(pose);
@@ -158,7 +165,8 @@ std::string orientations_csv(std::span<const Eigen::Quaterniond> orientations) {
 std::string calibration_yaml(const GravityIdentification& c) {
   const GravityParams& p = c.params;
   std::string outliers = "[";
-  for (std::size_t i = 0; i < c.outliers.size(); ++i) outliers += fmt::format("{}{}", i > 0 ? ", " : "", c.outliers[i] + 1);
+  for (std::size_t i = 0; i < c.outliers.size(); ++i)
+    outliers += fmt::format("{}{}", i > 0 ? ", " : "", c.outliers[i] + 1);
   outliers += "]";
   return fmt::format(
       "# grindforce calibrate: the tool's weight and centre of mass, the base's tilt and the sensor's zero drift\n"
@@ -171,8 +179,8 @@ std::string calibration_yaml(const GravityIdentification& c) {
       "condition:\n  torque_step: {}\n  force_step: {}\n"
       "poses: {}\n"
       "outliers: {}  # pose numbers (data rows of the CSV) whose residual is far outside the rest\n",
-      p.weight, list(p.com), p.tilt_x / kDeg, p.tilt_y / kDeg, list(p.force_bias), list(p.torque_bias),
-      list(c.force_rms), list(c.torque_rms), c.torque_condition, c.force_condition, c.poses, outliers);
+      p.weight, list(p.com), p.tilt_x / kDeg, p.tilt_y / kDeg, list(p.force_bias), list(p.torque_bias), list(c.force_rms),
+      list(c.torque_rms), c.torque_condition, c.force_condition, c.poses, outliers);
 }
 
 GravityParams parse_calibration_yaml(std::string_view text, std::string_view source) {
@@ -185,10 +193,11 @@ GravityParams parse_calibration_yaml(std::string_view text, std::string_view sou
   }
   if (!root.IsMap()) throw std::invalid_argument(src + ": a calibration must be a YAML mapping");
   // only the keys calibration_yaml writes
-  const std::set<std::string> known{"weight_N", "com_m", "tilt_deg", "force_bias_N", "torque_bias_Nm",
-                                    "residual_rms", "condition", "poses", "outliers"};
+  const std::set<std::string> known{"weight_N",     "com_m",     "tilt_deg", "force_bias_N", "torque_bias_Nm",
+                                    "residual_rms", "condition", "poses",    "outliers"};
   for (const auto& kv : root)
-    if (!known.contains(kv.first.Scalar())) throw std::invalid_argument(src + ": key '" + kv.first.Scalar() + "': unknown key");
+    if (!known.contains(kv.first.Scalar()))
+      throw std::invalid_argument(src + ": key '" + kv.first.Scalar() + "': unknown key");
   GravityParams p;
   p.weight = yaml_numbers(root, "weight_N", 1, src)[0];
   p.com = yaml_numbers(root, "com_m", 3, src);
@@ -213,8 +222,8 @@ std::string calibration_wrench_csv(std::span<const GravityPose> poses, const Gra
       throw std::invalid_argument(fmt::format("pose {}: cannot be compensated (non-finite or non-unit)", i + 1));
     const Wrench& raw = poses[i].wrench;
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}\n", i + 1, raw.force.x(), raw.force.y(), raw.force.z(),
-                       raw.torque.x(), raw.torque.y(), raw.torque.z(), left.force.x(), left.force.y(),
-                       left.force.z(), left.torque.x(), left.torque.y(), left.torque.z());
+                       raw.torque.x(), raw.torque.y(), raw.torque.z(), left.force.x(), left.force.y(), left.force.z(),
+                       left.torque.x(), left.torque.y(), left.torque.z());
   }
   return out;
 }

@@ -178,8 +178,8 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
     std::string out;
     for (std::size_t i = 0; i < rq.runs.size(); ++i)
       out += fmt::format("{}{} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title {} noenhanced",
-                         i == 0 ? "" : ", \\\n  ", gp_quote(rq.runs[i].trace_csv), column,
-                         colour(rq.runs[i].label, i), gp_string(rq.runs[i].label));
+                         i == 0 ? "" : ", \\\n  ", gp_quote(rq.runs[i].trace_csv), column, colour(rq.runs[i].label, i),
+                         gp_string(rq.runs[i].label));
     return out;
   };
   const std::string band = fmt::format(
@@ -219,7 +219,8 @@ std::vector<fs::path> plot_calibration(const fs::path& csv, const fs::path& out_
       "set title 'compensated force'\nplot {2}\n"
       "set ylabel 'torque [N m]'\nset title 'raw torque'\nplot {3}\n"
       "set title 'compensated torque'\nplot {4}",
-      gp_string(title + ": the wrench before and after gravity and zero-drift compensation"), panel("force", 2), panel("force", 8), panel("torque", 5), panel("torque", 11));
+      gp_string(title + ": the wrench before and after gravity and zero-drift compensation"), panel("force", 2),
+      panel("force", 8), panel("torque", 5), panel("torque", 11));
   return render(out_dir, {GpFigure{"calibration-wrench", 1400, 900, commands}});
 }
 
@@ -245,7 +246,9 @@ std::vector<fs::path> plot_saved(const fs::path& dir) {
   if (fs::exists(dir / "trace.csv")) {
     const fs::path metrics = dir / "metrics.json";
     return plot_runs({string_of(metrics, "scenario", dir.filename().string()),
-                      {{string_of(metrics, "controller", "run"), dir / "trace.csv"}}, band_of(metrics), dir});
+                      {{string_of(metrics, "controller", "run"), dir / "trace.csv"}},
+                      band_of(metrics),
+                      dir});
   }
   // a compare run: DIR/<scenario>/<controller>/trace.csv
   std::vector<fs::path> written;

@@ -17,10 +17,10 @@ namespace {
 struct Block {
   enum class Kind { heading, paragraph, bullets, table, image } kind;
   int level{2};
-  std::string text;                           // heading, paragraph, image caption
-  std::vector<std::string> items;             // bullets, table header
+  std::string text;                            // heading, paragraph, image caption
+  std::vector<std::string> items;              // bullets, table header
   std::vector<std::vector<std::string>> rows;  // table rows
-  fs::path image;                             // relative to the report's directory
+  fs::path image;                              // relative to the report's directory
 };
 
 Block heading(int level, std::string text) { return {Block::Kind::heading, level, std::move(text), {}, {}, {}}; }
@@ -29,7 +29,9 @@ Block bullets(std::vector<std::string> items) { return {Block::Kind::bullets, 0,
 Block table(std::vector<std::string> header, std::vector<std::vector<std::string>> rows) {
   return {Block::Kind::table, 0, {}, std::move(header), std::move(rows), {}};
 }
-Block image(fs::path path, std::string caption) { return {Block::Kind::image, 0, std::move(caption), {}, {}, std::move(path)}; }
+Block image(fs::path path, std::string caption) {
+  return {Block::Kind::image, 0, std::move(caption), {}, {}, std::move(path)};
+}
 
 std::string num(double v, int decimals) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-"; }
 std::string num(const std::optional<double>& v, int decimals) { return v ? num(*v, decimals) : ""; }
@@ -53,7 +55,8 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
   std::string surface = profiles[static_cast<int>(surf.profile)];
   if (surf.profile == sim::SurfaceProfile::slope) surface += fmt::format(", {:g} deg", surf.angle_deg);
   if (surf.profile == sim::SurfaceProfile::arc)
-    surface += fmt::format(", R = {:g} m, apex at {:g} m, {}", surf.radius, surf.center, surf.convex ? "convex" : "concave");
+    surface += fmt::format(", R = {:g} m, apex at {:g} m, {}", surf.radius, surf.center,
+                           surf.convex ? "convex" : "concave");
   if (surf.profile == sim::SurfaceProfile::sinusoid)
     surface += fmt::format(", amplitude {:g} m, wavelength {:g} m", surf.amplitude, surf.wavelength);
   surface += fmt::format("; feed {:g} m/s", surf.feed_speed);
@@ -66,8 +69,8 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
                                env.disturbance.frequency_hz, env.disturbance.start);
   const std::string desired = std::isinf(s.force.step_time)
                                   ? fmt::format("{:g} N", s.force.desired)
-                                  : fmt::format("{:g} N, then {:g} N from {:g} s", s.force.desired,
-                                                s.force.step_value, s.force.step_time);
+                                  : fmt::format("{:g} N, then {:g} N from {:g} s", s.force.desired, s.force.step_value,
+                                                s.force.step_time);
   return {
       {"duration, sample time", fmt::format("{:g} s, {:g} s", s.duration, s.sample_time)},
       {"desired force", desired},
@@ -101,7 +104,8 @@ std::string reading(const ImpedanceParams& p) {
 // the plant a scenario runs on, in a few words
 std::string plant_summary(const sim::Scenario& s) {
   const auto& e = s.plant.environment;
-  if (s.plant.model == sim::PlantKind::panda) return fmt::format("Panda arm, {:g} N/m, {:g} N·s/m", e.stiffness, e.damping);
+  if (s.plant.model == sim::PlantKind::panda)
+    return fmt::format("Panda arm, {:g} N/m, {:g} N·s/m", e.stiffness, e.damping);
   const auto& r = s.plant.robot;
   const std::string robot = r.model == sim::PositionLoopKind::ideal
                                 ? std::string("ideal robot")
@@ -187,8 +191,8 @@ std::vector<Block> document(const ReportInput& in) {
       "reading of the contact transition the run used and the plant it ran on (each scenario's YAML header gives "
       "the plant's reasons); where the scenario's reading is not the spec's default (adaptation from t = 0, AVIC on "
       "f_d), the default reading's figure beside it."));
-  doc.push_back(table({"scenario", "controller", "paper %", "ours %", "difference", "reading", "plant", "default reading %",
-                       "difference"},
+  doc.push_back(table({"scenario", "controller", "paper %", "ours %", "difference", "reading", "plant",
+                       "default reading %", "difference"},
                       figure_rows(in)));
   // a section per scenario
   for (const auto& s : in.scenarios) {
@@ -207,17 +211,18 @@ std::vector<Block> document(const ReportInput& in) {
                         results));
     if (in.figures) {
       doc.push_back(heading(3, "Figures"));
-      for (const auto& [stem, caption] : {std::pair{"force", "Contact force against the desired force and the band"},
-                                          std::pair{"force-transient", "The contact transient"},
-                                          std::pair{"dx", "Compensation displacement δx"},
-                                          std::pair{"gamma", "Adaptation state Γ"}})
+      for (const auto& [stem, caption] :
+           {std::pair{"force", "Contact force against the desired force and the band"},
+            std::pair{"force-transient", "The contact transient"}, std::pair{"dx", "Compensation displacement δx"},
+            std::pair{"gamma", "Adaptation state Γ"}})
         doc.push_back(image(fs::path(s.name) / (std::string(stem) + ".png"), caption));
     } else {
       doc.push_back(paragraph("No figures: run `grindforce compare --plot` to draw them."));
     }
     doc.push_back(heading(3, "Plant and parameters"));
     doc.push_back(table({"", ""}, plant_rows(s)));
-    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "c_ff m/N", "NTD", "adaptation", "guarded approach"},
+    doc.push_back(table({"controller", "law", "m kg", "b N s/m", "k N/m", "σ", "kp", "kd", "ki", "c_ff m/N", "NTD",
+                         "adaptation", "guarded approach"},
                         controller_rows(s)));
   }
   return doc;
@@ -263,8 +268,9 @@ std::vector<Finding> summarize(const ReportInput& in) {
     const auto *cic = row("cic"), *avic = row("avic"), *dpavic = row("dpavic");
     // DPAVIC against CIC
     if (cic && dpavic)
-      out.push_back({s.name, "DPAVIC overshoots less than CIC", dpavic->metrics.overshoot_pct < cic->metrics.overshoot_pct,
-                     fmt::format("ours {:.2f} % against {:.2f} %", dpavic->metrics.overshoot_pct, cic->metrics.overshoot_pct)});
+      out.push_back(
+          {s.name, "DPAVIC overshoots less than CIC", dpavic->metrics.overshoot_pct < cic->metrics.overshoot_pct,
+           fmt::format("ours {:.2f} % against {:.2f} %", dpavic->metrics.overshoot_pct, cic->metrics.overshoot_pct)});
     // the full ordering
     // an ordering holds only where each figure exceeds the next by 10 %: closer is a tie, which
     // sensor noise alone can turn either way
@@ -291,9 +297,10 @@ std::vector<Finding> summarize(const ReportInput& in) {
       const auto with = rows.find(label.substr(0, label.find('@')) + "_ntd" +
                                   (label.find('@') == std::string::npos ? "" : label.substr(label.find('@'))));
       if (label.find("_ntd") != std::string::npos || with == rows.end()) continue;
-      out.push_back({s.name, fmt::format("the NTD reduces the overshoot ({})", label),
-                     with->second->metrics.overshoot_pct < plain->metrics.overshoot_pct,
-                     fmt::format("ours {:.2f} % → {:.2f} %", plain->metrics.overshoot_pct, with->second->metrics.overshoot_pct)});
+      out.push_back(
+          {s.name, fmt::format("the NTD reduces the overshoot ({})", label),
+           with->second->metrics.overshoot_pct < plain->metrics.overshoot_pct,
+           fmt::format("ours {:.2f} % → {:.2f} %", plain->metrics.overshoot_pct, with->second->metrics.overshoot_pct)});
     }
   }
   return out;
@@ -303,7 +310,9 @@ std::string report_markdown(const ReportInput& in) {
   std::string out;
   for (const auto& b : document(in)) {
     switch (b.kind) {
-      case Block::Kind::heading: out += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n"; break;
+      case Block::Kind::heading:
+        out += std::string(static_cast<std::size_t>(b.level), '#') + " " + b.text + "\n\n";
+        break;
       case Block::Kind::paragraph: out += b.text + "\n\n"; break;
       case Block::Kind::bullets:
         for (const auto& item : b.items) out += "- " + item + "\n";
@@ -338,9 +347,7 @@ std::string report_html(const ReportInput& in) {
       "figure{margin:1em 0}</style>\n</head>\n<body>\n";
   for (const auto& b : document(in)) {
     switch (b.kind) {
-      case Block::Kind::heading:
-        out += fmt::format("<h{0}>{1}</h{0}>\n", b.level, html_escape(b.text));
-        break;
+      case Block::Kind::heading: out += fmt::format("<h{0}>{1}</h{0}>\n", b.level, html_escape(b.text)); break;
       case Block::Kind::paragraph: out += "<p>" + html_escape(b.text) + "</p>\n"; break;
       case Block::Kind::bullets:
         out += "<ul>\n";
@@ -361,7 +368,8 @@ std::string report_html(const ReportInput& in) {
       case Block::Kind::image:
         // the figure itself, inline
         out += "<figure><img alt=\"" + html_escape(b.text) + "\" src=\"data:image/png;base64," +
-               base64(read_bytes(in.dir / b.image)) + "\"><figcaption>" + html_escape(b.text) + "</figcaption></figure>\n";
+               base64(read_bytes(in.dir / b.image)) + "\"><figcaption>" + html_escape(b.text) +
+               "</figcaption></figure>\n";
         break;
     }
   }
@@ -376,8 +384,7 @@ std::string base64(std::string_view bytes) {
     // three bytes into four characters, padded with '=' at the end
     const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
     std::uint32_t v = 0;
-    for (std::size_t j = 0; j < 3; ++j)
-      v = (v << 8) | (j < n ? static_cast<unsigned char>(bytes[i + j]) : 0u);
+    for (std::size_t j = 0; j < 3; ++j) v = (v << 8) | (j < n ? static_cast<unsigned char>(bytes[i + j]) : 0u);
     for (std::size_t j = 0; j < 4; ++j) out += j <= n ? kAlphabet[(v >> (18 - 6 * j)) & 0x3f] : '=';
   }
   return out;

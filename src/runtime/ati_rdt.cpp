@@ -75,8 +75,7 @@ DecodeResult decode(std::span<const std::uint8_t> bytes, RdtRecord& out) noexcep
   return DecodeResult::ok;
 }
 
-std::array<double, 6> rdt_to_wrench(const RdtRecord& r, double counts_per_force,
-                                    double counts_per_torque) noexcept {
+std::array<double, 6> rdt_to_wrench(const RdtRecord& r, double counts_per_force, double counts_per_torque) noexcept {
   std::array<double, 6> w{};
   for (std::size_t i = 0; i < 6; ++i) w[i] = r.counts[i] / (i < 3 ? counts_per_force : counts_per_torque);
   return w;

@@ -114,7 +114,8 @@ RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
   if (law_reads(r.law.law, LawParameterGroup::adaptation, r.law.use_ntd)) {
     std::string form = "product";
     in.read("adaptation", form);
-    if (form != "product" && form != "literal_lambda") in.fail("adaptation", fmt::format("'{}' is not one of product, literal_lambda", form));
+    if (form != "product" && form != "literal_lambda")
+      in.fail("adaptation", fmt::format("'{}' is not one of product, literal_lambda", form));
     r.law.adaptation = form == "product" ? DampingAdaptation::product : DampingAdaptation::literal_lambda;
     in.read("adapt_from_contact", r.law.adapt_from_contact);
   }
@@ -158,7 +159,8 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   std::string sensor_protocol(to_string(c.sensor.protocol));
   sensor.read("protocol", sensor_protocol);
   if (const auto p = sensor_protocol_named(sensor_protocol)) c.sensor.protocol = *p;
-  else sensor.fail("protocol", fmt::format("'{}' is not one of {}", sensor_protocol, sensor_protocol_names()));
+  else
+    sensor.fail("protocol", fmt::format("'{}' is not one of {}", sensor_protocol, sensor_protocol_names()));
   sensor.endpoint("local", c.sensor.local);
   sensor.endpoint("remote", c.sensor.remote);
   sensor.number("counts_per_force", c.sensor.counts_per_force, 1e-6, 1e12);
@@ -172,7 +174,8 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   std::string robot_protocol_name(to_string(c.robot.protocol));
   robot.read("protocol", robot_protocol_name);
   if (const auto p = robot_protocol_named(robot_protocol_name)) c.robot.protocol = *p;
-  else robot.fail("protocol", fmt::format("'{}' is not one of {}", robot_protocol_name, robot_protocol_names()));
+  else
+    robot.fail("protocol", fmt::format("'{}' is not one of {}", robot_protocol_name, robot_protocol_names()));
   robot.choice("command", c.robot.command, {"axis", "pose"});
   robot.endpoint("local", c.robot.local);
   robot.endpoint("remote", c.robot.remote);

@@ -246,13 +246,15 @@ DecodeResult read_attributes(string_view attributes, const std::array<string_vie
     const unsigned bit = 1u << (it - names.begin());
     if ((seen & bit) != 0) return DecodeResult::bad_field;
     seen |= bit;
-    if (const DecodeResult r = parse(static_cast<std::size_t>(it - names.begin()), value); r != DecodeResult::ok) return r;
+    if (const DecodeResult r = parse(static_cast<std::size_t>(it - names.begin()), value); r != DecodeResult::ok)
+      return r;
   }
   return seen == (1u << N) - 1 ? DecodeResult::ok : DecodeResult::bad_field;
 }
 
 // reads the six numbers of RIst, AIPos or RKorr
-DecodeResult read_six(const StartTag& tag, const std::array<string_view, 6>& names, std::array<double, 6>& values) noexcept {
+DecodeResult read_six(const StartTag& tag, const std::array<string_view, 6>& names,
+                      std::array<double, 6>& values) noexcept {
   return read_attributes(tag.attributes, names, [&](std::size_t i, string_view v) { return parse_number(v, values[i]); });
 }
 

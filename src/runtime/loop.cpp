@@ -13,8 +13,8 @@
 #include <stdexcept>
 #include <thread>
 
-#include "grindforce/runtime/protocol.hpp"
 #include "grindforce/io/calibration_io.hpp"
+#include "grindforce/runtime/protocol.hpp"
 
 namespace grindforce::runtime {
 RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& params, std::unique_ptr<SensorLink> sensor,
@@ -171,9 +171,8 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   if (writer_ != nullptr) {
     const ImpedanceState& c = controller_.state();
     writer_->push({cycle_, t, f_desired, c.f_reference, f_measured,
-                   feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(),
-                   x_reference_, x_command, c.dx, c.gamma, period, latency, supervisor_.state(),
-                   supervisor_.cause()});
+                   feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(), x_reference_,
+                   x_command, c.dx, c.gamma, period, latency, supervisor_.state(), supervisor_.cause()});
   }
   ++cycle_;
 }

@@ -35,13 +35,13 @@ std::string timing_json(const TimingSummary& t) {
 namespace {
 // one link's packet counts as a JSON object
 std::string counters_json(const LinkCounters& c) {
-  return fmt::format(R"({{"received": {}, "lost": {}, "late": {}, "malformed": {}, "foreign": {}}})", c.received,
-                     c.lost, c.late, c.malformed, c.foreign);
+  return fmt::format(R"({{"received": {}, "lost": {}, "late": {}, "malformed": {}, "foreign": {}}})", c.received, c.lost,
+                     c.late, c.malformed, c.foreign);
 }
 // one link's packet counts as text
 std::string counters_text(const LinkCounters& c) {
-  return fmt::format("received {}, lost {}, late {}, malformed {}, foreign {}", c.received, c.lost, c.late,
-                     c.malformed, c.foreign);
+  return fmt::format("received {}, lost {}, late {}, malformed {}, foreign {}", c.received, c.lost, c.late, c.malformed,
+                     c.foreign);
 }
 }  // namespace
 
@@ -71,8 +71,8 @@ std::string stats_text(const RunStats& s) {
       us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count,
       counters_text(s.sensor_packets), s.stale_cycles, counters_text(s.robot_packets), s.robot_late_answers,
       s.log_overflows, s.realtime_scheduling ? "yes" : "no", s.memory_locked ? "yes" : "no", to_string(s.final_state),
-      to_string(s.fault), s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle),
-      s.contact_losses, s.f_measured_final_mean);
+      to_string(s.fault), s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle), s.contact_losses,
+      s.f_measured_final_mean);
 }
 
 }  // namespace grindforce::runtime

@@ -8,8 +8,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <string_view>
 #include <stdexcept>
+#include <string_view>
 
 namespace grindforce::runtime {
 
@@ -69,9 +69,10 @@ void TraceWriter::drain() {
       // an unknown contact force is an empty field
       contact[0] = '\0';
       if (std::isfinite(r.f_contact)) std::snprintf(contact.data(), contact.size(), "%.9g", r.f_contact);
-      const int n = std::snprintf(line.data(), line.size(), "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
-                                  static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference,
-                                  r.f_measured, contact.data(), r.x_reference, r.x_command, r.dx, r.gamma,
+      const int n = std::snprintf(line.data(), line.size(),
+                                  "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
+                                  static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference, r.f_measured,
+                                  contact.data(), r.x_reference, r.x_command, r.dx, r.gamma,
                                   static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
                                   static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
                                   static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());

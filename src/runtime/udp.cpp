@@ -62,7 +62,8 @@ UdpSocket::~UdpSocket() {
 UdpSocket::UdpSocket(UdpSocket&& other) noexcept : fd_(other.fd_), port_(other.port_) { other.fd_ = -1; }
 
 bool UdpSocket::send_to(std::span<const std::uint8_t> bytes, const sockaddr_in& to) noexcept {
-  const auto n = ::sendto(fd_, bytes.data(), bytes.size(), MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  const auto n = ::sendto(fd_, bytes.data(), bytes.size(), MSG_DONTWAIT, reinterpret_cast<const sockaddr*>(&to),
+                          sizeof to);
   return n == static_cast<long>(bytes.size());
 }
 

@@ -24,9 +24,7 @@ std::string step_json(const StepMetrics& m, std::string_view indent) {
 }
 
 // a table cell: fixed decimals, or "-" for nothing
-std::string cell(double v, int decimals) {
-  return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-";
-}
+std::string cell(double v, int decimals) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, decimals) : "-"; }
 std::string cell(const std::optional<double>& v, int decimals) { return v ? cell(*v, decimals) : ""; }
 
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : ""; }
@@ -37,15 +35,15 @@ std::string csv_number(const std::optional<double>& v) { return v ? csv_number(*
 std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
                          const std::vector<StepMetrics>& steps, std::size_t faults) {
   std::string out = "{\n";
-  out += fmt::format("  \"scenario\": {},\n  \"controller\": {},\n  \"law\": {},\n",
-                     io::json_string(scenario.name), io::json_string(controller.name),
-                     io::json_string(to_string(controller.params.law)));
+  out += fmt::format("  \"scenario\": {},\n  \"controller\": {},\n  \"law\": {},\n", io::json_string(scenario.name),
+                     io::json_string(controller.name), io::json_string(to_string(controller.params.law)));
   const StepMetrics first = steps.empty() ? StepMetrics{} : steps.front();
   out += fmt::format(
       "  \"overshoot_pct\": {},\n  \"settling_time_s\": {},\n  \"max_abs_error_N\": {},\n"
       "  \"rms_error_N\": {},\n  \"mean_error_N\": {},\n  \"band_N\": {},\n  \"faults\": {},\n",
       io::json_number(first.overshoot_pct), io::json_number(first.settling_time), io::json_number(first.max_abs_error),
-      io::json_number(first.rms_error), io::json_number(first.mean_error), io::json_number(scenario.metrics.band), faults);
+      io::json_number(first.rms_error), io::json_number(first.mean_error), io::json_number(scenario.metrics.band),
+      faults);
   out += "  \"steps\": [";
   for (std::size_t i = 0; i < steps.size(); ++i)
     out += fmt::format("{}\n    {{\n{}\n    }}", i == 0 ? "" : ",", step_json(steps[i], "      "));
@@ -80,10 +78,9 @@ std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
       "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,"
       "paper_overshoot_pct,paper_error_N\n";
   for (const auto& r : rows)
-    out += fmt::format("{},{},{},{},{},{},{},{}\n", r.scenario, r.controller,
-                       csv_number(r.metrics.overshoot_pct), csv_number(r.metrics.settling_time),
-                       csv_number(r.metrics.max_abs_error), csv_number(r.metrics.rms_error),
-                       csv_number(r.paper_overshoot_pct), csv_number(r.paper_error_N));
+    out += fmt::format("{},{},{},{},{},{},{},{}\n", r.scenario, r.controller, csv_number(r.metrics.overshoot_pct),
+                       csv_number(r.metrics.settling_time), csv_number(r.metrics.max_abs_error),
+                       csv_number(r.metrics.rms_error), csv_number(r.paper_overshoot_pct), csv_number(r.paper_error_N));
   return out;
 }
 
@@ -95,14 +92,15 @@ std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
     if (r.scenario != current) {
       current = r.scenario;
       out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
-      out += "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |\n";
+      out +=
+          "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |\n";
       out += "|---|---:|---:|---:|---:|---:|---:|\n";
     }
     const std::string settling = r.metrics.settled ? cell(r.metrics.settling_time, 3) : "never";
     out += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} |\n", r.controller,
-                       r.faults > 0 ? fmt::format(" ({} faults)", r.faults) : "",
-                       cell(r.metrics.overshoot_pct, 2), settling, cell(r.metrics.max_abs_error, 3),
-                       cell(r.metrics.rms_error, 3), cell(r.paper_overshoot_pct, 2), cell(r.paper_error_N, 3));
+                       r.faults > 0 ? fmt::format(" ({} faults)", r.faults) : "", cell(r.metrics.overshoot_pct, 2),
+                       settling, cell(r.metrics.max_abs_error, 3), cell(r.metrics.rms_error, 3),
+                       cell(r.paper_overshoot_pct, 2), cell(r.paper_error_N, 3));
   }
   return out;
 }

@@ -32,8 +32,7 @@ double SurfaceParams::position(double s) const noexcept {
                             std::sqrt(std::max(0.0, radius * radius - center * center));
       return convex ? -height : height;
     }
-    case SurfaceProfile::sinusoid:
-      return amplitude * std::sin(2.0 * std::numbers::pi * s / wavelength);
+    case SurfaceProfile::sinusoid: return amplitude * std::sin(2.0 * std::numbers::pi * s / wavelength);
   }
   return 0.0;
 }
@@ -55,8 +54,7 @@ void EnvironmentParams::validate(std::string_view prefix) const {
   v::require_closed_interval(q + "edge", patch.edge, 0.0, patch.length);
   thin_wall.validate(p + "thin_wall");
   // the disturbed stiffness must stay positive
-  if (disturbance.kind == DisturbanceKind::step)
-    v::require_greater(d + "delta", disturbance.delta, -stiffness);
+  if (disturbance.kind == DisturbanceKind::step) v::require_greater(d + "delta", disturbance.delta, -stiffness);
   if (disturbance.kind == DisturbanceKind::sinusoid)
     v::require_open_interval(d + "amplitude", disturbance.amplitude, -stiffness, stiffness);
 }
@@ -64,8 +62,8 @@ void EnvironmentParams::validate(std::string_view prefix) const {
 double EnvironmentParams::stiffness_at(double t) const noexcept {
   if (disturbance.kind == DisturbanceKind::none || t < disturbance.start) return stiffness;
   if (disturbance.kind == DisturbanceKind::step) return stiffness + disturbance.delta;
-  return stiffness + disturbance.amplitude * std::sin(2.0 * std::numbers::pi *
-                                                      disturbance.frequency_hz * (t - disturbance.start));
+  return stiffness +
+         disturbance.amplitude * std::sin(2.0 * std::numbers::pi * disturbance.frequency_hz * (t - disturbance.start));
 }
 
 double EnvironmentParams::stiffness_at(double t, double s) const noexcept {

@@ -95,8 +95,9 @@ std::string panda_mjcf(const PandaToolParams& tool, double timestep, const Panda
                      num(2.0 * ixy));
   xml += fmt::format("{}    <site name=\"ft_site\" pos=\"0 0 0\"/>\n", indent);
   xml += fmt::format("{}    <site name=\"tcp\" pos=\"0 0 {}\"/>\n", indent, num(tool.length));
-  xml += fmt::format("{}    <geom type=\"cylinder\" size=\"{} 0.005\" pos=\"0 0 {}\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>\n",
-                     indent, num(r), num(tool.length - 0.005));
+  xml += fmt::format(
+      "{}    <geom type=\"cylinder\" size=\"{} 0.005\" pos=\"0 0 {}\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>\n",
+      indent, num(r), num(tool.length - 0.005));
   xml += fmt::format("{}  </body>\n{}</body>\n", indent, indent);
   // close the chain
   for (int i = kPandaJoints; i >= 0; --i) {

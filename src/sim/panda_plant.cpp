@@ -41,7 +41,8 @@ PandaPlant::PandaPlant(const Scenario& scenario)
   if (surf.profile == SurfaceProfile::sinusoid)
     throw std::invalid_argument("plant.environment.surface.profile: 'sinusoid' is not available with plant.model: panda");
   if (surf.profile == SurfaceProfile::arc && !surf.convex)
-    throw std::invalid_argument("plant.environment.surface.convex: only a convex cylinder is available with plant.model: panda");
+    throw std::invalid_argument(
+        "plant.environment.surface.convex: only a convex cylinder is available with plant.model: panda");
   workpiece_.profile = surf.profile;
   workpiece_.start = Eigen::Vector3d(plant.panda.path_start[0], plant.panda.path_start[1], plant.panda.path_start[2]);
   workpiece_.angle = surf.profile == SurfaceProfile::slope ? surf.angle_deg * std::numbers::pi / 180.0 : 0.0;
@@ -96,7 +97,8 @@ void PandaPlant::command_pose(double t, double x_command, Eigen::Vector3d& p, Ei
   const double path = feed_speed_ * t;
   const Eigen::Vector3d normal = workpiece_.normal(path);
   p = workpiece_.point(path) - x_command * normal;
-  R = Eigen::Quaterniond(Eigen::Quaterniond::FromTwoVectors(workpiece_.normal(0.0), normal).toRotationMatrix() * R_start_);
+  R = Eigen::Quaterniond(Eigen::Quaterniond::FromTwoVectors(workpiece_.normal(0.0), normal).toRotationMatrix() *
+                         R_start_);
 }
 
 void PandaPlant::step_axis(double x_command, PandaPlantSample& out) noexcept {

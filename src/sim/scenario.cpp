@@ -6,8 +6,8 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -21,7 +21,7 @@ namespace {
 // one leaf of the YAML tree: a scalar, a sequence or a null, with where it came from
 struct Leaf {
   YAML::Node node;
-  int line{0};        // 1-based line in the file; 0 for an override
+  int line{0};  // 1-based line in the file; 0 for an override
   bool from_override{false};
 };
 
@@ -128,9 +128,7 @@ class Reader {
   }
 
   double number(const std::string& key) { return number_of(key, required(key)); }
-  double number(const std::string& key, double fallback) {
-    return has(key) ? number_of(key, *find(key)) : fallback;
-  }
+  double number(const std::string& key, double fallback) { return has(key) ? number_of(key, *find(key)) : fallback; }
 
   // an integer within [lo, hi], checked before it is narrowed
   long long integer(const std::string& key, long long fallback, long long lo, long long hi) {
@@ -257,8 +255,7 @@ ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
   // accepted (and kept) with the NTD off
   for (const LawParameter& f : kImpedanceParameters) {
     const std::string key = p + std::string(f.key);
-    if (law_reads(q.law, f.group, q.use_ntd))
-      q.*f.field = f.required ? in.number(key) : in.number(key, q.*f.field);
+    if (law_reads(q.law, f.group, q.use_ntd)) q.*f.field = f.required ? in.number(key) : in.number(key, q.*f.field);
     else if (f.group == LawParameterGroup::ntd)
       q.*f.field = in.number(key, q.*f.field);
   }
@@ -290,9 +287,7 @@ std::optional<Scenario> spec_default_reading(const Scenario& scenario) {
   return out;
 }
 
-std::size_t Scenario::samples() const noexcept {
-  return static_cast<std::size_t>(std::llround(duration / sample_time));
-}
+std::size_t Scenario::samples() const noexcept { return static_cast<std::size_t>(std::llround(duration / sample_time)); }
 
 const ControllerSpec* Scenario::find_controller(std::string_view wanted) const noexcept {
   for (const auto& c : controllers)
@@ -332,8 +327,9 @@ void Scenario::validate() const {
                          return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
                        });
     if (!plain)
-      throw std::invalid_argument(key + " = '" + value +
-                                  "' is not a plain name: use letters, digits, '.', '_' and '-' (it names output folders)");
+      throw std::invalid_argument(
+          key + " = '" + value +
+          "' is not a plain name: use letters, digits, '.', '_' and '-' (it names output folders)");
   };
   check_name("name", name);
   for (const auto& c : controllers) check_name("controllers." + c.name, c.name);
@@ -356,8 +352,7 @@ Override parse_override(std::string_view text) {
   return Override{std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
 }
 
-Scenario parse_scenario(std::string_view yaml, std::string_view source,
-                        const std::vector<Override>& overrides) {
+Scenario parse_scenario(std::string_view yaml, std::string_view source, const std::vector<Override>& overrides) {
   const std::string src(source);
   YAML::Node root;
   try {
@@ -451,9 +446,11 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source,
   gravity.compensation = static_cast<GravityCorrection>(
       in.choice("sensor.gravity.compensation", {"none", "tare", "identified"}, 2));
   gravity.calibration_poses = static_cast<int>(in.integer("sensor.gravity.calibration_poses", 10, 3, 1000));
-  gravity.calibration_max_tilt_deg = in.number("sensor.gravity.calibration_max_tilt_deg", gravity.calibration_max_tilt_deg);
+  gravity.calibration_max_tilt_deg = in.number("sensor.gravity.calibration_max_tilt_deg",
+                                               gravity.calibration_max_tilt_deg);
   gravity.calibration_force_noise = in.number("sensor.gravity.calibration_force_noise", gravity.calibration_force_noise);
-  gravity.calibration_torque_noise = in.number("sensor.gravity.calibration_torque_noise", gravity.calibration_torque_noise);
+  gravity.calibration_torque_noise = in.number("sensor.gravity.calibration_torque_noise",
+                                               gravity.calibration_torque_noise);
   gravity.calibration_seed = static_cast<std::uint64_t>(
       in.integer("sensor.gravity.calibration_seed", 1, 0, std::numeric_limits<long long>::max()));
 
@@ -482,8 +479,7 @@ Scenario load_scenario(std::string_view name_or_path, const std::vector<Override
     return s;
   }
   const std::string path(name_or_path);
-  if (std::filesystem::is_directory(path))
-    throw std::invalid_argument(path + ": is a directory, not a scenario file");
+  if (std::filesystem::is_directory(path)) throw std::invalid_argument(path + ": is a directory, not a scenario file");
   std::ifstream file(path, std::ios::binary);
   if (!file) {
     std::string names;

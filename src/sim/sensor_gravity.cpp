@@ -26,8 +26,8 @@ void SensorGravity::configure(const SensorGravityParams& params, const SurfacePa
   calibration_.reset();
   // the calibration: synthetic noisy poses of the true tool, identified as a robot would be
   if (params.enabled && params.compensation == GravityCorrection::identified) {
-    const auto orientations =
-        suggest_poses(static_cast<std::size_t>(params.calibration_poses), params.calibration_max_tilt_deg);
+    const auto orientations = suggest_poses(static_cast<std::size_t>(params.calibration_poses),
+                                            params.calibration_max_tilt_deg);
     RandomEngine rng(params.calibration_seed);
     const auto poses = synthesize_poses(params.truth, orientations, params.calibration_force_noise,
                                         params.calibration_torque_noise, rng);

@@ -5,8 +5,8 @@
 namespace grindforce::sim {
 
 void Trace::resize(std::size_t n) {
-  for (auto* column : {&t, &f_desired, &f_reference, &f_measured, &f_contact, &x_reference, &x_command,
-                       &dx, &gamma, &delta_b})
+  for (auto* column :
+       {&t, &f_desired, &f_reference, &f_measured, &f_contact, &x_reference, &x_command, &dx, &gamma, &delta_b})
     column->resize(n);
 }
 
@@ -21,7 +21,8 @@ Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controlle
   // the arm replaces the 1-D robot, contact and sensor gravity
   if (scenario.plant.model == PlantKind::panda) {
     if (!panda_available())
-      throw std::invalid_argument(scenario.name + ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
+      throw std::invalid_argument(scenario.name +
+                                  ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
     panda_ = std::make_unique<PandaRun>(scenario, params);
   }
 }
@@ -83,11 +84,9 @@ std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace) 
   const double end = scenario.duration;
   const ForceProfile& force = scenario.force;
   const bool two_steps = force.step_time < end;
-  steps.push_back(measure_step(t, f, 0.0, two_steps ? force.step_time : end, 0.0, force.desired,
-                               scenario.metrics));
+  steps.push_back(measure_step(t, f, 0.0, two_steps ? force.step_time : end, 0.0, force.desired, scenario.metrics));
   if (two_steps)
-    steps.push_back(measure_step(t, f, force.step_time, end, force.desired, force.step_value,
-                                 scenario.metrics));
+    steps.push_back(measure_step(t, f, force.step_time, end, force.desired, force.step_value, scenario.metrics));
   return steps;
 }
 

@@ -88,9 +88,10 @@ std::optional<std::string> stability_refusal(const Scenario& scenario, const Con
   try {
     loop.validate();
   } catch (const std::invalid_argument& e) {
-    return fmt::format("{}: the stability of controller '{}' cannot be checked ({}). Use --allow-unstable to run it "
-                       "unchecked.",
-                       scenario.name, controller.name, e.what());
+    return fmt::format(
+        "{}: the stability of controller '{}' cannot be checked ({}). Use --allow-unstable to run it "
+        "unchecked.",
+        scenario.name, controller.name, e.what());
   }
   // the literal lambda form is nonlinear in Gamma: its linearisation at rest decides nothing
   if (controller.params.adaptation == DampingAdaptation::literal_lambda) return std::nullopt;
@@ -125,11 +126,10 @@ std::string stability_text(const Scenario& scenario, const std::vector<Stability
                        v.stable ? "STABLE" : "UNSTABLE",
                        literal ? "literal-lambda form, linearised at Gamma = 0 only: approximate" : "exact discrete test",
                        v.spectral_radius, v.states);
-    out += fmt::format("    dominant pole: z = {:.6f}{:+.6f}i, {:.3f} Hz, damping ratio {:.3f}, ",
-                       v.dominant_pole.real(), v.dominant_pole.imag(), v.dominant_frequency_hz, v.dominant_damping_ratio);
-    out += std::isfinite(v.slowest_time_constant_s)
-               ? fmt::format("time constant {:.4g} s\n", v.slowest_time_constant_s)
-               : std::string("does not decay\n");
+    out += fmt::format("    dominant pole: z = {:.6f}{:+.6f}i, {:.3f} Hz, damping ratio {:.3f}, ", v.dominant_pole.real(),
+                       v.dominant_pole.imag(), v.dominant_frequency_hz, v.dominant_damping_ratio);
+    out += std::isfinite(v.slowest_time_constant_s) ? fmt::format("time constant {:.4g} s\n", v.slowest_time_constant_s)
+                                                    : std::string("does not decay\n");
     if (std::isfinite(v.least_damping_ratio))
       out += fmt::format("    least-damped oscillation: {:.3f} Hz, damping ratio {:.3f}\n", v.least_damped_frequency_hz,
                          v.least_damping_ratio);
@@ -149,8 +149,9 @@ std::string stability_json(const Scenario& scenario, const std::vector<Stability
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const StabilityReport& r = reports[i];
     const StabilityVerdict& v = r.verdict;
-    const std::string margin =
-        r.margin ? fmt::format("[{}, {}]", io::json_number(r.margin->lo), io::json_number(r.margin->hi)) : "null";
+    const std::string margin = r.margin
+                                   ? fmt::format("[{}, {}]", io::json_number(r.margin->lo), io::json_number(r.margin->hi))
+                                   : "null";
     out += fmt::format(
         "{}\n  {{\"scenario\": {}, \"controller\": {}, \"stable\": {}, \"exact\": {}, \"spectral_radius\": {}, "
         "\"states\": {}, \"dominant_damping_ratio\": {}, \"dominant_frequency_hz\": {}, "
@@ -161,8 +162,9 @@ std::string stability_json(const Scenario& scenario, const std::vector<Stability
         r.adaptation == DampingAdaptation::literal_lambda ? "false" : "true", io::json_number(v.spectral_radius),
         v.states, io::json_number(v.dominant_damping_ratio), io::json_number(v.dominant_frequency_hz),
         io::json_number(v.least_damping_ratio), io::json_number(v.least_damped_frequency_hz),
-        io::json_number(v.slowest_time_constant_s), io::json_number(r.stiffness), margin, r.routh.stable ? "true" : "false",
-        json_optional(r.largest_stable_sigma), json_optional(r.smallest_stable_damping));
+        io::json_number(v.slowest_time_constant_s), io::json_number(r.stiffness), margin,
+        r.routh.stable ? "true" : "false", json_optional(r.largest_stable_sigma),
+        json_optional(r.smallest_stable_damping));
   }
   return out + "\n]\n";
 }

@@ -21,9 +21,8 @@ void append_trace_csv(const Trace& tr, std::string& out) {
   p = std::copy(kTraceCsvHeader.begin(), kTraceCsvHeader.end(), p);
   *p++ = '\n';
   char* const end = out.data() + out.size();
-  const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired,   &tr.f_reference,
-                                          &tr.f_measured,  &tr.f_contact,   &tr.x_reference,
-                                          &tr.x_command,   &tr.dx,          &tr.gamma};
+  const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired, &tr.f_reference, &tr.f_measured, &tr.f_contact,
+                                          &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
   for (std::size_t k = 0; k < tr.size(); ++k) {
     for (const auto* column : columns) {
       p = std::to_chars(p, end, (*column)[k]).ptr;
@@ -69,7 +68,7 @@ Trace read_trace_csv(const std::filesystem::path& path) {
   if (text.compare(0, eol, kTraceCsvHeader) != 0)
     throw std::runtime_error(path.string() + ": row 1: the header is not " + std::string(kTraceCsvHeader));
   Trace tr;
-  std::vector<double>* columns[] = {&tr.t,          &tr.f_desired,   &tr.f_reference, &tr.f_measured, &tr.f_contact,
+  std::vector<double>* columns[] = {&tr.t,           &tr.f_desired, &tr.f_reference, &tr.f_measured, &tr.f_contact,
                                     &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
   // nine numbers per row
   const char* p = text.data() + eol + 1;

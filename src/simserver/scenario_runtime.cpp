@@ -42,7 +42,8 @@ runtime::RuntimeParams runtime_params(const sim::Scenario& scenario, std::string
 
 std::unique_ptr<runtime::PoseReference> make_pose_reference(const sim::Scenario& scenario) {
   if (scenario.plant.model != sim::PlantKind::panda)
-    throw std::invalid_argument(scenario.name + ": robot.command: pose needs an arm scenario (plant.model: panda); "
+    throw std::invalid_argument(scenario.name +
+                                ": robot.command: pose needs an arm scenario (plant.model: panda); "
                                 "the 1-D plant has no pose");
   if (!sim::panda_available())
     throw std::invalid_argument(scenario.name + ": robot.command: pose needs grindforce built with MuJoCo");

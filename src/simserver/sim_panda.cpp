@@ -3,11 +3,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "grindforce/simserver/sim_server.hpp"
-#include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/io/output_batch.hpp"
-#include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/io/calibration_io.hpp"
+#include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/panda_plant.hpp"
+#include "grindforce/simserver/sim_server.hpp"
 
 namespace grindforce::simserver {
 
@@ -54,8 +54,9 @@ class PandaSimPlant final : public SimPlant {
   void read(PlantSample& out) noexcept {
     const Wrench& w = last_.wrench;
     const double reading = sensor_.measure(weight_ ? -w.force.z() : last_.f_contact);
-    out.wrench = weight_ ? std::array<double, 6>{w.force.x(), w.force.y(), -reading, w.torque.x(), w.torque.y(), w.torque.z()}
-                         : std::array<double, 6>{0.0, 0.0, -reading, 0.0, 0.0, 0.0};
+    out.wrench = weight_
+                     ? std::array<double, 6>{w.force.x(), w.force.y(), -reading, w.torque.x(), w.torque.y(), w.torque.z()}
+                     : std::array<double, 6>{0.0, 0.0, -reading, 0.0, 0.0, 0.0};
     out.position = last_.tcp_position;
     out.sensor_orientation = last_.sensor_orientation;
     out.x_measured = last_.x_measured;

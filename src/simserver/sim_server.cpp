@@ -81,8 +81,9 @@ std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, co
 std::unique_ptr<SimPlant> make_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out) {
   if (scenario.plant.model == sim::PlantKind::panda) return make_panda_sim_plant(scenario, calibration_out);
   if (!calibration_out.empty())
-    throw std::invalid_argument("sim_server.calibration_out: the 1-D plant has no arm to calibrate on "
-                                "(use `grindforce calibrate --synthesize`)");
+    throw std::invalid_argument(
+        "sim_server.calibration_out: the 1-D plant has no arm to calibrate on "
+        "(use `grindforce calibrate --synthesize`)");
   return std::make_unique<OneDimensionalPlant>(scenario);
 }
 

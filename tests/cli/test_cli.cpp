@@ -146,8 +146,8 @@ TEST_F(CliSimulate, SameRunTwiceIsByteIdentical) {
 // a --set reaches the run: another seed gives another noisy measurement, same shape
 TEST_F(CliSimulate, SetChangesTheRun) {
   const Outcome a = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", at("a").string()});
-  const Outcome b = run({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--set", "seed=7", "--out",
-                     at("b").string()});
+  const Outcome b = run(
+      {"simulate", "paper-6.1-flat", "--controller", "dpavic", "--set", "seed=7", "--out", at("b").string()});
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
   const auto la = lines_of(read_bytes(at("a") / "trace.csv"));
@@ -182,7 +182,7 @@ TEST_F(CliCompare, WritesCsvAndMarkdown) {
   ASSERT_EQ(lines.size(), 1u + 4u + 3u);
   EXPECT_EQ(lines[0], kCompareHeader);
   const std::vector<std::pair<std::string, std::string>> expected{
-      {"paper-2-ntd", "cic"},     {"paper-2-ntd", "cic@2s"},     {"paper-2-ntd", "cic_ntd"},
+      {"paper-2-ntd", "cic"},        {"paper-2-ntd", "cic@2s"},  {"paper-2-ntd", "cic_ntd"},
       {"paper-2-ntd", "cic_ntd@2s"}, {"paper-6.2-slope", "cic"}, {"paper-6.2-slope", "avic"},
       {"paper-6.2-slope", "dpavic"}};
   for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -243,17 +243,29 @@ TEST_F(CliErrors, BadScenarioFailsWithoutOutput) {
       {"unreadable file", std::nullopt, {}, {"cannot read"}},
       {"syntax error", syntax, {}, {syntax_line}},
       {"missing key", replaced(flat_text(), "duration: 10.0\n", ""), {}, {"'duration'", "missing"}},
-      {"wrong type", replaced(flat_text(), "duration: 10.0\n", "duration: ten\n"), {},
+      {"wrong type",
+       replaced(flat_text(), "duration: 10.0\n", "duration: ten\n"),
+       {},
        {"'duration'", "expected a number, got 'ten'"}},
-      {"out of range", replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: -5\n"), {},
+      {"out of range",
+       replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: -5\n"),
+       {},
        {"plant.environment.stiffness", "-5", "out of range"}},
-      {"non-finite", replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: .nan\n"), {},
+      {"non-finite",
+       replaced(flat_text(), "    stiffness: 300.0\n", "    stiffness: .nan\n"),
+       {},
        {"plant.environment.stiffness", "nan", "out of range"}},
-      {"unknown key", replaced(flat_text(), "    kp: 0.4\n", "    kp: 0.4\n    integral_limt: 5\n"), {},
+      {"unknown key",
+       replaced(flat_text(), "    kp: 0.4\n", "    kp: 0.4\n    integral_limt: 5\n"),
+       {},
        {"'controllers.dpavic.integral_limt'", "unknown key"}},
-      {"--set to no such key", flat_text(), {"--set", "plant.environment.stifness=3"},
+      {"--set to no such key",
+       flat_text(),
+       {"--set", "plant.environment.stifness=3"},
        {"plant.environment.stifness", "no such key"}},
-      {"--set with a bad value", flat_text(), {"--set", "controllers.dpavic.sigma=high"},
+      {"--set with a bad value",
+       flat_text(),
+       {"--set", "controllers.dpavic.sigma=high"},
        {"controllers.dpavic.sigma", "expected a number"}},
       {"unknown --controller", flat_text(), {"--controller", "pid"}, {"'pid'", "no controller", "dpavic"}},
   };
@@ -341,12 +353,14 @@ TEST_F(CliStability, UnstableLoopIsRefusedUnlessAllowed) {
   EXPECT_TRUE(has_all(verdict.out, {"\"stable\": false", "\"largest_stable_sigma\": 0."}));
   const Outcome refused = with({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", "sim"});
   EXPECT_NE(refused.code, 0);
-  EXPECT_TRUE(has_all(refused.err, {"dpavic", "unstable", "spectral radius", "largest stable sigma", "--allow-unstable"}));
+  EXPECT_TRUE(
+      has_all(refused.err, {"dpavic", "unstable", "spectral radius", "largest stable sigma", "--allow-unstable"}));
   EXPECT_TRUE(absent_or_empty(at("sim")));
   const Outcome compare = with({"compare", "paper-6.1-flat", "--out", "cmp"});
   EXPECT_NE(compare.code, 0);
   EXPECT_TRUE(absent_or_empty(at("cmp")));
-  const Outcome allowed = with({"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", "sim", "--allow-unstable"});
+  const Outcome allowed = with(
+      {"simulate", "paper-6.1-flat", "--controller", "dpavic", "--out", "sim", "--allow-unstable"});
   EXPECT_EQ(allowed.code, 0) << allowed.err;
   EXPECT_TRUE(fs::exists(at("sim") / "trace.csv"));
 }

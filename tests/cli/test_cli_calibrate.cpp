@@ -46,7 +46,9 @@ class Calibrate : public ::testing::Test {
 
   fs::path at(const std::string& name) const { return dir_ / name; }
 
-  void write(const std::string& name, const std::string& text) const { std::ofstream(at(name), std::ios::binary) << text; }
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(at(name), std::ios::binary) << text;
+  }
 
   Result grindforce(const std::string& args) const {
     const char* exe = std::getenv("GRINDFORCE_EXE");
@@ -95,8 +97,9 @@ TEST_F(Calibrate, SynthesizeThenCalibrateRecoversThePapersTool) {
   const Result r = grindforce("calibrate syn.csv --out calib.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string yaml = slurp(at("calib.yaml"));
-  for (const char* key : {"weight_N:", "com_m:", "tilt_deg:", "force_bias_N:", "torque_bias_Nm:", "residual_rms:",
-                          "force_N:", "torque_Nm:", "condition:", "torque_step:", "force_step:", "poses: 10", "outliers: []"})
+  for (const char* key :
+       {"weight_N:", "com_m:", "tilt_deg:", "force_bias_N:", "torque_bias_Nm:", "residual_rms:", "force_N:", "torque_Nm:",
+        "condition:", "torque_step:", "force_step:", "poses: 10", "outliers: []"})
     EXPECT_NE(yaml.find(key), std::string::npos) << key;
   const auto p = grindforce::io::parse_calibration_yaml(yaml, "calib.yaml");
   EXPECT_NEAR(p.weight, 8.956, 0.05);
@@ -107,9 +110,11 @@ TEST_F(Calibrate, SynthesizeThenCalibrateRecoversThePapersTool) {
 
 // noiseless poses of a truth file: that truth back to 1e-9, through CSV and YAML text
 TEST_F(Calibrate, NoiselessRoundTripThroughATruthFile) {
-  write("truth.yaml", "weight_N: 12.5\ncom_m: [0.01, -0.02, 0.08]\ntilt_deg: [-1.5, 2.5]\n"
-                      "force_bias_N: [1, 2, -3]\ntorque_bias_Nm: [0.1, -0.05, 0.02]\n");
-  ASSERT_EQ(grindforce("calibrate --synthesize 8 --truth truth.yaml --force-noise 0 --torque-noise 0 --out p.csv").code, 0);
+  write("truth.yaml",
+        "weight_N: 12.5\ncom_m: [0.01, -0.02, 0.08]\ntilt_deg: [-1.5, 2.5]\n"
+        "force_bias_N: [1, 2, -3]\ntorque_bias_Nm: [0.1, -0.05, 0.02]\n");
+  ASSERT_EQ(grindforce("calibrate --synthesize 8 --truth truth.yaml --force-noise 0 --torque-noise 0 --out p.csv").code,
+            0);
   const Result r = grindforce("calibrate p.csv --out back.yaml");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto p = grindforce::io::parse_calibration_yaml(slurp(at("back.yaml")), "back.yaml");

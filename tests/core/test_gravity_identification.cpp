@@ -140,7 +140,8 @@ TEST(GravityIdentification, RotationsAboutTheVerticalAreRefused) {
 // tilting about one horizontal axis only: the force step is rank-deficient, and its axis is named
 TEST(GravityIdentification, RotationsAboutOneAxisAreRefusedWithTheAxis) {
   std::vector<Eigen::Quaterniond> tilts;
-  for (int i = 0; i < 8; ++i) tilts.push_back(Eigen::AngleAxisd((-40.0 + 10.0 * i) * kDeg, Eigen::Vector3d::UnitX()) * kHome);
+  for (int i = 0; i < 8; ++i)
+    tilts.push_back(Eigen::AngleAxisd((-40.0 + 10.0 * i) * kDeg, Eigen::Vector3d::UnitX()) * kHome);
   const std::string why = refusal([&] { identify_gravity(exact_poses(tilts)); });
   EXPECT_NE(why.find("force step is rank-deficient"), std::string::npos) << why;
   EXPECT_TRUE(why.find("direction (1, ") != std::string::npos || why.find("direction (-1, ") != std::string::npos) << why;

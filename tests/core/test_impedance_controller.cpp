@@ -92,9 +92,9 @@ TEST(ImpedanceController, BadSamplesHoldTheLastValidCommand) {
   const struct {
     double fd, fm;
     Status expected;
-  } cases[] = {{5.0, kNaN, Status::non_finite_input},     {kNaN, 2.0, Status::non_finite_input},
-               {5.0, kInf, Status::non_finite_input},     {-kInf, 2.0, Status::non_finite_input},
-               {5.0, 250.0, Status::input_out_of_range},  {-201.0, 2.0, Status::input_out_of_range}};
+  } cases[] = {{5.0, kNaN, Status::non_finite_input},    {kNaN, 2.0, Status::non_finite_input},
+               {5.0, kInf, Status::non_finite_input},    {-kInf, 2.0, Status::non_finite_input},
+               {5.0, 250.0, Status::input_out_of_range}, {-201.0, 2.0, Status::input_out_of_range}};
   for (const auto& cs : cases) {
     EXPECT_EQ(c.step(cs.fd, cs.fm), cs.expected);
     EXPECT_EQ(c.command_offset(), before.dx);
@@ -171,8 +171,8 @@ TEST(ImpedanceController, LiteralLambdaFormBarsApproachFasterThanLambda) {
     ImpedanceController c = make(p);
     for (int k = 0; k < 2000; ++k) {
       c.step(100.0, 0.0);
-      fastest[form == DampingAdaptation::literal_lambda] =
-          std::max(fastest[form == DampingAdaptation::literal_lambda], c.state().dx_rate);
+      fastest[form == DampingAdaptation::literal_lambda] = std::max(fastest[form == DampingAdaptation::literal_lambda],
+                                                                    c.state().dx_rate);
     }
   }
   EXPECT_GT(fastest[0], 0.5);

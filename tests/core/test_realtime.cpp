@@ -6,29 +6,29 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <memory>
 #include <filesystem>
 #include <fstream>
-#include <thread>
+#include <memory>
 #include <new>
 #include <string>
+#include <thread>
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/core/stability.hpp"
-#include "grindforce/sim/scenario.hpp"
-#include "grindforce/sim/simulation.hpp"
-#include "grindforce/sim/stability_report.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/simserver/scenario_runtime.hpp"
-#include "grindforce/simserver/sim_server.hpp"
-#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/protocol.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/stability_report.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
+#include "grindforce/simserver/sim_server.hpp"
 #include "support/rsi_messages.hpp"
 
 #ifdef GRINDFORCE_WITH_MUJOCO
@@ -193,7 +193,8 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   UdpSocket robot(Endpoint{"127.0.0.1", 0});
   const sockaddr_in loop_address = Endpoint{"127.0.0.1", sensor.local_port()}.to_sockaddr();
   const sockaddr_in peer = Endpoint{"127.0.0.1", server.local_port()}.to_sockaddr();
-  RuntimeLoop loop(c, simserver::runtime_params(scenario, c.controller), std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
+  RuntimeLoop loop(c, simserver::runtime_params(scenario, c.controller),
+                   std::make_unique<GrindforceSensorLink>(std::move(sensor), peer),
                    std::make_unique<GrindforceRobotLink>(std::move(robot), peer));
   const auto path = std::filesystem::temp_directory_path() / "grindforce-realtime-trace.csv";
   TraceWriter writer(path.string());
@@ -298,7 +299,8 @@ TEST(Realtime, HardwareAdaptersAndSimServerAllocateNothing) {
   c.robot.local = {"127.0.0.1", robot.local_port()};
   c.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
   c.robot.remote = {"127.0.0.1", sim_robot.local_port()};
-  simserver::SimServer server(c, scenario, simserver::make_sim_plant(scenario), std::move(sim_sensor), std::move(sim_robot));
+  simserver::SimServer server(c, scenario, simserver::make_sim_plant(scenario), std::move(sim_sensor),
+                              std::move(sim_robot));
   RuntimeLoop loop(c, simserver::runtime_params(scenario, c.controller), make_sensor_link(c.sensor, std::move(sensor)),
                    make_robot_link(c.robot, scenario.x_start(), std::move(robot)));
   TraceWriter writer((dir / "trace.csv").string());
@@ -344,7 +346,7 @@ TEST(Realtime, PandaPlantStepAllocatesNothing) {
   mju_user_free = mujoco_free;
   mujoco_allocations = 0;
   const sim::Scenario s = sim::load_scenario("panda-6.4-grinding", {{"plant.environment.patch.enabled", "true"},
-                                                                     {"plant.environment.patch.start", "0.005"}});
+                                                                    {"plant.environment.patch.start", "0.005"}});
   std::unique_ptr<sim::PandaPlant> plant;
   const long setup = allocations_in([&] { plant = std::make_unique<sim::PandaPlant>(s); });
   EXPECT_GT(setup, 0);

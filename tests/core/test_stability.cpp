@@ -46,7 +46,8 @@ TEST(Stability, AvicLargestStableSigmaIsTsBOverM) {
     for (const double b : {5.0, 8.0, 50.0}) {
       for (const double ke : {300.0, 2000.0, 20000.0}) {
         const double bound = 0.001 * b / m;
-        const auto sigma = largest_stable_sigma(ImpedanceParams::avic(m, b, 0.0, std::min(0.9, 5.0 * bound)), ideal_loop(ke));
+        const auto sigma = largest_stable_sigma(ImpedanceParams::avic(m, b, 0.0, std::min(0.9, 5.0 * bound)),
+                                                ideal_loop(ke));
         ASSERT_TRUE(sigma.has_value());
         EXPECT_NEAR(*sigma, bound, 1e-3 * bound) << "m=" << m << " b=" << b << " k_e=" << ke;
       }
@@ -151,7 +152,8 @@ TEST(Stability, TooLargeALoopIsReportedNotRun) {
   m.robot_delay_samples = 20;
   m.sensor_delay_samples = 20;
   EXPECT_THROW(m.validate(), std::invalid_argument);
-  EXPECT_TRUE(std::isnan(analyze_stability(ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01), m).spectral_radius));
+  EXPECT_TRUE(std::isnan(
+      analyze_stability(ImpedanceParams::dpavic(1, 5, 0, 0.003, 0.4, 0.1, 0.001, 100, 0.01), m).spectral_radius));
 }
 
 }  // namespace

@@ -7,8 +7,15 @@
 
 int main() {
   using namespace grindforce;
-  const ImpedanceParams p{.law = ImpedanceLaw::dpavic, .m = 1.0, .b = 5.0, .sigma = 0.003, .kp = 0.4, .kd = 0.1,
-                          .ki = 0.001, .r = 100.0, .h = 0.01};
+  const ImpedanceParams p{.law = ImpedanceLaw::dpavic,
+                          .m = 1.0,
+                          .b = 5.0,
+                          .sigma = 0.003,
+                          .kp = 0.4,
+                          .kd = 0.1,
+                          .ki = 0.001,
+                          .r = 100.0,
+                          .h = 0.01};
   ImpedanceController controller;
   controller.configure(p);
   // an ideal robot on a 300 N/m spring, 5 s

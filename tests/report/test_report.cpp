@@ -47,8 +47,7 @@ PngInfo decode_png(const fs::path& path) {
   info.ok = true;
   info.width = image.width;
   info.height = image.height;
-  for (std::size_t i = 0; i + 2 < pixels.size(); i += 3)
-  {
+  for (std::size_t i = 0; i + 2 < pixels.size(); i += 3) {
     if (pixels[i] != 255 || pixels[i + 1] != 255 || pixels[i + 2] != 255) ++info.ink;
     const auto [lo, hi] = std::minmax({pixels[i], pixels[i + 1], pixels[i + 2]});
     if (hi - lo > 30) ++info.coloured;

@@ -50,8 +50,7 @@ TEST(RuntimeControl, ConfigSectionEqualsTheScenariosController) {
   const RuntimeParams from_scenario = simserver::runtime_params(sim::load_scenario("paper-6.1-flat"), "dpavic");
   const RuntimeParams& p = *c.control;
   EXPECT_EQ(p.law.law, from_scenario.law.law);
-  for (const LawParameter& f : kImpedanceParameters)
-    EXPECT_EQ(p.law.*f.field, from_scenario.law.*f.field) << f.key;
+  for (const LawParameter& f : kImpedanceParameters) EXPECT_EQ(p.law.*f.field, from_scenario.law.*f.field) << f.key;
   EXPECT_EQ(p.law.use_ntd, from_scenario.law.use_ntd);
   EXPECT_EQ(p.law.adapt_from_contact, from_scenario.law.adapt_from_contact);
   EXPECT_EQ(p.law.ts, from_scenario.law.ts);
@@ -83,7 +82,8 @@ TEST(RuntimeControl, BadSectionsNameTheKey) {
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "  kp: 0.4\n", "")), {"cell.yaml", "control.kp", "missing"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: pid")),
                       {"control.law", "'pid' is not one of cic | avic | dpavic | admittance"}));
-  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: cic")), {"control.sigma", "not a known key"}));
+  EXPECT_TRUE(
+      has_all(refusal(test::replaced(kControl, "law: dpavic", "law: cic")), {"control.sigma", "not a known key"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "sigma: 0.003", "sigma: 3")),
                       {"cell.yaml", "control.law.sigma = 3", "0 < sigma < 1"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "x_start: -0.002", "x_start: 5")), {"control.x_start = 5"}));
@@ -128,9 +128,10 @@ TEST(ProtocolList, EveryRowIsItsEnumeratorsAndBuildsItsLinkAndPeer) {
 
 // an unknown protocol is refused with the list, never taken for the grindforce one
 TEST(ProtocolList, UnknownNamesAreRefusedWithTheList) {
-  EXPECT_TRUE(has_all(refusal("sensor: {protocol: netft}\n"),
-                      {"sensor.protocol", "'netft' is not one of grindforce, ati-rdt"}));
-  EXPECT_TRUE(has_all(refusal("robot: {protocol: rsi}\n"), {"robot.protocol", "'rsi' is not one of grindforce, kuka-rsi"}));
+  EXPECT_TRUE(
+      has_all(refusal("sensor: {protocol: netft}\n"), {"sensor.protocol", "'netft' is not one of grindforce, ati-rdt"}));
+  EXPECT_TRUE(
+      has_all(refusal("robot: {protocol: rsi}\n"), {"robot.protocol", "'rsi' is not one of grindforce, kuka-rsi"}));
 }
 
 }  // namespace

@@ -9,12 +9,12 @@
 #include <numbers>
 #include <thread>
 
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/ati_rdt.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
-#include "grindforce/io/calibration_io.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 #include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 

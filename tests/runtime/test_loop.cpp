@@ -9,9 +9,9 @@
 #include <thread>
 
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 #include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 

@@ -217,10 +217,10 @@ TEST(Protocol, RandomBytesProperty) {
       b.resize(next(200));
       for (auto& x : b) x = static_cast<std::uint8_t>(next(256));
     } else {
-      b = kind == 0 ? bytes_of<kWrenchSize>(sample_wrench())
-                    : kind == 1 ? bytes_of<kCommandSize>(CommandPacket{5, 0, 6, 0.5})
-                    : kind == 2 ? bytes_of<kStateSize>(sample_state())
-                                : bytes_of<kPoseSize>(sample_pose());
+      b = kind == 0   ? bytes_of<kWrenchSize>(sample_wrench())
+          : kind == 1 ? bytes_of<kCommandSize>(CommandPacket{5, 0, 6, 0.5})
+          : kind == 2 ? bytes_of<kStateSize>(sample_state())
+                      : bytes_of<kPoseSize>(sample_pose());
       for (auto m = next(3) + 1; m > 0; --m) b[next(b.size())] = static_cast<std::uint8_t>(next(256));
     }
     WrenchPacket w;

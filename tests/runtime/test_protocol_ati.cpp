@@ -169,8 +169,7 @@ TEST(AtiRdt, CountsToWrench) {
 TEST(AtiRdt, WrenchToCountsRounds) {
   EXPECT_EQ(rdt_counts({1.5, -2.25, 5.0, 0.125, -0.5, 0.0}, 1e6, 1e3),
             (std::array<std::int32_t, 6>{1500000, -2250000, 5000000, 125, -500, 0}));
-  EXPECT_EQ(rdt_counts({0.4, 0.5, -0.5, -1.6, 1.49, -0.49}, 1.0, 1.0),
-            (std::array<std::int32_t, 6>{0, 1, -1, -2, 1, 0}));
+  EXPECT_EQ(rdt_counts({0.4, 0.5, -0.5, -1.6, 1.49, -0.49}, 1.0, 1.0), (std::array<std::int32_t, 6>{0, 1, -1, -2, 1, 0}));
 }
 
 // wrench to counts saturates at both ends of the int32 range, exactly at its edges

@@ -83,7 +83,9 @@ TEST(KukaRsi, EncodesTheSensorLayoutExactly) {
 
 // the robot's message is written with RIst, AIPos, Delay and IPOC in that order
 TEST(KukaRsi, EncodesTheRobotLayoutExactly) {
-  const RsiRobotMessage m{{445.0, 0.0, 890.0, 180.0, 0.0, 180.0}, {0.0, -90.0, 90.0, 0.0, 90.0, 0.0}, 7,
+  const RsiRobotMessage m{{445.0, 0.0, 890.0, 180.0, 0.0, 180.0},
+                          {0.0, -90.0, 90.0, 0.0, 90.0, 0.0},
+                          7,
                           std::numeric_limits<std::uint64_t>::max()};
   EXPECT_EQ(text_of(m),
             R"(<Rob Type="KUKA"><RIst X="445.0000" Y="0.0000" Z="890.0000" A="180.0000" B="0.0000" C="180.0000"/>)"
@@ -94,7 +96,9 @@ TEST(KukaRsi, EncodesTheRobotLayoutExactly) {
 // both messages round-trip: to 4 decimals the first time, exactly from then on
 TEST(KukaRsi, RoundTrips) {
   const RsiRobotMessage r{{445.03125, -12.5, 890.12346, 179.99999, -0.0021, -179.9995},
-                          {-1.6071, -89.999, 90.0012, 0.0, 89.9978, -1.6071}, 4294967295u, 4208163212u};
+                          {-1.6071, -89.999, 90.0012, 0.0, 89.9978, -1.6071},
+                          4294967295u,
+                          4208163212u};
   RsiRobotMessage r2;
   ASSERT_EQ(rob(text_of(r), r2), DecodeResult::ok);
   for (std::size_t i = 0; i < 6; ++i) {
@@ -212,11 +216,13 @@ TEST(KukaRsi, RejectsAnotherRoot) {
 // IPOC: required, once, a plain unsigned 64-bit integer
 TEST(KukaRsi, IpocRules) {
   const auto ipoc = [](std::string_view content) {
-    return rob(with(kRsiRobExample, "<IPOC>123645634563</IPOC>", std::string("<IPOC>").append(content).append("</IPOC>")));
+    return rob(
+        with(kRsiRobExample, "<IPOC>123645634563</IPOC>", std::string("<IPOC>").append(content).append("</IPOC>")));
   };
-  for (std::string_view good : {"0", "18446744073709551615", " 42\n", "007"}) EXPECT_EQ(ipoc(good), DecodeResult::ok) << good;
-  for (std::string_view bad : {"", " ", "-1", "+1", "1.0", "12a", "1 2", "18446744073709551616", "0x10", "1e3", "<!---->1",
-                               "1<X/>"}) {
+  for (std::string_view good : {"0", "18446744073709551615", " 42\n", "007"})
+    EXPECT_EQ(ipoc(good), DecodeResult::ok) << good;
+  for (std::string_view bad :
+       {"", " ", "-1", "+1", "1.0", "12a", "1 2", "18446744073709551616", "0x10", "1e3", "<!---->1", "1<X/>"}) {
     EXPECT_EQ(ipoc(bad), DecodeResult::bad_field) << bad;
   }
   RsiRobotMessage m;
@@ -236,8 +242,8 @@ TEST(KukaRsi, IpocRules) {
 TEST(KukaRsi, RequiredElementsAndAttributes) {
   EXPECT_EQ(rob(R"(<Rob><IPOC>1</IPOC></Rob>)"), DecodeResult::bad_field);
   EXPECT_EQ(rob(R"(<Rob/>)"), DecodeResult::bad_field);
-  for (std::string_view attribute : {R"( X="445.0")", R"( Y="0.0")", R"( Z="890.0")", R"( A="180.0")", R"( B="0.0")",
-                                     R"( C="180.0")"}) {
+  for (std::string_view attribute :
+       {R"( X="445.0")", R"( Y="0.0")", R"( Z="890.0")", R"( A="180.0")", R"( B="0.0")", R"( C="180.0")"}) {
     EXPECT_EQ(rob(with(kRsiRobExample, attribute, "")), DecodeResult::bad_field) << attribute;
     // the same attribute under another name is not it
     std::string renamed(attribute);
@@ -267,8 +273,9 @@ TEST(KukaRsi, DelayRules) {
   EXPECT_EQ(m.delay, 4294967295u);
   EXPECT_EQ(delay(R"(<Delay D="12" Late="3"/>)"), DecodeResult::ok);
   EXPECT_EQ(delay(""), DecodeResult::ok);
-  for (std::string_view bad : {R"(<Delay/>)", R"(<Delay d="1"/>)", R"(<Delay D="4294967296"/>)", R"(<Delay D="-1"/>)",
-                               R"(<Delay D="1.0"/>)", R"(<Delay D=""/>)", R"(<Delay D=" 1"/>)", R"(<Delay D="1" D="1"/>)"}) {
+  for (std::string_view bad :
+       {R"(<Delay/>)", R"(<Delay d="1"/>)", R"(<Delay D="4294967296"/>)", R"(<Delay D="-1"/>)", R"(<Delay D="1.0"/>)",
+        R"(<Delay D=""/>)", R"(<Delay D=" 1"/>)", R"(<Delay D="1" D="1"/>)"}) {
     EXPECT_EQ(delay(bad), DecodeResult::bad_field) << bad;
   }
 }
@@ -295,18 +302,25 @@ TEST(KukaRsi, NumberRules) {
     return rob(with(kRsiRobExample, R"(X="445.0")", std::string("X=\"").append(value).append("\"")), m);
   };
   RsiRobotMessage m;
-  const std::vector<std::pair<std::string_view, double>> good = {
-      {"1e3", 1000.0}, {"-2.5E-1", -0.25}, {"0", 0.0}, {"-0.0", 0.0}, {"123456789.125", 123456789.125},
-      {"1e308", 1e308}, {"1e-999", 0.0}, {"-1e-999", 0.0}, {"0.000000000000000000001", 1e-21}};
+  const std::vector<std::pair<std::string_view, double>> good = {{"1e3", 1000.0},
+                                                                 {"-2.5E-1", -0.25},
+                                                                 {"0", 0.0},
+                                                                 {"-0.0", 0.0},
+                                                                 {"123456789.125", 123456789.125},
+                                                                 {"1e308", 1e308},
+                                                                 {"1e-999", 0.0},
+                                                                 {"-1e-999", 0.0},
+                                                                 {"0.000000000000000000001", 1e-21}};
   for (const auto& [text, value] : good) {
     ASSERT_EQ(x(text, m), DecodeResult::ok) << text;
     EXPECT_EQ(m.rist[0], value) << text;
   }
-  for (std::string_view bad : {"", " 1.0", "1.0 ", "+1", "1,5", "1.0x", "0x10", "--1", "1e", "e5", "1.2.3", "one", "1e3e3"}) {
+  for (std::string_view bad :
+       {"", " 1.0", "1.0 ", "+1", "1,5", "1.0x", "0x10", "--1", "1e", "e5", "1.2.3", "one", "1e3e3"}) {
     EXPECT_EQ(x(bad, m), DecodeResult::bad_field) << bad;
   }
-  for (std::string_view inf : {"nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e999", "-1e400", "1000e306",
-                               "0.01e311"}) {
+  for (std::string_view inf :
+       {"nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e999", "-1e400", "1000e306", "0.01e311"}) {
     EXPECT_EQ(x(inf, m), DecodeResult::non_finite) << inf;
   }
   EXPECT_EQ(sen(with(kRsiSenExample, R"(Z="0.1234")", R"(Z="inf")")), DecodeResult::non_finite);
@@ -344,7 +358,8 @@ TEST(KukaRsi, RejectsMalformedStructure) {
   EXPECT_EQ(rob(with(m, R"(<Delay)", R"(<Tech /><Delay)")), DecodeResult::ok);
   // every truncation of a valid message is refused
   for (std::size_t n = 1; n < m.size(); ++n) EXPECT_NE(rob(m.substr(0, n)), DecodeResult::ok) << n;
-  for (std::size_t n = 1; n < kRsiSenExample.size(); ++n) EXPECT_NE(sen(kRsiSenExample.substr(0, n)), DecodeResult::ok) << n;
+  for (std::size_t n = 1; n < kRsiSenExample.size(); ++n)
+    EXPECT_NE(sen(kRsiSenExample.substr(0, n)), DecodeResult::ok) << n;
   for (std::size_t n = kRsiRobLong.find("<Rob") + 5; n < kRsiRobLong.rfind("</Rob>") + 6; ++n) {
     EXPECT_EQ(rob(kRsiRobLong.substr(0, n)), DecodeResult::bad_field) << n;
   }
@@ -435,9 +450,9 @@ void expect_round_trip(const M& decoded) {
   if (once.empty()) {
     // only a value of 100 digits or more can make a message too long
     const auto numbers = values(decoded).first;
-    EXPECT_GE(std::abs(*std::max_element(numbers.begin(), numbers.end(), [](double a, double b) {
-                return std::abs(a) < std::abs(b);
-              })), 1e100);
+    EXPECT_GE(std::abs(*std::max_element(numbers.begin(), numbers.end(),
+                                         [](double a, double b) { return std::abs(a) < std::abs(b); })),
+              1e100);
     return;
   }
   M again;
@@ -485,8 +500,11 @@ TEST(KukaRsi, RandomAndMutatedMessagesProperty) {
       r.delay = static_cast<std::uint32_t>(rng());
       r.ipoc = q.ipoc = rng();
       const std::size_t pick = next(5);
-      s = pick == 0 ? std::string(kRsiRobLong) : pick == 1 ? text_of(r) : pick == 2 ? text_of(q)
-        : pick == 3 ? std::string(kRsiRobExample) : std::string(kRsiSenExample);
+      s = pick == 0   ? std::string(kRsiRobLong)
+          : pick == 1 ? text_of(r)
+          : pick == 2 ? text_of(q)
+          : pick == 3 ? std::string(kRsiRobExample)
+                      : std::string(kRsiSenExample);
       for (std::size_t e = next(4); e > 0 && !s.empty(); --e) {
         const std::size_t at = next(s.size());
         switch (next(4)) {

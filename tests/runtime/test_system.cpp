@@ -11,12 +11,12 @@
 
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/simulation.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
-#include "grindforce/sim/panda_arm.hpp"
-#include "grindforce/io/calibration_io.hpp"
-#include "grindforce/sim/simulation.hpp"
 #include "support/test_support.hpp"
 
 namespace grindforce::runtime {
@@ -68,11 +68,13 @@ struct System {
     config.robot.local = {"127.0.0.1", robot.local_port()};
     config.sensor.remote = {"127.0.0.1", sim_sensor.local_port()};
     config.robot.remote = {"127.0.0.1", sim_robot.local_port()};
-    server = std::make_unique<simserver::SimServer>(config, scenario, simserver::make_sim_plant(scenario, config.server.calibration_out), std::move(sim_sensor),
-                                         std::move(sim_robot));
+    server = std::make_unique<simserver::SimServer>(config, scenario,
+                                                    simserver::make_sim_plant(scenario, config.server.calibration_out),
+                                                    std::move(sim_sensor), std::move(sim_robot));
     std::unique_ptr<PoseReference> pose;
     if (config.robot.command == CommandMode::pose) pose = simserver::make_pose_reference(scenario);
-    loop = std::make_unique<RuntimeLoop>(config, simserver::runtime_params(scenario, config.controller), make_sensor_link(config.sensor, std::move(sensor)),
+    loop = std::make_unique<RuntimeLoop>(config, simserver::runtime_params(scenario, config.controller),
+                                         make_sensor_link(config.sensor, std::move(sensor)),
                                          make_robot_link(config.robot, scenario.x_start(), std::move(robot)),
                                          std::move(pose));
   }

@@ -24,7 +24,8 @@ std::string with_admittance(const std::string& body) {
   return replaced(flat_text(), "controllers:\n", "controllers:\n  admittance:\n" + body);
 }
 
-const std::string kAdmittance = "    m: 1.0\n    b: 10.0\n    feedforward_compliance: 0.0033333\n    r: 100.0\n    h: 0.01\n";
+const std::string kAdmittance =
+    "    m: 1.0\n    b: 10.0\n    feedforward_compliance: 0.0033333\n    r: 100.0\n    h: 0.01\n";
 
 TEST(AdmittanceScenario, KeysComeFromTheTable) {
   const Scenario s = parse_scenario(with_admittance(kAdmittance), "test.yaml");
@@ -53,7 +54,8 @@ TEST(AdmittanceScenario, MissingAndForeignKeysAreRefused) {
   }
   // the compliance is named by CIC's key table only for this law
   try {
-    parse_scenario(replaced(flat_text(), "    b: 10.0\n", "    b: 10.0\n    feedforward_compliance: 0.01\n"), "test.yaml");
+    parse_scenario(replaced(flat_text(), "    b: 10.0\n", "    b: 10.0\n    feedforward_compliance: 0.01\n"),
+                   "test.yaml");
     FAIL() << "CIC accepted a compliance";
   } catch (const std::invalid_argument& e) {
     EXPECT_TRUE(has_all(e.what(), {"controllers.cic.feedforward_compliance", "unknown key"}));

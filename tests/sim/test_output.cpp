@@ -27,9 +27,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using grindforce::StepMetrics;
+using grindforce::io::OutputBatch;
 using grindforce::sim::ComparisonRow;
 using grindforce::sim::ControllerSpec;
-using grindforce::io::OutputBatch;
 using grindforce::sim::Scenario;
 using grindforce::sim::Trace;
 using grindforce::test::cells_of;
@@ -190,8 +190,7 @@ Trace hand_trace() {
   tr.f_desired = {5.0, 5.0, 1.0 / 3.0, -2.0 / 3.0};
   tr.f_reference = {0.0, 0.1, 0.30000000000000004, std::nextafter(1.0, 2.0)};
   tr.f_measured = {-0.006103515625, 1e300, -1e-300, std::numeric_limits<double>::max()};
-  tr.f_contact = {0.0, std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::min(),
-                  4.9999999999999991};
+  tr.f_contact = {0.0, std::numeric_limits<double>::denorm_min(), std::numeric_limits<double>::min(), 4.9999999999999991};
   tr.x_reference = {-0.002, -0.002, -0.002, -0.002};
   tr.x_command = {-0.002, -0.00199937716703125, -0.0019876543210987654, 123456789.12345679};
   tr.dx = {0.0, 6.228329687500002e-07, -0.0, 2.5e-17};
@@ -253,9 +252,9 @@ TEST(OutputTraceCsv, NumbersRoundTripBitExactly) {
   grindforce::sim::append_trace_csv(tr, csv);
   const auto lines = lines_of(csv);
   ASSERT_EQ(lines.size(), 1 + tr.size());
-  const std::vector<const std::vector<double>*> columns{&tr.t,           &tr.f_desired, &tr.f_reference,
-                                                        &tr.f_measured,  &tr.f_contact, &tr.x_reference,
-                                                        &tr.x_command,   &tr.dx,        &tr.gamma};
+  const std::vector<const std::vector<double>*> columns{&tr.t,          &tr.f_desired, &tr.f_reference,
+                                                        &tr.f_measured, &tr.f_contact, &tr.x_reference,
+                                                        &tr.x_command,  &tr.dx,        &tr.gamma};
   for (std::size_t k = 0; k < tr.size(); ++k) {
     const auto cells = cells_of(lines[k + 1]);
     ASSERT_EQ(cells.size(), columns.size());

@@ -25,7 +25,8 @@ namespace {
 PandaVector random_configuration(RandomEngine& rng) {
   const PandaLimits lim = panda_limits();
   PandaVector q{};
-  for (std::size_t j = 0; j < kPandaJoints; ++j) q[j] = lim.q_min[j] + (lim.q_max[j] - lim.q_min[j]) * uniform_open01(rng);
+  for (std::size_t j = 0; j < kPandaJoints; ++j)
+    q[j] = lim.q_min[j] + (lim.q_max[j] - lim.q_min[j]) * uniform_open01(rng);
   return q;
 }
 
@@ -115,7 +116,8 @@ TEST(PandaSensor, FreeAirReadingMatchesTheModelAndCompensatesBelowATenthOfANewto
     pose.wrench.force += truth.force_bias;
     pose.wrench.torque += truth.torque_bias;
     const Wrench expected = gravity_wrench(truth, pose.orientation);
-    model_error = std::max({model_error, (pose.wrench.force - expected.force).norm(), (pose.wrench.torque - expected.torque).norm()});
+    model_error = std::max(
+        {model_error, (pose.wrench.force - expected.force).norm(), (pose.wrench.torque - expected.torque).norm()});
     for (int a = 0; a < 3; ++a) pose.wrench.force(a) += noise(rng);
     poses.push_back(pose);
   }
@@ -192,8 +194,8 @@ TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
 // the contact transition on the arm: the hand-tuned DPAVIC (kp 0.8, r 10, adapting from contact)
 // overshoots at most 3 % and holds +-0.2 N on the Section 6 plates and the curved panel
 TEST(PandaScenario, TunedDpavicWithTheTransitionMeetsTheSurfaceGently) {
-  for (const char* name : {"panda-5-curved", "panda-6.1-flat", "panda-6.2-slope", "panda-6.3-curvature",
-                           "panda-6.4-grinding"}) {
+  for (const char* name :
+       {"panda-5-curved", "panda-6.1-flat", "panda-6.2-slope", "panda-6.3-curvature", "panda-6.4-grinding"}) {
     const Scenario s = load_scenario(name);
     const ControllerSpec* c = s.find_controller("dpavic_tuned");
     ASSERT_NE(c, nullptr) << name;
@@ -279,8 +281,9 @@ TEST(PandaPlant, CalibrationRecoversTheToolAndTheDrift) {
     const GravityParams& p = id.params;
     const double tilt = std::max(std::abs(p.tilt_x), std::abs(p.tilt_y)) * 180.0 / 3.14159265358979323846;
     const double bias = (p.force_bias - truth.force_bias).cwiseAbs().maxCoeff();
-    std::printf("calibration seed %d: G %.4f N (true %.4f), CoM off by %.3f mm, tilt %.3f deg, force bias off by %.4f N\n",
-                static_cast<int>(seed), p.weight, truth.weight, (p.com - truth.com).norm() * 1e3, tilt, bias);
+    std::printf(
+        "calibration seed %d: G %.4f N (true %.4f), CoM off by %.3f mm, tilt %.3f deg, force bias off by %.4f N\n",
+        static_cast<int>(seed), p.weight, truth.weight, (p.com - truth.com).norm() * 1e3, tilt, bias);
     EXPECT_NEAR(p.weight, truth.weight, 0.05) << seed;
     EXPECT_LT((p.com - truth.com).norm(), 1e-3) << seed;
     EXPECT_LT(tilt, 0.2) << seed;
@@ -307,8 +310,8 @@ TEST(PandaPlant, ThinWallDeflectsByTheForceOverItsStiffness) {
   for (int k = 0; k < 3000; ++k) plant.step_axis(-s.plant.gap + 0.022 * std::min(1.0, k / 1000.0), out);
   const double w = plant.thin_wall().deflection();
   const double ke = s.plant.environment.stiffness;
-  std::printf("thin wall held: f %.4f N, x %.6f m, deflection %.6f m (F/k_w %.6f m)\n", out.f_contact,
-              out.x_measured, w, out.f_contact / wall.stiffness);
+  std::printf("thin wall held: f %.4f N, x %.6f m, deflection %.6f m (F/k_w %.6f m)\n", out.f_contact, out.x_measured, w,
+              out.f_contact / wall.stiffness);
   EXPECT_GT(out.f_contact, 3.0);
   EXPECT_NEAR(w, out.f_contact / wall.stiffness, 0.005 * out.f_contact / wall.stiffness);
   EXPECT_NEAR(out.f_contact, ke * (out.x_measured - w), 0.01);
@@ -331,7 +334,8 @@ TEST(PandaPlant, PatchIsMetAtItsPlaceNotAtATime) {
       plant.step_axis(-s.plant.gap + 0.0045 * std::min(1.0, k / 500.0), out);
       const bool on = out.x_measured > 1e-3 && out.f_contact / out.x_measured > 2500.0;
       if (on) s_at = plant.path_position(), times.push_back(plant.time());
-      else s_before = plant.path_position();
+      else
+        s_before = plant.path_position();
     }
     std::printf("feed %s m/s: patch met at s = %.6f m (previous sample %.6f m), t = %.3f s\n", feed, s_at, s_before,
                 times.empty() ? -1.0 : times.back());

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <cstdio>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,8 +39,8 @@ TEST(PositionLoop, SecondOrderMatchesTheContinuousStepResponse) {
   for (int k = 0; k < 200; ++k) {
     const double x = robot.step(1.0);
     const double t = (k + 1) * kTs;
-    const double exact =
-        1.0 - std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
+    const double exact = 1.0 - std::exp(-zeta * wn * t) *
+                                   (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
     ASSERT_NEAR(x, exact, 1e-12) << "k=" << k;
   }
 }
@@ -198,7 +198,8 @@ TEST(ThinWall, ValidationNamesTheField) {
     p.validate();
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("plant.environment.thin_wall.frequency_hz = 0.5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plant.environment.thin_wall.frequency_hz = 0.5"), std::string::npos)
+        << e.what();
   }
 }
 

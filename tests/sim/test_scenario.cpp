@@ -21,16 +21,16 @@ namespace {
 namespace fs = std::filesystem;
 using grindforce::DampingAdaptation;
 using grindforce::ImpedanceLaw;
+using grindforce::sim::builtin_scenario_names;
+using grindforce::sim::builtin_scenario_text;
 using grindforce::sim::ControllerSpec;
+using grindforce::sim::load_scenario;
 using grindforce::sim::Override;
+using grindforce::sim::parse_override;
+using grindforce::sim::parse_scenario;
 using grindforce::sim::Scenario;
 using grindforce::sim::StiffnessPatch;
 using grindforce::sim::ThinWallParams;
-using grindforce::sim::builtin_scenario_names;
-using grindforce::sim::builtin_scenario_text;
-using grindforce::sim::load_scenario;
-using grindforce::sim::parse_override;
-using grindforce::sim::parse_scenario;
 using grindforce::test::builtin_text;
 using grindforce::test::flat_text;
 using grindforce::test::has_all;
@@ -91,10 +91,11 @@ std::vector<std::string> controller_names(const Scenario& s) {
 
 // the built-in scenarios are the paper's six, then the Panda arm's, in canonical order
 TEST(ScenarioBuiltins, NamesAreThePapersSixThenThePandasInOrder) {
-  const std::vector<std::string> expected{"paper-2-ntd",    "paper-5-curved",  "paper-5-stiffness",
-                                          "paper-6.1-flat", "paper-6.2-slope", "paper-6.3-curvature",
-                                          "panda-5-curved", "panda-5-stiffness", "panda-5-patch", "panda-6.1-flat",
-                                          "panda-6.2-slope", "panda-6.3-curvature", "panda-6.4-grinding"};
+  const std::vector<std::string> expected{"paper-2-ntd",       "paper-5-curved",    "paper-5-stiffness",
+                                          "paper-6.1-flat",    "paper-6.2-slope",   "paper-6.3-curvature",
+                                          "panda-5-curved",    "panda-5-stiffness", "panda-5-patch",
+                                          "panda-6.1-flat",    "panda-6.2-slope",   "panda-6.3-curvature",
+                                          "panda-6.4-grinding"};
   EXPECT_EQ(builtin_scenario_names(), expected);
   EXPECT_FALSE(builtin_scenario_text("paper-7-none").has_value());
   EXPECT_FALSE(builtin_scenario_text("").has_value());
@@ -359,12 +360,9 @@ TEST(ScenarioErrors, MissingRequiredKeyIsNamed) {
     std::string_view key;
   };
   const Case cases[] = {
-      {"duration: 10.0\n", "'duration'"},
-      {"sample_time: 0.001\n", "'sample_time'"},
-      {"  desired: 5.0\n", "'force.desired'"},
-      {"    stiffness: 300.0\n", "'plant.environment.stiffness'"},
-      {"    kp: 0.4\n", "'controllers.dpavic.kp'"},
-      {"    r: 100.0\n", "'controllers.dpavic.r'"},
+      {"duration: 10.0\n", "'duration'"},           {"sample_time: 0.001\n", "'sample_time'"},
+      {"  desired: 5.0\n", "'force.desired'"},      {"    stiffness: 300.0\n", "'plant.environment.stiffness'"},
+      {"    kp: 0.4\n", "'controllers.dpavic.kp'"}, {"    r: 100.0\n", "'controllers.dpavic.r'"},
       {"    b: 10.0\n", "'controllers.cic.b'"},
   };
   for (const auto& c : cases) {
@@ -423,9 +421,11 @@ TEST(ScenarioErrors, WrongBooleanIsNamed) {
 // an out-of-range value names the key, the value and the allowed range
 TEST(ScenarioErrors, OutOfRangeValueIsNamed) {
   const RefusedEdit cases[] = {
-      {"    stiffness: 300.0\n", "    stiffness: -5\n",
+      {"    stiffness: 300.0\n",
+       "    stiffness: -5\n",
        {"plant.environment.stiffness = -5", "out of range", "stiffness > 0"}},
-      {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 1.5\n    kp: 0.4\n",
+      {"    sigma: 0.003\n    kp: 0.4\n",
+       "    sigma: 1.5\n    kp: 0.4\n",
        {"controllers.dpavic.sigma = 1.5", "out of range", "0 < sigma < 1"}},
       {"    h: 0.01\n", "    h: 0.0005\n", {"controllers.dpavic.h = 0.0005", "out of range", "h >= 0.001"}},
       {"    m: 1.0\n    b: 5.0\n", "    m: 0\n    b: 5.0\n", {"controllers.dpavic.m = 0", "out of range", "m > 0"}},
@@ -475,8 +475,8 @@ TEST(ScenarioErrors, UnknownKeyIsNamedWithLine) {
     std::string message;
     ASSERT_TRUE(parse_fails(text, message));
     const std::string line = std::to_string(line_of(text, "integral_limt"));
-    EXPECT_TRUE(has_all(message, {std::string(kSource) + ":" + line + ":",
-                                  "'controllers.dpavic.integral_limt'", "unknown key"}));
+    EXPECT_TRUE(
+        has_all(message, {std::string(kSource) + ":" + line + ":", "'controllers.dpavic.integral_limt'", "unknown key"}));
   }
   {
     const std::string text = replaced(flat_text(), "  cutoff_hz: 100.0\n", "  cutoff_hz: 100.0\n  cutof_hz: 50\n");
@@ -503,12 +503,13 @@ TEST(ScenarioErrors, DuplicateKeyIsRefused) {
 // an unknown enum value names the allowed choices
 TEST(ScenarioErrors, UnknownEnumValueNamesTheChoices) {
   const RefusedEdit cases[] = {
-      {"    model: second_order\n", "    model: banana\n",
-       {"'plant.robot.model'", "'banana'", "ideal", "second_order"}},
+      {"    model: second_order\n", "    model: banana\n", {"'plant.robot.model'", "'banana'", "ideal", "second_order"}},
       {"  model: realistic\n", "  model: perfect\n", {"'sensor.model'", "'perfect'", "ideal", "realistic"}},
-      {"      profile: flat\n", "      profile: wavy\n",
+      {"      profile: flat\n",
+       "      profile: wavy\n",
        {"'plant.environment.surface.profile'", "'wavy'", "flat", "slope", "arc", "sinusoid"}},
-      {"    sigma: 0.003\n    kp: 0.4\n", "    sigma: 0.003\n    adaptation: fancy\n    kp: 0.4\n",
+      {"    sigma: 0.003\n    kp: 0.4\n",
+       "    sigma: 0.003\n    adaptation: fancy\n    kp: 0.4\n",
        {"'controllers.dpavic.adaptation'", "'fancy'", "product", "literal_lambda"}},
   };
   expect_refused(cases);
@@ -587,8 +588,7 @@ TEST(ScenarioOverrides, SetChangesTheValue) {
   const Scenario base = load_scenario("paper-6.1-flat");
   const Scenario s = load_scenario("paper-6.1-flat", {parse_override("plant.environment.stiffness=1234"),
                                                       parse_override("controllers.dpavic.sigma=0.004"),
-                                                      parse_override("sensor.model=ideal"),
-                                                      parse_override("seed=7")});
+                                                      parse_override("sensor.model=ideal"), parse_override("seed=7")});
   EXPECT_EQ(base.plant.environment.stiffness, 300.0);
   EXPECT_EQ(s.plant.environment.stiffness, 1234.0);
   EXPECT_EQ(s.plant.environment.damping, base.plant.environment.damping);
@@ -644,8 +644,7 @@ TEST(ScenarioOverrides, SetWithBadValueIsRefused) {
     std::vector<std::string_view> parts;
   };
   const Case cases[] = {
-      {{"plant.environment.stiffness", "abc"},
-       {"--set plant.environment.stiffness", "expected a number, got 'abc'"}},
+      {{"plant.environment.stiffness", "abc"}, {"--set plant.environment.stiffness", "expected a number, got 'abc'"}},
       {{"plant.environment.stiffness", "[1, 2]"}, {"--set plant.environment.stiffness", "expected a number"}},
       {{"plant.environment.stiffness", "[1"}, {"--set plant.environment.stiffness=[1"}},
       {{"plant.environment.stiffness", "-5"}, {"plant.environment.stiffness = -5", "out of range"}},

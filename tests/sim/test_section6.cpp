@@ -42,8 +42,8 @@ TEST(SectionSix, OrderCicAvicDpavicHoldsInEveryExperiment) {
 // the spec's default reading (adaptation from t = 0, AVIC on f_d): AVIC above CIC, DPAVIC higher
 TEST(SectionSix, DefaultReadingRepaysTheApproachAsOvershoot) {
   const Scenario s = load_scenario("paper-6.1-flat", {{"controllers.avic.adapt_from_contact", "false"},
-                                                       {"controllers.avic.ntd", "false"},
-                                                       {"controllers.dpavic.adapt_from_contact", "false"}});
+                                                      {"controllers.avic.ntd", "false"},
+                                                      {"controllers.dpavic.adapt_from_contact", "false"}});
   const auto o = overshoots(s);
   const auto gated = overshoots(load_scenario("paper-6.1-flat"));
   EXPECT_GT(o.at("avic"), o.at("cic"));

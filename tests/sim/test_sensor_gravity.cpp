@@ -11,17 +11,17 @@
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/comparison.hpp"
-#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
 namespace {
 
 // paper-6.3-curvature with the weight simulated and the given correction
 Scenario curvature(const std::string& compensation) {
-  return load_scenario("paper-6.3-curvature", {{"sensor.gravity.enabled", "true"},
-                                               {"sensor.gravity.compensation", compensation}});
+  return load_scenario("paper-6.3-curvature",
+                       {{"sensor.gravity.enabled", "true"}, {"sensor.gravity.compensation", compensation}});
 }
 
 // the DPAVIC run's steady-state metrics of a scenario, on the true contact force
@@ -36,8 +36,8 @@ StepMetrics run_dpavic(const Scenario& s, Trace& trace) {
 TEST(SensorGravity, AbsentOrDisabledChangesNothing) {
   const Scenario plain = load_scenario("paper-6.3-curvature");
   EXPECT_FALSE(plain.sensor.gravity.enabled);
-  const Scenario off = load_scenario("paper-6.3-curvature", {{"sensor.gravity.enabled", "false"},
-                                                              {"sensor.gravity.compensation", "none"}});
+  const Scenario off = load_scenario("paper-6.3-curvature",
+                                     {{"sensor.gravity.enabled", "false"}, {"sensor.gravity.compensation", "none"}});
   Trace a, b;
   run_dpavic(plain, a);
   run_dpavic(off, b);
@@ -71,10 +71,11 @@ TEST(SensorGravity, CompensationRestoresTheCurvatureResult) {
   const StepMetrics tare = run_dpavic(curvature("tare"), trace);
   const StepMetrics compensated = run_dpavic(curvature("identified"), trace);
   const StepMetrics raw = run_dpavic(curvature("none"), trace);
-  std::printf("paper-6.3-curvature dpavic max|error| / RMS: no weight %.3f / %.3f N, tared %.3f / %.3f N, "
-              "compensated %.3f / %.3f N, raw %.3f / %.3f N\n",
-              without.max_abs_error, without.rms_error, tare.max_abs_error, tare.rms_error,
-              compensated.max_abs_error, compensated.rms_error, raw.max_abs_error, raw.rms_error);
+  std::printf(
+      "paper-6.3-curvature dpavic max|error| / RMS: no weight %.3f / %.3f N, tared %.3f / %.3f N, "
+      "compensated %.3f / %.3f N, raw %.3f / %.3f N\n",
+      without.max_abs_error, without.rms_error, tare.max_abs_error, tare.rms_error, compensated.max_abs_error,
+      compensated.rms_error, raw.max_abs_error, raw.rms_error);
   EXPECT_GT(tare.max_abs_error, 1.0);
   EXPECT_GT(raw.max_abs_error, 5.0);
   EXPECT_LT(compensated.max_abs_error, without.max_abs_error + 0.1);

@@ -108,8 +108,8 @@ void expect_agreement(std::uint64_t seed, bool transition) {
   // both verdicts are well represented
   EXPECT_GT(stable, 40);
   EXPECT_GT(unstable, 40);
-  std::printf("compared %d sets (%d stable, %d unstable), skipped %d near the unit circle\n", compared, stable,
-              unstable, skipped);
+  std::printf("compared %d sets (%d stable, %d unstable), skipped %d near the unit circle\n", compared, stable, unstable,
+              skipped);
 }
 
 TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) { expect_agreement(4242, false); }
@@ -146,8 +146,8 @@ TEST(StabilityAgreement, RefusalCoversDisturbanceSizeAndForm) {
   const auto unchecked = stability_refusal(late, *late.find_controller("cic"));
   ASSERT_TRUE(unchecked.has_value());
   EXPECT_NE(unchecked->find("cannot be checked"), std::string::npos) << *unchecked;
-  const Scenario literal = load_scenario(
-      "paper-6.1-flat", {{"plant.environment.stiffness", "20000"}, {"controllers.dpavic.adaptation", "literal_lambda"}});
+  const Scenario literal = load_scenario("paper-6.1-flat", {{"plant.environment.stiffness", "20000"},
+                                                            {"controllers.dpavic.adaptation", "literal_lambda"}});
   EXPECT_FALSE(stability_refusal(literal, *literal.find_controller("dpavic")).has_value());
   const auto report = stability_report(literal, *literal.find_controller("dpavic"), 10.0, 1e5);
   EXPECT_NE(stability_json(literal, {report}).find("\"exact\": false"), std::string::npos);

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/runtime/protocol.hpp"
+#include "grindforce/simserver/scenario_runtime.hpp"
 
 namespace grindforce::test {
 
@@ -43,7 +43,8 @@ struct RuntimeRig {
     robot_port = robot.local_port();
     config.sensor.remote = config.robot.remote = runtime::Endpoint{"127.0.0.1", hardware.local_port()};
     const double x0 = scenario.x_start();
-    loop = std::make_unique<runtime::RuntimeLoop>(config, simserver::runtime_params(scenario, config.controller), make_sensor_link(config.sensor, std::move(sensor)),
+    loop = std::make_unique<runtime::RuntimeLoop>(config, simserver::runtime_params(scenario, config.controller),
+                                                  make_sensor_link(config.sensor, std::move(sensor)),
                                                   make_robot_link(config.robot, x0, std::move(robot)), std::move(pose));
   }
   // the loop's sensor address

@@ -25,7 +25,7 @@ struct Wrench {
 //! What the sensor sees without contact: the tool's weight, its centre of mass, the base's tilt
 //! and the zero drift (the spec's unknowns).
 struct GravityParams {
-  double weight{0.0};  //!< G, the tool's weight [N]; > 0
+  double weight{0.0};                            //!< G, the tool's weight [N]; > 0
   Eigen::Vector3d com{Eigen::Vector3d::Zero()};  //!< r = (x, y, z), centre of mass in {S} [m]; finite
   double tilt_x{0.0};  //!< theta1, the base's tilt about the world's x axis [rad]; |theta1| < pi/2
   double tilt_y{0.0};  //!< theta2, the base's tilt about the world's y axis [rad]; |theta2| < pi/2

@@ -22,7 +22,7 @@ namespace grindforce {
 //! One static pose without contact: the sensor's orientation in {B} and the raw wrench in {S}.
 struct GravityPose {
   Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< sensor in {B}, unit quaternion
-  Wrench wrench{};  //!< raw wrench in {S} [N, N*m]
+  Wrench wrench{};                                                 //!< raw wrench in {S} [N, N*m]
 };
 
 //! How identify_gravity() judges a pose set.
@@ -49,10 +49,10 @@ struct GravityIdentification {
   Eigen::Vector3d force_rms{Eigen::Vector3d::Zero()};
   //! Per-axis RMS of the torque left after compensating the calibration poses [N*m].
   Eigen::Vector3d torque_rms{Eigen::Vector3d::Zero()};
-  double torque_condition{0.0};  //!< condition number of the torque step's 3N x 6 regressor [-]
-  double force_condition{0.0};   //!< condition number of the force step's 3N x 6 regressor [-]
-  std::size_t poses{0};          //!< number of poses used
-  std::vector<std::size_t> outliers;  //!< 0-based indices of poses whose residual is far outside the rest
+  double torque_condition{0.0};         //!< condition number of the torque step's 3N x 6 regressor [-]
+  double force_condition{0.0};          //!< condition number of the force step's 3N x 6 regressor [-]
+  std::size_t poses{0};                 //!< number of poses used
+  std::vector<std::size_t> outliers;    //!< 0-based indices of poses whose residual is far outside the rest
   std::vector<double> force_residual;   //!< per pose, |F_e| after compensation [N]
   std::vector<double> torque_residual;  //!< per pose, |M_e| after compensation [N*m]
 };
@@ -62,8 +62,7 @@ struct GravityIdentification {
 //! directions of the weight in {S} (rotations about the vertical do not change it), or all
 //! rotations about one axis (the force step is then rank-deficient); the message says which poses
 //! are alike and which orientations to add.
-GravityIdentification identify_gravity(std::span<const GravityPose> poses,
-                                       const IdentificationOptions& options = {});
+GravityIdentification identify_gravity(std::span<const GravityPose> poses, const IdentificationOptions& options = {});
 
 //! The condition numbers (torque step, force step) the poses' orientations would give for a tool
 //! `nominal`, without measurements; for judging a pose set before driving the robot to it.
@@ -79,8 +78,7 @@ std::vector<Eigen::Quaterniond> suggest_poses(std::size_t n, double max_tilt_deg
 
 //! Synthetic poses: the raw wrench `truth` gives at each orientation, plus Gaussian noise of
 //! `force_noise` [N] and `torque_noise` [N*m] per axis drawn from `rng`.
-std::vector<GravityPose> synthesize_poses(const GravityParams& truth,
-                                          std::span<const Eigen::Quaterniond> orientations,
+std::vector<GravityPose> synthesize_poses(const GravityParams& truth, std::span<const Eigen::Quaterniond> orientations,
                                           double force_noise, double torque_noise, RandomEngine& rng);
 
 }  // namespace grindforce

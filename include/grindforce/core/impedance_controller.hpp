@@ -50,20 +50,20 @@ constexpr std::string_view to_string(ContactPhase p) noexcept {
 
 //! Mutable state of an impedance controller; every value is that of the last valid sample.
 struct ImpedanceState {
-  double dx{0.0};           //!< compensation displacement delta x(k), pressing-positive [m]
-  double feedforward{0.0};  //!< its feed-forward part c_ff f_r(k) (admittance; else 0) [m]
-  double dx_rate{0.0};      //!< its rate delta xdot(k) [m/s]
-  double dx_accel{0.0};     //!< its acceleration delta xddot(k) [m/s^2]
-  double gamma{0.0};        //!< adaptation state Gamma(k) [m/s]
-  double integral{0.0};     //!< integral of the force error I(k) [N*s]
-  double error{0.0};        //!< force error eps(k) = f_r - f_m [N]
-  double error_rate{0.0};   //!< its difference quotient epsdot(k) [N/s]
-  double f_reference{0.0};  //!< reference force f_r(k) (NTD output, or f_d without NTD) [N]
-  double delta_b{0.0};      //!< logged damping change b*Gamma(k)/(|dx'(k-1)| + lambda) [N*s/m]
-  std::uint64_t samples{0};  //!< number of valid samples processed since reset
+  double dx{0.0};                                //!< compensation displacement delta x(k), pressing-positive [m]
+  double feedforward{0.0};                       //!< its feed-forward part c_ff f_r(k) (admittance; else 0) [m]
+  double dx_rate{0.0};                           //!< its rate delta xdot(k) [m/s]
+  double dx_accel{0.0};                          //!< its acceleration delta xddot(k) [m/s^2]
+  double gamma{0.0};                             //!< adaptation state Gamma(k) [m/s]
+  double integral{0.0};                          //!< integral of the force error I(k) [N*s]
+  double error{0.0};                             //!< force error eps(k) = f_r - f_m [N]
+  double error_rate{0.0};                        //!< its difference quotient epsdot(k) [N/s]
+  double f_reference{0.0};                       //!< reference force f_r(k) (NTD output, or f_d without NTD) [N]
+  double delta_b{0.0};                           //!< logged damping change b*Gamma(k)/(|dx'(k-1)| + lambda) [N*s/m]
+  std::uint64_t samples{0};                      //!< number of valid samples processed since reset
   ContactPhase phase{ContactPhase::free_space};  //!< the contact transition's phase
-  std::uint64_t contact_sample{0};  //!< k_c, the sample (0-based since reset) contact was detected at
-  Status last_status{Status::ok};  //!< status of the last step
+  std::uint64_t contact_sample{0};               //!< k_c, the sample (0-based since reset) contact was detected at
+  Status last_status{Status::ok};                //!< status of the last step
 };
 
 //! An impedance force controller (CIC, AVIC, DPAVIC or admittance by its parameters).

@@ -42,10 +42,10 @@ struct LawTraits {
   ImpedanceLaw law{ImpedanceLaw::cic};  //!< the law
   std::string_view name;                //!< short lowercase name, the scenario's `law:` value
   std::string_view title;               //!< a few words for reports
-  bool adaptive{false};     //!< adapts the damping (Gamma): reads sigma and the adaptation form
-  bool pid{false};          //!< PD drive and PID damping update: reads kp, kd, ki
-  bool feedforward{false};  //!< adds the feed-forward displacement c_ff f_r: reads feedforward_compliance
-  bool ntd_by_default{false};  //!< the tracking differentiator is on unless a scenario says otherwise
+  bool adaptive{false};                 //!< adapts the damping (Gamma): reads sigma and the adaptation form
+  bool pid{false};                      //!< PD drive and PID damping update: reads kp, kd, ki
+  bool feedforward{false};              //!< adds the feed-forward displacement c_ff f_r: reads feedforward_compliance
+  bool ntd_by_default{false};           //!< the tracking differentiator is on unless a scenario says otherwise
 };
 
 //! Every law, in enumerator order.

@@ -38,19 +38,19 @@ struct ImpedanceParams {
   double m{1.0};                           //!< target mass [kg]; > 0
   double b{5.0};                           //!< target damping [N*s/m]; > 0
   double k{0.0};                           //!< target stiffness [N/m]; >= 0
-  double sigma{0.003};  //!< damping update rate [-]; 0 < sigma < 1 (AVIC, DPAVIC)
-  double kp{0.4};       //!< proportional gain on the force error [-]; > 0 (DPAVIC)
-  double kd{0.1};       //!< derivative gain on the force error [s]; >= 0 (DPAVIC)
-  double ki{0.001};     //!< integral gain of the damping update [1/s]; >= 0 (DPAVIC)
-  bool use_ntd{true};   //!< smooth the desired force through the tracking differentiator
-  double r{100.0};      //!< NTD acceleration bound [N/s^2]; > 0 (when use_ntd)
-  double h{0.01};       //!< NTD filter factor [s]; >= ts (when use_ntd)
+  double sigma{0.003};                     //!< damping update rate [-]; 0 < sigma < 1 (AVIC, DPAVIC)
+  double kp{0.4};                          //!< proportional gain on the force error [-]; > 0 (DPAVIC)
+  double kd{0.1};                          //!< derivative gain on the force error [s]; >= 0 (DPAVIC)
+  double ki{0.001};                        //!< integral gain of the damping update [1/s]; >= 0 (DPAVIC)
+  bool use_ntd{true};                      //!< smooth the desired force through the tracking differentiator
+  double r{100.0};                         //!< NTD acceleration bound [N/s^2]; > 0 (when use_ntd)
+  double h{0.01};                          //!< NTD filter factor [s]; >= ts (when use_ntd)
   //! admittance: feed-forward compliance c_ff, the estimated 1/k_e of the contact [m/N]; >= 0
   double feedforward_compliance{0.0};
   //! sample time [s]; > 0. The one sample time of the law: the stability analysis of these
   //! parameters runs at it too.
   double ts{0.001};
-  double lambda{0.1};   //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]; > 0
+  double lambda{0.1};  //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]; > 0
   DampingAdaptation adaptation{DampingAdaptation::product};  //!< product (default) or the literal form
   //! The contact transition's gate (adaptive laws): hold Gamma, the integral I and the PID memory
   //! that feeds Gamma at 0 until contact, then run the adaptation as from its own first sample.
@@ -79,8 +79,8 @@ struct ImpedanceParams {
   //! AVIC with the given impedance and update rate; no NTD.
   static ImpedanceParams avic(double m, double b, double k, double sigma);
   //! DPAVIC with the given impedance, gains and NTD.
-  static ImpedanceParams dpavic(double m, double b, double k, double sigma, double kp, double kd,
-                                double ki, double r, double h);
+  static ImpedanceParams dpavic(double m, double b, double k, double sigma, double kp, double kd, double ki, double r,
+                                double h);
   //! Admittance with feed-forward compliance c_ff [m/N], with the NTD (r, h) on the reference.
   static ImpedanceParams admittance(double m, double b, double k, double compliance, double r, double h);
 };
@@ -107,10 +107,10 @@ constexpr LawGains law_gains(const ImpedanceParams& p) noexcept {
 
 //! One numeric field of ImpedanceParams as a scenario names it (`controllers.<name>.<key>`).
 struct LawParameter {
-  std::string_view key;              //!< the YAML key, which is the field's name
-  double ImpedanceParams::*field;    //!< the field
-  LawParameterGroup group;           //!< read by the laws that read this group
-  bool required;                     //!< a scenario must give it when the group is read
+  std::string_view key;            //!< the YAML key, which is the field's name
+  double ImpedanceParams::*field;  //!< the field
+  LawParameterGroup group;         //!< read by the laws that read this group
+  bool required;                   //!< a scenario must give it when the group is read
 };
 
 //! Every numeric field a scenario sets, in the order a scenario lists them.

@@ -29,17 +29,16 @@ struct StepMetrics {
   bool settled{false};        //!< the force ends the window inside the band
   //! time from the step after which |f - f_d| stays within the band [s]; NaN if never
   double settling_time{std::numeric_limits<double>::quiet_NaN()};
-  double steady_start{0.0};     //!< start of the window the errors below are taken over [s]
-  double max_abs_error{0.0};    //!< max |f - f_d| over the steady window [N]
-  double rms_error{0.0};        //!< RMS of f - f_d over the steady window [N]
-  double mean_error{0.0};       //!< mean of f - f_d over the steady window [N]
+  double steady_start{0.0};       //!< start of the window the errors below are taken over [s]
+  double max_abs_error{0.0};      //!< max |f - f_d| over the steady window [N]
+  double rms_error{0.0};          //!< RMS of f - f_d over the steady window [N]
+  double mean_error{0.0};         //!< mean of f - f_d over the steady window [N]
   std::size_t steady_samples{0};  //!< number of samples in the steady window
 };
 
 //! Measures one step. `t` and `f` are equally long sample series (time [s], force [N]); the step's
 //! window is the samples with step_time <= t < window_end. Returns zeros for an empty window.
-StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time,
-                         double window_end, double f_initial, double f_desired,
-                         const MetricsOptions& options = {}) noexcept;
+StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time, double window_end,
+                         double f_initial, double f_desired, const MetricsOptions& options = {}) noexcept;
 
 }  // namespace grindforce

@@ -27,8 +27,7 @@ inline double uniform_open01(RandomEngine& rng) noexcept {
 class NormalDistribution {
  public:
   //! A distribution with the given mean and standard deviation.
-  explicit NormalDistribution(double mean = 0.0, double stddev = 1.0) noexcept
-      : mean_(mean), stddev_(stddev) {}
+  explicit NormalDistribution(double mean = 0.0, double stddev = 1.0) noexcept : mean_(mean), stddev_(stddev) {}
   //! The next sample; real-time safe.
   double operator()(RandomEngine& rng) noexcept {
     if (has_spare_) {

@@ -29,19 +29,19 @@ namespace grindforce {
 
 //! The supervisor's limits; validate() throws std::invalid_argument naming the field.
 struct SafetyParams {
-  double ts{0.001};                       //!< cycle time [s]; > 0
-  double force_limit{50.0};               //!< largest allowed |f_m| [N]; 0 < limit <= 200
-  int timeout_cycles{20};                 //!< cycles without a fresh sample before the fault; >= 1
-  int hold_cycles{50};                    //!< cycles the command is held before retracting; >= 0
-  std::uint32_t max_sequence_gap{10};     //!< largest tolerated number of lost packets at once
-  int robot_timeout_cycles{100};          //!< cycles without robot state before the fault; >= 1
-  double displacement_limit{0.05};        //!< largest allowed |dx| [m]; > 0
-  double displacement_rate_limit{0.1};    //!< largest allowed |d dx/dt| [m/s]; > 0
-  double command_rate_limit{0.1};         //!< largest command speed [m/s]; > 0
-  double retract_distance{0.01};          //!< how far to retract [m]; >= 0
-  double retract_speed{0.02};             //!< retract speed [m/s]; > 0 (capped by command_rate_limit)
-  double contact_force{0.5};              //!< force that counts as contact [N]; > 0
-  int contact_loss_cycles{50};            //!< cycles below it, after contact, that are a loss; >= 1
+  double ts{0.001};                     //!< cycle time [s]; > 0
+  double force_limit{50.0};             //!< largest allowed |f_m| [N]; 0 < limit <= 200
+  int timeout_cycles{20};               //!< cycles without a fresh sample before the fault; >= 1
+  int hold_cycles{50};                  //!< cycles the command is held before retracting; >= 0
+  std::uint32_t max_sequence_gap{10};   //!< largest tolerated number of lost packets at once
+  int robot_timeout_cycles{100};        //!< cycles without robot state before the fault; >= 1
+  double displacement_limit{0.05};      //!< largest allowed |dx| [m]; > 0
+  double displacement_rate_limit{0.1};  //!< largest allowed |d dx/dt| [m/s]; > 0
+  double command_rate_limit{0.1};       //!< largest command speed [m/s]; > 0
+  double retract_distance{0.01};        //!< how far to retract [m]; >= 0
+  double retract_speed{0.02};           //!< retract speed [m/s]; > 0 (capped by command_rate_limit)
+  double contact_force{0.5};            //!< force that counts as contact [N]; > 0
+  int contact_loss_cycles{50};          //!< cycles below it, after contact, that are a loss; >= 1
 
   //! Throws std::invalid_argument naming `safety.<field>`, its value and the allowed range.
   void validate() const;
@@ -76,15 +76,15 @@ std::string_view to_string(FaultCause c) noexcept;
 
 //! One cycle's inputs to the supervisor.
 struct SafetyInput {
-  bool fresh{true};                   //!< a new sensor sample arrived this cycle
-  std::uint32_t sequence_gap{0};      //!< packets lost just before this cycle's sample
+  bool fresh{true};                      //!< a new sensor sample arrived this cycle
+  std::uint32_t sequence_gap{0};         //!< packets lost just before this cycle's sample
   std::uint64_t robot_silent_cycles{0};  //!< cycles since the robot's last state
-  bool sensor_error{false};           //!< the sensor's status word is nonzero
-  bool robot_error{false};            //!< the robot's last state reported an error
-  double f_measured{0.0};             //!< measured force [N]
-  double f_desired{0.0};              //!< desired force [N]
-  double dx{0.0};                     //!< the controller's command offset [m]
-  double x_reference{0.0};            //!< reference position [m]
+  bool sensor_error{false};              //!< the sensor's status word is nonzero
+  bool robot_error{false};               //!< the robot's last state reported an error
+  double f_measured{0.0};                //!< measured force [N]
+  double f_desired{0.0};                 //!< desired force [N]
+  double dx{0.0};                        //!< the controller's command offset [m]
+  double x_reference{0.0};               //!< reference position [m]
   Status controller_status{Status::ok};  //!< what the control step returned
 };
 

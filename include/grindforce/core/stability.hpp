@@ -32,14 +32,14 @@ namespace grindforce {
 //! The loop around the controller, as the stability analysis sees it (`plant.*`, `sensor.*`).
 //! It has no sample time of its own: the loop runs at the law's, ImpedanceParams::ts.
 struct LoopPlant {
-  double stiffness{2000.0};    //!< contact stiffness k_e [N/m]; > 0
-  double damping{0.0};         //!< contact damping c_e [N*s/m]; >= 0
-  bool robot_second_order{false};     //!< robot: ideal (false) or second-order lag (true)
+  double stiffness{2000.0};                 //!< contact stiffness k_e [N/m]; > 0
+  double damping{0.0};                      //!< contact damping c_e [N*s/m]; >= 0
+  bool robot_second_order{false};           //!< robot: ideal (false) or second-order lag (true)
   double robot_natural_frequency_hz{30.0};  //!< lag natural frequency [Hz]; > 0 (second order)
-  double robot_damping_ratio{0.8};   //!< lag damping ratio [-]; > 0 (second order)
-  int robot_delay_samples{0};        //!< command delay [samples]; >= 0
-  double sensor_cutoff_hz{0.0};      //!< sensor low-pass cutoff [Hz]; 0 = none
-  int sensor_delay_samples{0};       //!< sensor delay [samples]; >= 0
+  double robot_damping_ratio{0.8};          //!< lag damping ratio [-]; > 0 (second order)
+  int robot_delay_samples{0};               //!< command delay [samples]; >= 0
+  double sensor_cutoff_hz{0.0};             //!< sensor low-pass cutoff [Hz]; 0 = none
+  int sensor_delay_samples{0};              //!< sensor delay [samples]; >= 0
 
   //! Largest loop the analysis handles [states]: 10 for the law and the plant, plus one per sample
   //! of robot and sensor delay (so at most 30 delay samples in all).
@@ -51,9 +51,9 @@ struct LoopPlant {
 
 //! The exact discrete verdict on one configuration.
 struct StabilityVerdict {
-  bool stable{false};           //!< spectral radius < 1
-  double spectral_radius{0.0};  //!< largest |eigenvalue| of the loop [-]
-  int states{0};                //!< size of the loop's state after removing non-feeding states
+  bool stable{false};                    //!< spectral radius < 1
+  double spectral_radius{0.0};           //!< largest |eigenvalue| of the loop [-]
+  int states{0};                         //!< size of the loop's state after removing non-feeding states
   std::complex<double> dominant_pole{};  //!< the eigenvalue of largest magnitude (Im >= 0)
   //! equivalent continuous damping ratio -Re(s)/|s| of the dominant pole, s = ln(z)/ts [-]
   //! (1 for a real positive pole)
@@ -83,10 +83,10 @@ StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlan
 //! sigma ki k_e` (CIC: `m s^2 + b s + k + k_e`; AVIC: the cubic with kp = 1, kd = ki = 0), judged by
 //! Routh's criterion. It ignores the robot's lag, every delay and the sensor.
 struct RouthVerdict {
-  bool stable{false};            //!< all coefficients and the first Routh column positive
-  int degree{0};                 //!< degree of the characteristic polynomial
-  double coefficients[5]{};      //!< a_n ... a_0, highest power first
-  double first_column[5]{};      //!< the Routh array's first column
+  bool stable{false};        //!< all coefficients and the first Routh column positive
+  int degree{0};             //!< degree of the characteristic polynomial
+  double coefficients[5]{};  //!< a_n ... a_0, highest power first
+  double first_column[5]{};  //!< the Routh array's first column
 };
 
 //! The paper's Routh verdict for the parameters on contact stiffness k_e [N/m].
@@ -101,8 +101,8 @@ struct StiffnessInterval {
 //! The interval of k_e within [lo, hi] over which the loop is stable: the one containing the model's
 //! own stiffness when that is stable, else the widest found; std::nullopt when none is. Searched on
 //! a logarithmic grid of `grid` points, its ends refined by bisection to 1e-6 relative.
-std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop,
-                                                  double lo, double hi, int grid = 200);
+std::optional<StiffnessInterval> stiffness_margin(const ImpedanceParams& params, const LoopPlant& loop, double lo,
+                                                  double hi, int grid = 200);
 
 //! The largest update rate sigma in (0, params.sigma] for which the loop is stable (AVIC, DPAVIC),
 //! found by bisection to 1e-6 relative; std::nullopt when even the smallest tried is unstable.

@@ -20,10 +20,10 @@ struct RunSeries {
 
 //! What a set of figures shows.
 struct FigureRequest {
-  std::string title;                 //!< the scenario's name, used in every title
-  std::vector<RunSeries> runs;       //!< one curve per controller
-  double band{0.2};                  //!< half-width of the shaded band around f_d [N]
-  std::filesystem::path out_dir;     //!< where the figures go
+  std::string title;              //!< the scenario's name, used in every title
+  std::vector<RunSeries> runs;    //!< one curve per controller
+  double band{0.2};               //!< half-width of the shaded band around f_d [N]
+  std::filesystem::path out_dir;  //!< where the figures go
 };
 
 //! The figure files a request produces, in order: force, force-transient, dx, gamma (each .png and .svg).

@@ -10,20 +10,20 @@
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/comparison.hpp"
-#include "grindforce/sim/trace_csv.hpp"
 #include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::report {
 
 //! What the report is made of.
 struct ReportInput {
-  std::vector<sim::Scenario> scenarios;     //!< the scenarios compared, in order
-  std::vector<sim::ComparisonRow> rows;     //!< their comparison rows
+  std::vector<sim::Scenario> scenarios;  //!< the scenarios compared, in order
+  std::vector<sim::ComparisonRow> rows;  //!< their comparison rows
   //! the rows of the scenarios whose controllers read the contact transition differently from the
   //! spec's default, run under that default (sim::spec_default_reading)
   std::vector<sim::ComparisonRow> default_rows;
-  std::filesystem::path dir;                //!< the output directory the report and figures live in
-  bool figures{false};                      //!< the figures were drawn (DIR/<scenario>/*.png)
+  std::filesystem::path dir;  //!< the output directory the report and figures live in
+  bool figures{false};        //!< the figures were drawn (DIR/<scenario>/*.png)
 };
 
 //! One finding of the summary: a claim of the paper's and whether our run bears it out.

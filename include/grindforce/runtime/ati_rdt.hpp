@@ -45,9 +45,9 @@ struct RdtRequest {
 
 //! One record from the sensor.
 struct RdtRecord {
-  std::uint32_t rdt_sequence{0};     //!< datagram counter (reveals lost and reordered datagrams)
-  std::uint32_t ft_sequence{0};      //!< the sensor's internal sample counter
-  std::uint32_t status{0};           //!< 0 = ok, otherwise the sensor's error bits
+  std::uint32_t rdt_sequence{0};         //!< datagram counter (reveals lost and reordered datagrams)
+  std::uint32_t ft_sequence{0};          //!< the sensor's internal sample counter
+  std::uint32_t status{0};               //!< 0 = ok, otherwise the sensor's error bits
   std::array<std::int32_t, 6> counts{};  //!< Fx Fy Fz Tx Ty Tz [counts]
 };
 
@@ -66,8 +66,7 @@ DecodeResult decode(std::span<const std::uint8_t> bytes, RdtRecord& out) noexcep
 //! The record's counts as fx fy fz [N], tx ty tz [N*m]: counts / counts_per_force for the forces,
 //! counts / counts_per_torque for the torques [counts per N, counts per N*m]. Both factors must be
 //! positive and finite (the sensor's configuration); others give non-finite or meaningless values.
-std::array<double, 6> rdt_to_wrench(const RdtRecord& r, double counts_per_force,
-                                    double counts_per_torque) noexcept;
+std::array<double, 6> rdt_to_wrench(const RdtRecord& r, double counts_per_force, double counts_per_torque) noexcept;
 
 //! The counts a sensor sends for fx fy fz [N], tx ty tz [N*m], the inverse of rdt_to_wrench:
 //! value * factor, rounded to nearest (halves away from zero) and saturated to the int32 range,

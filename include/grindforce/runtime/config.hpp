@@ -47,28 +47,28 @@ std::string_view to_string(CommandMode m) noexcept;
 //! The force sensor's link (`sensor.*`).
 struct SensorLinkConfig {
   SensorProtocol protocol{SensorProtocol::grindforce};  //!< `sensor.protocol`: grindforce | ati-rdt
-  Endpoint local{"127.0.0.1", 49200};   //!< where `run` receives the wrench
-  Endpoint remote{"127.0.0.1", 49201};  //!< the sensor (ATI's RDT port is 49152); only it may send
-  double counts_per_force{1e6};   //!< ati-rdt: counts per N (the sensor's configuration); > 0
-  double counts_per_torque{1e6};  //!< ati-rdt: counts per N*m; > 0
-  double pressing_sign{-1.0};     //!< the pressing force is pressing_sign * Fz of the sensor's frame; -1 or +1
+  Endpoint local{"127.0.0.1", 49200};                   //!< where `run` receives the wrench
+  Endpoint remote{"127.0.0.1", 49201};                  //!< the sensor (ATI's RDT port is 49152); only it may send
+  double counts_per_force{1e6};                         //!< ati-rdt: counts per N (the sensor's configuration); > 0
+  double counts_per_torque{1e6};                        //!< ati-rdt: counts per N*m; > 0
+  double pressing_sign{-1.0};  //!< the pressing force is pressing_sign * Fz of the sensor's frame; -1 or +1
 };
 
 //! The robot's link (`robot.*`).
 struct RobotLinkConfig {
   RobotProtocol protocol{RobotProtocol::grindforce};  //!< `robot.protocol`: grindforce | kuka-rsi
   CommandMode command{CommandMode::axis};             //!< `robot.command`: axis | pose
-  Endpoint local{"127.0.0.1", 49202};   //!< where `run` receives the robot's state
-  Endpoint remote{"127.0.0.1", 49203};  //!< the robot; only it may send
-  Eigen::Vector3d rsi_axis{0.0, 0.0, -1.0};  //!< kuka-rsi: the pressing direction in the RKorr/RIst frame (unit)
+  Endpoint local{"127.0.0.1", 49202};                 //!< where `run` receives the robot's state
+  Endpoint remote{"127.0.0.1", 49203};                //!< the robot; only it may send
+  Eigen::Vector3d rsi_axis{0.0, 0.0, -1.0};           //!< kuka-rsi: the pressing direction in the RKorr/RIst frame (unit)
 };
 
 //! The simulated hardware's own settings (`sim_server.*`).
 struct SimServerConfig {
-  double idle_timeout{1.0};    //!< stop this long after the last command [s]
-  double max_duration{600.0};  //!< stop after this long in any case [s]
-  double rsi_cycle_ms{4.0};    //!< kuka-rsi: the robot's send period [ms]; 4 or 12, as KUKA's two modes
-  int rsi_timeout_count{10};   //!< kuka-rsi: consecutive late answers that stop the robot; >= 1
+  double idle_timeout{1.0};     //!< stop this long after the last command [s]
+  double max_duration{600.0};   //!< stop after this long in any case [s]
+  double rsi_cycle_ms{4.0};     //!< kuka-rsi: the robot's send period [ms]; 4 or 12, as KUKA's two modes
+  int rsi_timeout_count{10};    //!< kuka-rsi: consecutive late answers that stop the robot; >= 1
   std::string calibration_out;  //!< when set, the arm's sensor calibration is written here (YAML) at start
 };
 
@@ -79,20 +79,20 @@ struct RuntimeConfig {
   //! `control.*`: the law, force and start given in the config itself; when set, `run` reads no
   //! scenario (a real cell); `sim-server` still plays `scenario`'s plant
   std::optional<RuntimeParams> control{};
-  double duration{2.0};                    //!< how long `run` controls [s]; > 0
-  SensorLinkConfig sensor{};               //!< the force sensor
-  RobotLinkConfig robot{};                 //!< the robot
-  std::string calibration;       //!< `gravity.calibration`: a `grindforce calibrate` YAML; empty: no compensation
-  bool realtime{true};           //!< try SCHED_FIFO and mlockall (`realtime.enabled`)
-  bool require_realtime{false};  //!< fail instead of warning when not permitted (`realtime.require`)
-  int priority{80};              //!< SCHED_FIFO priority (`realtime.priority`), 1..99
-  double startup_timeout{5.0};   //!< how long `run` waits for the first wrench [s]
-  SimServerConfig server{};      //!< the simulated hardware (`sim_server.*`)
-  SafetyParams safety{};         //!< the supervisor's limits (`safety.*`); ts and cycles come from the scenario
+  double duration{2.0};            //!< how long `run` controls [s]; > 0
+  SensorLinkConfig sensor{};       //!< the force sensor
+  RobotLinkConfig robot{};         //!< the robot
+  std::string calibration;         //!< `gravity.calibration`: a `grindforce calibrate` YAML; empty: no compensation
+  bool realtime{true};             //!< try SCHED_FIFO and mlockall (`realtime.enabled`)
+  bool require_realtime{false};    //!< fail instead of warning when not permitted (`realtime.require`)
+  int priority{80};                //!< SCHED_FIFO priority (`realtime.priority`), 1..99
+  double startup_timeout{5.0};     //!< how long `run` waits for the first wrench [s]
+  SimServerConfig server{};        //!< the simulated hardware (`sim_server.*`)
+  SafetyParams safety{};           //!< the supervisor's limits (`safety.*`); ts and cycles come from the scenario
   double sensor_timeout_ms{20.0};  //!< silence before the fault (`safety.sensor_timeout_ms`) [ms]
   double hold_ms{50.0};            //!< hold before retracting (`safety.hold_ms`) [ms]
   double robot_timeout_ms{100.0};  //!< robot silence before the fault (`safety.robot_timeout_ms`) [ms]
-  std::string output{"out/run"};  //!< directory of trace.csv and stats.json
+  std::string output{"out/run"};   //!< directory of trace.csv and stats.json
 };
 
 //! Loads the config from a YAML file; unknown keys and bad values throw std::invalid_argument

@@ -24,7 +24,7 @@ namespace grindforce::runtime {
 
 //! What the simulated hardware measures after a sample.
 struct PlantSample {
-  std::array<double, 6> wrench{};  //!< the sensor's raw reading in {S}: fx fy fz [N], tx ty tz [N*m]
+  std::array<double, 6> wrench{};                     //!< the sensor's raw reading in {S}: fx fy fz [N], tx ty tz [N*m]
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
   Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< {S} in the base frame
   double x_measured{0.0};  //!< position along the force axis, pressing-positive, 0 on the surface path [m]
@@ -33,9 +33,9 @@ struct PlantSample {
 
 //! What the controller last commanded.
 struct PlantCommand {
-  double x_command{0.0};  //!< position along the force axis [m]
-  bool pose{false};       //!< the pose below was commanded
-  Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position [m]
+  double x_command{0.0};                                           //!< position along the force axis [m]
+  bool pose{false};                                                //!< the pose below was commanded
+  Eigen::Vector3d position{Eigen::Vector3d::Zero()};               //!< TCP position [m]
   Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< TCP orientation
 };
 
@@ -85,8 +85,8 @@ class RobotPeer : public HardwarePeer {
 
  protected:
   using HardwarePeer::HardwarePeer;
-  std::uint64_t late_{0};     //!< late answers
-  bool stopped_{false};       //!< stopped for late answers
+  std::uint64_t late_{0};  //!< late answers
+  bool stopped_{false};    //!< stopped for late answers
 };
 
 //! The grindforce wrench stream: one 72-byte record pushed per sample.
@@ -105,7 +105,9 @@ class AtiRdtSensorPeer final : public SensorPeer {
  public:
   //! Takes the bound socket, the controller's address and the counts per N and per N*m.
   AtiRdtSensorPeer(UdpSocket socket, const sockaddr_in& controller, double counts_per_force, double counts_per_torque)
-      : SensorPeer(std::move(socket), controller), counts_per_force_(counts_per_force), counts_per_torque_(counts_per_torque) {}
+      : SensorPeer(std::move(socket), controller),
+        counts_per_force_(counts_per_force),
+        counts_per_torque_(counts_per_torque) {}
   void serve(std::uint64_t k, const PlantSample& sample) noexcept override;
 
  private:

@@ -27,12 +27,12 @@
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/runtime/clock.hpp"
 #include "grindforce/runtime/config.hpp"
-#include "grindforce/runtime/robot_link.hpp"
-#include "grindforce/runtime/sensor_link.hpp"
-#include "grindforce/runtime/trace_writer.hpp"
 #include "grindforce/runtime/pose_reference.hpp"
+#include "grindforce/runtime/robot_link.hpp"
 #include "grindforce/runtime/run_stats.hpp"
 #include "grindforce/runtime/runtime_params.hpp"
+#include "grindforce/runtime/sensor_link.hpp"
+#include "grindforce/runtime/trace_writer.hpp"
 
 namespace grindforce::runtime {
 

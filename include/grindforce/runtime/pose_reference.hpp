@@ -15,7 +15,8 @@ class PoseReference {
   //! Releases the reference.
   virtual ~PoseReference() = default;
   //! The pose for `x_command` [m] at `t` [s]; real-time safe.
-  virtual void pose(double t, double x_command, Eigen::Vector3d& position, Eigen::Quaterniond& orientation) const noexcept = 0;
+  virtual void pose(double t, double x_command, Eigen::Vector3d& position,
+                    Eigen::Quaterniond& orientation) const noexcept = 0;
 };
 
 }  // namespace grindforce::runtime

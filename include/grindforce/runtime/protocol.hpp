@@ -39,17 +39,17 @@
 
 namespace grindforce::runtime {
 
-inline constexpr std::uint16_t kProtocolVersion = 1;        //!< the version every record carries
+inline constexpr std::uint16_t kProtocolVersion = 1;         //!< the version every record carries
 inline constexpr std::uint32_t kWrenchMagic = 0x53574647u;   //!< "GFWS" as little-endian bytes
 inline constexpr std::uint32_t kCommandMagic = 0x43504647u;  //!< "GFPC" as little-endian bytes
 inline constexpr std::uint32_t kPoseMagic = 0x50504647u;     //!< "GFPP" as little-endian bytes
 inline constexpr std::uint32_t kStateMagic = 0x53524647u;    //!< "GFRS" as little-endian bytes
-inline constexpr std::size_t kWrenchSize = 72;   //!< bytes of a wrench record
-inline constexpr std::size_t kCommandSize = 32;  //!< bytes of a command record
-inline constexpr std::size_t kPoseSize = 88;     //!< bytes of a pose-command record
-inline constexpr std::size_t kStateSize = 112;   //!< bytes of a robot-state record
-inline constexpr std::uint32_t kStatePoseValid = 1u;     //!< state content bit: the pose fields hold the robot's pose
-inline constexpr std::uint32_t kStateContactValid = 2u;  //!< state content bit: f_contact holds the true contact force
+inline constexpr std::size_t kWrenchSize = 72;               //!< bytes of a wrench record
+inline constexpr std::size_t kCommandSize = 32;              //!< bytes of a command record
+inline constexpr std::size_t kPoseSize = 88;                 //!< bytes of a pose-command record
+inline constexpr std::size_t kStateSize = 112;               //!< bytes of a robot-state record
+inline constexpr std::uint32_t kStatePoseValid = 1u;         //!< state content bit: the pose fields hold the robot's pose
+inline constexpr std::uint32_t kStateContactValid = 2u;   //!< state content bit: f_contact holds the true contact force
 inline constexpr double kQuaternionUnitTolerance = 1e-6;  //!< largest accepted | |q| - 1 | in a record
 
 //! One wrench sample from the sensor.
@@ -70,25 +70,26 @@ struct CommandPacket {
 
 //! One full-pose command to the robot: the TCP's position and orientation in the base frame.
 struct PoseCommandPacket {
-  std::uint32_t sequence{0};      //!< record counter (shared with CommandPacket's)
-  std::uint64_t timestamp_ns{0};  //!< sender's monotonic time [ns]
-  double x_command{0.0};          //!< the command along the force axis this pose realises [m]
-  std::array<double, 3> position{};  //!< TCP position px py pz [m]
+  std::uint32_t sequence{0};                              //!< record counter (shared with CommandPacket's)
+  std::uint64_t timestamp_ns{0};                          //!< sender's monotonic time [ns]
+  double x_command{0.0};                                  //!< the command along the force axis this pose realises [m]
+  std::array<double, 3> position{};                       //!< TCP position px py pz [m]
   std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};  //!< TCP orientation qw qx qy qz (unit)
 };
 
 //! The robot's state, sent back for each command.
 struct RobotStatePacket {
-  std::uint32_t sequence{0};               //!< record counter
-  std::uint32_t status{0};                 //!< 0 = ok
-  std::uint64_t timestamp_ns{0};           //!< sender's monotonic time [ns]
-  std::uint32_t command_sequence{0};       //!< sequence of the last command applied
-  std::uint32_t content{0};                //!< kStatePoseValid | kStateContactValid, or 0
-  std::uint64_t command_timestamp_ns{0};   //!< that command's timestamp, echoed
-  double x_measured{0.0};                  //!< measured position along the force axis [m]
-  std::array<double, 3> position{};        //!< TCP position in the base frame [m] (kStatePoseValid)
-  std::array<double, 4> sensor_orientation{1.0, 0.0, 0.0, 0.0};  //!< F/T sensor in the base frame, qw qx qy qz (kStatePoseValid)
-  double f_contact{0.0};                   //!< true contact force [N], simulated hardware only (kStateContactValid)
+  std::uint32_t sequence{0};              //!< record counter
+  std::uint32_t status{0};                //!< 0 = ok
+  std::uint64_t timestamp_ns{0};          //!< sender's monotonic time [ns]
+  std::uint32_t command_sequence{0};      //!< sequence of the last command applied
+  std::uint32_t content{0};               //!< kStatePoseValid | kStateContactValid, or 0
+  std::uint64_t command_timestamp_ns{0};  //!< that command's timestamp, echoed
+  double x_measured{0.0};                 //!< measured position along the force axis [m]
+  std::array<double, 3> position{};       //!< TCP position in the base frame [m] (kStatePoseValid)
+  std::array<double, 4> sensor_orientation{1.0, 0.0, 0.0,
+                                           0.0};  //!< F/T sensor in the base frame, qw qx qy qz (kStatePoseValid)
+  double f_contact{0.0};  //!< true contact force [N], simulated hardware only (kStateContactValid)
 };
 
 //! Why a datagram was rejected.

@@ -31,21 +31,21 @@ namespace grindforce::runtime {
 
 //! What the robot last reported.
 struct RobotFeedback {
-  double x_measured{0.0};  //!< position along the force axis, pressing-positive [m]
-  bool pose_valid{false};  //!< position and sensor_orientation hold the robot's pose
+  double x_measured{0.0};                             //!< position along the force axis, pressing-positive [m]
+  bool pose_valid{false};                             //!< position and sensor_orientation hold the robot's pose
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
   Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< F/T sensor in the base frame
-  bool contact_valid{false};  //!< f_contact holds the true contact force (simulated hardware only)
-  double f_contact{0.0};      //!< true contact force [N]
-  bool error{false};          //!< the robot reported an error (grindforce: a nonzero status)
-  std::int64_t latency_ns{-1};  //!< grindforce: the round trip of the command this state echoes [ns]; -1 none
+  bool contact_valid{false};      //!< f_contact holds the true contact force (simulated hardware only)
+  double f_contact{0.0};          //!< true contact force [N]
+  bool error{false};              //!< the robot reported an error (grindforce: a nonzero status)
+  std::int64_t latency_ns{-1};    //!< grindforce: the round trip of the command this state echoes [ns]; -1 none
   std::uint32_t late_answers{0};  //!< kuka-rsi: the robot's `Delay` count
 };
 
 //! One command to the robot.
 struct RobotCommand {
-  double x_command{0.0};  //!< position along the force axis, pressing-positive [m]
-  bool pose{false};       //!< send the full pose below (CommandMode::pose)
+  double x_command{0.0};                              //!< position along the force axis, pressing-positive [m]
+  bool pose{false};                                   //!< send the full pose below (CommandMode::pose)
   Eigen::Vector3d position{Eigen::Vector3d::Zero()};  //!< TCP position in the base frame [m]
   Eigen::Quaterniond orientation{Eigen::Quaterniond::Identity()};  //!< TCP orientation in the base frame
 };

@@ -13,22 +13,22 @@ namespace grindforce::runtime {
 
 //! End-of-run statistics of `run`.
 struct RunStats {
-  TimingSummary period{};    //!< cycle start to cycle start
-  TimingSummary latency{};   //!< the robot link's latency (grindforce: command to echo; kuka-rsi: message to answer)
-  std::uint64_t cycles{0};           //!< cycles run
-  std::uint64_t deadline_misses{0};  //!< cycles that ended after the next deadline
-  LinkCounters sensor_packets{};     //!< the sensor link's packet counts
-  LinkCounters robot_packets{};      //!< the robot link's packet counts
-  std::uint64_t stale_cycles{0};       //!< cycles without a fresh wrench
-  std::uint64_t log_overflows{0};      //!< cycle records the ring had no room for
-  std::uint32_t robot_late_answers{0};  //!< kuka-rsi: the robot's last `Delay` count
-  bool realtime_scheduling{false};     //!< SCHED_FIFO was granted
-  bool memory_locked{false};           //!< mlockall succeeded
+  TimingSummary period{};   //!< cycle start to cycle start
+  TimingSummary latency{};  //!< the robot link's latency (grindforce: command to echo; kuka-rsi: message to answer)
+  std::uint64_t cycles{0};  //!< cycles run
+  std::uint64_t deadline_misses{0};              //!< cycles that ended after the next deadline
+  LinkCounters sensor_packets{};                 //!< the sensor link's packet counts
+  LinkCounters robot_packets{};                  //!< the robot link's packet counts
+  std::uint64_t stale_cycles{0};                 //!< cycles without a fresh wrench
+  std::uint64_t log_overflows{0};                //!< cycle records the ring had no room for
+  std::uint32_t robot_late_answers{0};           //!< kuka-rsi: the robot's last `Delay` count
+  bool realtime_scheduling{false};               //!< SCHED_FIFO was granted
+  bool memory_locked{false};                     //!< mlockall succeeded
   SafetyState final_state{SafetyState::active};  //!< supervisor state at the end
   FaultCause fault{FaultCause::none};            //!< latched cause, if any
   std::uint64_t fault_cycle{0};                  //!< when it was latched
   std::uint64_t contact_losses{0};               //!< contact losses the supervisor detected
-  double f_measured_final_mean{0.0};  //!< mean measured force over the last 0.5 s [N]
+  double f_measured_final_mean{0.0};             //!< mean measured force over the last 0.5 s [N]
 };
 
 //! The statistics as a JSON object.

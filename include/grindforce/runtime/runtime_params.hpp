@@ -20,7 +20,7 @@ struct RuntimeParams {
   std::string controller{"dpavic"};  //!< the controller's name, in messages
   ImpedanceParams law{};             //!< the law; law.ts is the loop's period [s]
   ForceProfile force{};              //!< the desired force over time [N]
-  double x_start{0.0};  //!< start position along the force axis, pressing-positive, 0 on the surface [m]
+  double x_start{0.0};               //!< start position along the force axis, pressing-positive, 0 on the surface [m]
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "control") const;

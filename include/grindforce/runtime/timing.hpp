@@ -9,10 +9,10 @@ namespace grindforce::runtime {
 
 //! Percentiles of a set of durations [ns].
 struct TimingSummary {
-  std::int64_t p50{0};   //!< median
-  std::int64_t p99{0};   //!< 99th percentile
-  std::int64_t p999{0};  //!< 99.9th percentile
-  std::int64_t max{0};   //!< largest
+  std::int64_t p50{0};     //!< median
+  std::int64_t p99{0};     //!< 99th percentile
+  std::int64_t p999{0};    //!< 99.9th percentile
+  std::int64_t max{0};     //!< largest
   std::uint64_t count{0};  //!< how many
 };
 

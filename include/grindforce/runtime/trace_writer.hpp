@@ -24,18 +24,18 @@ namespace grindforce::runtime {
 
 //! One cycle of the runtime, as logged.
 struct CycleRecord {
-  std::uint64_t cycle{0};     //!< cycle index
-  double t{0.0};              //!< time since the loop started [s]
-  double f_desired{0.0};      //!< desired force [N]
-  double f_reference{0.0};    //!< reference force [N]
-  double f_measured{0.0};     //!< measured force [N]
-  double f_contact{0.0};      //!< true contact force reported by simulated hardware [N]; NaN when unknown
-  double x_reference{0.0};    //!< reference position [m]
-  double x_command{0.0};      //!< command sent [m]
-  double dx{0.0};             //!< compensation displacement [m]
-  double gamma{0.0};          //!< adaptation state [m/s]
-  std::int64_t period_ns{0};  //!< time since the previous cycle's start [ns]
-  std::int64_t latency_ns{-1};  //!< the robot link's latency this cycle [ns]; -1 none
+  std::uint64_t cycle{0};                  //!< cycle index
+  double t{0.0};                           //!< time since the loop started [s]
+  double f_desired{0.0};                   //!< desired force [N]
+  double f_reference{0.0};                 //!< reference force [N]
+  double f_measured{0.0};                  //!< measured force [N]
+  double f_contact{0.0};                   //!< true contact force reported by simulated hardware [N]; NaN when unknown
+  double x_reference{0.0};                 //!< reference position [m]
+  double x_command{0.0};                   //!< command sent [m]
+  double dx{0.0};                          //!< compensation displacement [m]
+  double gamma{0.0};                       //!< adaptation state [m/s]
+  std::int64_t period_ns{0};               //!< time since the previous cycle's start [ns]
+  std::int64_t latency_ns{-1};             //!< the robot link's latency this cycle [ns]; -1 none
   SafetyState state{SafetyState::active};  //!< supervisor state
   FaultCause fault{FaultCause::none};      //!< latched cause
 };

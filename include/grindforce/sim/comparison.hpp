@@ -22,10 +22,10 @@ std::string metrics_json(const Scenario& scenario, const ControllerSpec& control
 
 //! One row of a comparison: one controller on one step of one scenario.
 struct ComparisonRow {
-  std::string scenario;    //!< scenario name
-  std::string controller;  //!< controller name; "name@Ts" for a later step at T seconds
-  StepMetrics metrics{};   //!< what we measured
-  std::size_t faults{0};   //!< faulty control samples in the run
+  std::string scenario;                       //!< scenario name
+  std::string controller;                     //!< controller name; "name@Ts" for a later step at T seconds
+  StepMetrics metrics{};                      //!< what we measured
+  std::size_t faults{0};                      //!< faulty control samples in the run
   std::optional<double> paper_overshoot_pct;  //!< what the paper reports [%], if it does
   std::optional<double> paper_error_N;        //!< what the paper reports [N], if it does
 };

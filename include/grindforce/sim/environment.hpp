@@ -25,13 +25,13 @@ enum class SurfaceProfile : std::uint8_t {
 //! Surface profile parameters (`plant.environment.surface.*`).
 struct SurfaceParams {
   SurfaceProfile profile{SurfaceProfile::flat};  //!< the profile's shape
-  double feed_speed{0.03};  //!< tool speed along the surface [m/s]; >= 0
-  double angle_deg{0.0};    //!< slope angle [deg]; -80 <= angle <= 80 (slope)
-  double radius{0.5};       //!< arc radius [m]; > 0 and larger than the path's distance to center (arc)
-  double center{0.15};      //!< path position of the arc's apex [m] (arc)
-  bool convex{true};        //!< arc bulges towards the tool (true) or away from it (arc)
-  double amplitude{0.0};    //!< sinusoid amplitude [m] (sinusoid)
-  double wavelength{0.1};   //!< sinusoid wavelength [m]; > 0 (sinusoid)
+  double feed_speed{0.03};                       //!< tool speed along the surface [m/s]; >= 0
+  double angle_deg{0.0};                         //!< slope angle [deg]; -80 <= angle <= 80 (slope)
+  double radius{0.5};      //!< arc radius [m]; > 0 and larger than the path's distance to center (arc)
+  double center{0.15};     //!< path position of the arc's apex [m] (arc)
+  bool convex{true};       //!< arc bulges towards the tool (true) or away from it (arc)
+  double amplitude{0.0};   //!< sinusoid amplitude [m] (sinusoid)
+  double wavelength{0.1};  //!< sinusoid wavelength [m]; > 0 (sinusoid)
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "plant.environment.surface") const;
@@ -49,10 +49,10 @@ enum class DisturbanceKind : std::uint8_t {
 //! A change of the contact stiffness over time (`plant.environment.disturbance.*`).
 struct StiffnessDisturbance {
   DisturbanceKind kind{DisturbanceKind::none};  //!< none, step or sinusoid
-  double start{0.0};      //!< time the disturbance begins [s]; >= 0
-  double delta{0.0};      //!< stiffness change of a step [N/m]
-  double amplitude{0.0};  //!< stiffness amplitude of a sinusoid [N/m]
-  double frequency_hz{1.0};  //!< frequency of a sinusoid [Hz]; > 0
+  double start{0.0};                            //!< time the disturbance begins [s]; >= 0
+  double delta{0.0};                            //!< stiffness change of a step [N/m]
+  double amplitude{0.0};                        //!< stiffness amplitude of a sinusoid [N/m]
+  double frequency_hz{1.0};                     //!< frequency of a sinusoid [Hz]; > 0
 };
 
 //! A region of the workpiece of another contact stiffness (`plant.environment.patch.*`): the
@@ -72,12 +72,12 @@ struct StiffnessPatch {
 
 //! Contact environment parameters (`plant.environment.*`).
 struct EnvironmentParams {
-  double stiffness{2000.0};  //!< contact stiffness k_e [N/m]; > 0
-  double damping{0.0};       //!< contact damping c_e [N*s/m]; >= 0
-  SurfaceParams surface{};   //!< the surface along the feed
+  double stiffness{2000.0};            //!< contact stiffness k_e [N/m]; > 0
+  double damping{0.0};                 //!< contact damping c_e [N*s/m]; >= 0
+  SurfaceParams surface{};             //!< the surface along the feed
   StiffnessDisturbance disturbance{};  //!< the stiffness over time
-  StiffnessPatch patch{};    //!< a region of another stiffness along the path
-  ThinWallParams thin_wall{};  //!< the workpiece's own compliance and resonance (off: rigid)
+  StiffnessPatch patch{};              //!< a region of another stiffness along the path
+  ThinWallParams thin_wall{};          //!< the workpiece's own compliance and resonance (off: rigid)
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range; checks
   //! that the disturbed stiffness stays positive.

@@ -25,19 +25,19 @@ namespace grindforce::sim {
 
 //! One control sample of the arm: joints, commanded torques and the tool's pose.
 struct ArmSample {
-  PandaVector q{};    //!< joint positions [rad]
-  PandaVector qd{};   //!< joint velocities [rad/s]
-  PandaVector tau{};  //!< commanded joint torques (PD + gravity compensation) [N*m]
+  PandaVector q{};               //!< joint positions [rad]
+  PandaVector qd{};              //!< joint velocities [rad/s]
+  PandaVector tau{};             //!< commanded joint torques (PD + gravity compensation) [N*m]
   std::array<double, 7> tool{};  //!< disc centre x, y, z [m] and orientation w, x, y, z in the base
 };
 
 //! The workpiece's surface in the base frame, parametrised by the path length s along the feed.
 struct Workpiece {
   SurfaceProfile profile{SurfaceProfile::flat};  //!< flat plate, slope (inclined plane) or arc (cylinder)
-  Eigen::Vector3d start{0.4, 0.0, 0.2};  //!< the path's start on the surface [m]
-  double angle{0.0};   //!< slope angle [rad]; positive recedes from the tool along the feed
-  double radius{0.5};  //!< cylinder radius [m]
-  double center{0.15};  //!< path length of the cylinder's apex [m]
+  Eigen::Vector3d start{0.4, 0.0, 0.2};          //!< the path's start on the surface [m]
+  double angle{0.0};                             //!< slope angle [rad]; positive recedes from the tool along the feed
+  double radius{0.5};                            //!< cylinder radius [m]
+  double center{0.15};                           //!< path length of the cylinder's apex [m]
   double heading{0.0};  //!< the feed's direction in the base's xy plane, from +x towards +y [rad]
 
   //! The surface point at path length s [m].

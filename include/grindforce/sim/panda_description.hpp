@@ -34,9 +34,9 @@ std::array<MdhRow, kPandaJoints + 1> panda_mdh();
 
 //! The Panda's joint limits (Franka documentation, the current edition).
 struct PandaLimits {
-  PandaVector q_min;   //!< lower position limit [rad]
-  PandaVector q_max;   //!< upper position limit [rad]
-  PandaVector qd_max;  //!< velocity limit [rad/s]
+  PandaVector q_min;    //!< lower position limit [rad]
+  PandaVector q_max;    //!< upper position limit [rad]
+  PandaVector qd_max;   //!< velocity limit [rad/s]
   PandaVector tau_max;  //!< torque limit [N*m]
 };
 
@@ -45,8 +45,8 @@ PandaLimits panda_limits();
 
 //! The inertial parameters of one link in its MDH frame.
 struct LinkInertia {
-  double mass;                  //!< mass [kg]
-  Eigen::Vector3d com;          //!< centre of mass in the link frame [m]
+  double mass;                    //!< mass [kg]
+  Eigen::Vector3d com;            //!< centre of mass in the link frame [m]
   std::array<double, 6> inertia;  //!< about the CoM, link-frame axes: Ixx Iyy Izz Ixy Ixz Iyz [kg*m^2]
 };
 
@@ -55,11 +55,11 @@ std::array<LinkInertia, kPandaJoints> panda_gaz_inertia();
 
 //! The grinding tool on the flange.
 struct PandaToolParams {
-  double weight{8.542};  //!< the tool's true weight [N]
+  double weight{8.542};                           //!< the tool's true weight [N]
   Eigen::Vector3d com{-0.0020, -0.0053, 0.0455};  //!< centre of mass in the sensor frame [m] (Table 1)
-  double disc_radius{0.025};  //!< grinding disc radius [m] (Ø50 mm)
-  double length{0.09};        //!< sensor origin to the disc's face along the tool axis [m]
-  double gravity{9.81};       //!< gravitational acceleration of the model [m/s^2]
+  double disc_radius{0.025};                      //!< grinding disc radius [m] (Ø50 mm)
+  double length{0.09};                            //!< sensor origin to the disc's face along the tool axis [m]
+  double gravity{9.81};                           //!< gravitational acceleration of the model [m/s^2]
 };
 
 //! The Panda with the tool as MJCF text, at timestep `timestep` [s] with joint damping `damping`

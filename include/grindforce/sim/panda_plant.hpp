@@ -46,11 +46,13 @@ namespace grindforce::sim {
 
 //! What the simulated arm's hardware reports after one control sample.
 struct PandaPlantSample {
-  Wrench wrench{};  //!< what the simulated F/T sensor streams, in {S}: contact + the tool's weight + Table 2's drift + noise (raw, uncompensated) [N, N*m]
+  Wrench
+      wrench{};  //!< what the simulated F/T sensor streams, in {S}: contact + the tool's weight + Table 2's drift + noise (raw, uncompensated) [N, N*m]
   Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< {S} in the base frame
-  Eigen::Vector3d tcp_position{Eigen::Vector3d::Zero()};  //!< the disc centre in the base frame [m]
-  double x_measured{0.0};  //!< the tool's position along the pressing axis, pressing-positive, 0 on the (undeformed) surface path [m] (the 1-D plant's coordinate)
-  double f_contact{0.0};   //!< the true normal contact force [N]
+  Eigen::Vector3d tcp_position{Eigen::Vector3d::Zero()};                  //!< the disc centre in the base frame [m]
+  double x_measured{
+      0.0};  //!< the tool's position along the pressing axis, pressing-positive, 0 on the (undeformed) surface path [m] (the 1-D plant's coordinate)
+  double f_contact{0.0};  //!< the true normal contact force [N]
 };
 
 //! The Panda, its F/T sensor, the tool and the workpiece of one `plant.model: panda` scenario.

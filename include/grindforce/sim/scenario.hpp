@@ -32,8 +32,8 @@ enum class PlantKind : std::uint8_t {
 //! Parameters of the Panda plant (`plant.panda.*`).
 struct PandaPlantParams {
   std::array<double, 3> path_start{0.4, 0.0, 0.2};  //!< where the path starts on the surface, base frame [m]
-  double friction_ratio{0.3};  //!< tangential grinding force over normal force [-]; 0..1
-  int physics_substeps{2};     //!< physics steps per control sample; 1..20
+  double friction_ratio{0.3};                       //!< tangential grinding force over normal force [-]; 0..1
+  int physics_substeps{2};                          //!< physics steps per control sample; 1..20
   double feed_heading_deg{0.0};  //!< the feed's direction in the base's xy plane, from +x towards +y [deg]; -180..180
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
@@ -43,10 +43,10 @@ struct PandaPlantParams {
 //! The plant: robot position loop, contact environment and the initial gap.
 struct PlantParams {
   PlantKind model{PlantKind::one_d};  //!< the 1-D plant or the Panda arm
-  PandaPlantParams panda{};             //!< the arm's parameters (`plant.model: panda`)
-  PositionLoopParams robot{};              //!< the robot's position loop (`plant.robot.*`)
-  EnvironmentParams environment{};       //!< the contact (`plant.environment.*`)
-  double gap{0.0};  //!< free distance from the tool's start to the surface [m]; >= 0
+  PandaPlantParams panda{};           //!< the arm's parameters (`plant.model: panda`)
+  PositionLoopParams robot{};         //!< the robot's position loop (`plant.robot.*`)
+  EnvironmentParams environment{};    //!< the contact (`plant.environment.*`)
+  double gap{0.0};                    //!< free distance from the tool's start to the surface [m]; >= 0
 };
 
 //! The figures the paper reports for one controller, per step of the desired force.
@@ -57,23 +57,23 @@ struct PaperFigures {
 
 //! One controller a scenario runs.
 struct ControllerSpec {
-  std::string name;         //!< key under `controllers` (e.g. "cic", "dpavic", "cic_ntd")
+  std::string name;          //!< key under `controllers` (e.g. "cic", "dpavic", "cic_ntd")
   ImpedanceParams params{};  //!< its law and parameters
   PaperFigures paper{};      //!< what the paper reports for it
 };
 
 //! A complete scenario.
 struct Scenario {
-  std::string name;         //!< scenario name, e.g. "paper-6.1-flat"
-  std::string description;  //!< one paragraph: what it reproduces and the plant's reasons
-  std::string source;       //!< where it was loaded from ("built-in" or the file path)
-  double duration{10.0};    //!< simulated time [s]; > 0
-  double sample_time{0.001};  //!< control period ts [s]; > 0
-  std::uint64_t seed{1};      //!< seed of the sensor noise
-  ForceProfile force{};       //!< the desired force
-  PlantParams plant{};        //!< the plant
-  SensorParams sensor{};      //!< the sensor
-  MetricsOptions metrics{};   //!< how runs are measured
+  std::string name;                         //!< scenario name, e.g. "paper-6.1-flat"
+  std::string description;                  //!< one paragraph: what it reproduces and the plant's reasons
+  std::string source;                       //!< where it was loaded from ("built-in" or the file path)
+  double duration{10.0};                    //!< simulated time [s]; > 0
+  double sample_time{0.001};                //!< control period ts [s]; > 0
+  std::uint64_t seed{1};                    //!< seed of the sensor noise
+  ForceProfile force{};                     //!< the desired force
+  PlantParams plant{};                      //!< the plant
+  SensorParams sensor{};                    //!< the sensor
+  MetricsOptions metrics{};                 //!< how runs are measured
   std::vector<ControllerSpec> controllers;  //!< the controllers compared, in file order
 
   //! Number of samples of a run.
@@ -104,8 +104,7 @@ Override parse_override(std::string_view text);
 
 //! Loads a scenario from YAML text. `source` names it in error messages. Throws
 //! std::invalid_argument with "<source>: key '<key>': <problem>" on any error.
-Scenario parse_scenario(std::string_view yaml, std::string_view source,
-                        const std::vector<Override>& overrides = {});
+Scenario parse_scenario(std::string_view yaml, std::string_view source, const std::vector<Override>& overrides = {});
 
 //! Loads a built-in scenario by name, or else a YAML file by path, then applies the overrides.
 Scenario load_scenario(std::string_view name_or_path, const std::vector<Override>& overrides = {});

@@ -36,12 +36,12 @@ enum class GravityCorrection : std::uint8_t {
 struct SensorGravityParams {
   bool enabled{false};  //!< off by default: the sensor sees the contact force only
   GravityCorrection compensation{GravityCorrection::identified};  //!< none, tare or identified
-  GravityParams truth{GravityParams::paper()};  //!< the true tool and drift (the paper's Tables 1, 2)
-  int calibration_poses{10};              //!< poses of the simulated calibration; 3..1000
-  double calibration_max_tilt_deg{60.0};  //!< their tilt cone [deg]; 0 < tilt <= 180
-  double calibration_force_noise{0.05};   //!< force noise of the calibration [N]; >= 0
-  double calibration_torque_noise{0.002};  //!< torque noise of the calibration [N*m]; >= 0
-  std::uint64_t calibration_seed{1};       //!< seed of the calibration noise
+  GravityParams truth{GravityParams::paper()};                    //!< the true tool and drift (the paper's Tables 1, 2)
+  int calibration_poses{10};                                      //!< poses of the simulated calibration; 3..1000
+  double calibration_max_tilt_deg{60.0};                          //!< their tilt cone [deg]; 0 < tilt <= 180
+  double calibration_force_noise{0.05};                           //!< force noise of the calibration [N]; >= 0
+  double calibration_torque_noise{0.002};                         //!< torque noise of the calibration [N*m]; >= 0
+  std::uint64_t calibration_seed{1};                              //!< seed of the calibration noise
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "sensor.gravity") const;

@@ -17,15 +17,15 @@ LoopPlant loop_plant(const Scenario& scenario);
 
 //! Everything `grindforce stability` reports for one controller.
 struct StabilityReport {
-  std::string controller;           //!< controller name
+  std::string controller;  //!< controller name
   //! the adaptation form; the verdict is exact for the product form, approximate for literal_lambda
   DampingAdaptation adaptation{DampingAdaptation::product};
-  StabilityVerdict verdict{};       //!< the exact discrete verdict at the nominal stiffness
-  RouthVerdict routh{};             //!< the paper's approximation at the nominal stiffness
-  double stiffness{0.0};            //!< the nominal stiffness [N/m]
-  double search_lo{0.0};            //!< low end of the stiffness searched [N/m]
-  double search_hi{0.0};            //!< high end of the stiffness searched [N/m]
-  std::optional<StiffnessInterval> margin;  //!< the stable stiffness interval found
+  StabilityVerdict verdict{};                     //!< the exact discrete verdict at the nominal stiffness
+  RouthVerdict routh{};                           //!< the paper's approximation at the nominal stiffness
+  double stiffness{0.0};                          //!< the nominal stiffness [N/m]
+  double search_lo{0.0};                          //!< low end of the stiffness searched [N/m]
+  double search_hi{0.0};                          //!< high end of the stiffness searched [N/m]
+  std::optional<StiffnessInterval> margin;        //!< the stable stiffness interval found
   std::optional<double> largest_stable_sigma;     //!< for an unstable adaptive law
   std::optional<double> smallest_stable_damping;  //!< for an unstable loop
 };

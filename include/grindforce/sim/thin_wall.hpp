@@ -28,8 +28,8 @@ namespace grindforce::sim {
 
 //! The thin wall's mode (`plant.environment.thin_wall.*`); off by default (a rigid workpiece).
 struct ThinWallParams {
-  bool enabled{false};        //!< the workpiece gives under the tool (true) or is rigid
-  double stiffness{600.0};    //!< modal stiffness k_w at the tool [N/m]; > 0
+  bool enabled{false};         //!< the workpiece gives under the tool (true) or is rigid
+  double stiffness{600.0};     //!< modal stiffness k_w at the tool [N/m]; > 0
   double frequency_hz{300.0};  //!< undamped resonance f_w of the mode [Hz]; 1..10000
   double damping_ratio{0.02};  //!< modal damping ratio zeta [-]; 0..1
 
