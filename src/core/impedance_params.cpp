@@ -1,6 +1,7 @@
+#include "grindforce/core/impedance_params.hpp"
+
 #include <string>
 
-#include "grindforce/core/impedance_params.hpp"
 #include "grindforce/core/validation.hpp"
 
 namespace grindforce {

@@ -141,7 +141,6 @@ TEST(Realtime, SimulationRunIntoASizedTraceAllocatesNothing) {
   EXPECT_EQ(trace.size(), 10000u);
 }
 
-
 // 10^5 compensations along a moving orientation, faulty samples among them, allocate nothing
 TEST(Realtime, GravityCompensateAllocatesNothing) {
   GravityCompensator comp;

@@ -42,7 +42,6 @@ namespace grindforce::simserver {
 using runtime::RuntimeConfig;
 using runtime::UdpSocket;
 
-
 using runtime::PlantCommand;
 using runtime::PlantSample;
 
