@@ -15,12 +15,14 @@
 #   the derivative of the force error, taken through the 20 Hz sensor and the arm's position lag, drives
 #   the joints into torque saturation (try --set controllers.dpavic.kd=0.4 --set controllers.dpavic.r=500).
 # The stability check before a run judges the nominal 1-D loop (plant.robot: ideal) on this contact.
-# dpavic_autotuned is what `grindforce tune` found on the nominal contact (--stiffness-range
-# 2000:2000, 900 evaluations, seed 1, then 600 more from that result with --weight overshoot=3,
-# seed 2; 129 s + 120 s): within +-0.2 N after settling (max 0.197 N, dpavic_tuned 0.251 N), 1.29 %
-# at contact, and a 3.27 % peak at t = 3.04 s where the disturbance starts (the run's overshoot
-# figure, which takes the peak over the whole window; dpavic_tuned: 5.02 %). The worst case over
-# k_e/3..3k_e found nothing better than dpavic_tuned's nominal figures.
+# dpavic_autotuned is what `grindforce tune panda-5-stiffness --controller dpavic_tuned
+# --stiffness-range 2000:2000 --evaluations 900 --seed 1` found on the nominal contact (74 s, idle):
+# 0.00 % overshoot at contact (dpavic_tuned 0.77 %), within +-0.2 N after settling (max 0.184 N,
+# RMS 0.079 N; dpavic_tuned 0.251 N), and the disturbance's own peak, 3.68 % at its onset, inside the
+# band. The overshoot is the contact's: the metrics take it before the disturbance starts and report
+# the disturbance's peak apart (docs/control-law.md, "Metrics"). Like dpavic_tuned, it is tuned for
+# this contact only: at 3 k_e (6000 +- 3000 N/m) both fail on the arm (the verdict's 1-D loop, an ideal
+# robot, is stable up to 16753 N/m; the arm's joint loops are not).
 name: panda-5-stiffness
 description: >-
   Section 5, stiffness disturbance, on the Panda arm (MuJoCo): 5 N for 10 s on a flat 2000 N/m plate whose
@@ -97,16 +99,16 @@ controllers:
     h: 0.01
     adapt_from_contact: true
     contact_threshold: 0.1
-  dpavic_autotuned:            # `grindforce tune panda-5-stiffness --controller dpavic_tuned --stiffness-range 2000:2000`, twice (see the header)
+  dpavic_autotuned:            # `grindforce tune panda-5-stiffness --controller dpavic_tuned --stiffness-range 2000:2000` (see the header)
     law: dpavic
-    m: 1.07111
-    b: 3.5675
+    m: 10.390983649806694
+    b: 10.825837330550726
     k: 0.0
-    sigma: 0.000371781
-    kp: 0.0656016
-    kd: 0.0713017
-    ki: 0.00156257
-    r: 33.888
-    h: 0.00169061
+    sigma: 0.00039422592481520581
+    kp: 0.22210975391393128
+    kd: 0.62136142629769631
+    ki: 0.025149012909831802
+    r: 14.90875860024313
+    h: 0.041364478279184345
     adapt_from_contact: true
-    contact_threshold: 0.300613
+    contact_threshold: 0.5412194124793307

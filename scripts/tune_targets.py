@@ -6,7 +6,8 @@ DPAVIC, then checks the result independently of the tuner, with the command line
   simulate --set-file tuned.yaml   -> overshoot, settling, steady max |error| (metrics.json)
   simulate (the scenario's own set) -> the settling time to beat
   stability --set-file tuned.yaml --stiffness-range 1:1e9 -> stable, and its margin covers k/3..3k
-Targets: 1-D overshoot <= 1 %, arm <= 2 %; steady max |error| <= 0.2 N; settling no slower than the
+Targets: 1-D overshoot <= 1 % (the contact's: a stiffness disturbance's peak is reported apart and
+bounded by the steady error), arm <= 2 %; steady max |error| <= 0.2 N; settling no slower than the
 scenario's parameters (1-D); stable at k/3 and 3k; tuned in <= 30 s (1-D) and <= 10 min (arm).
 
 usage: scripts/tune_targets.py [--bin build/release/bin/grindforce] [--arm] [--out out/tune-targets]
@@ -75,16 +76,19 @@ def main():
             "time": elapsed <= (600.0 if arm else 30.0),
         }
         ok_all &= all(checks.values())
-        rows.append((scenario, base["overshoot_pct"], m["overshoot_pct"], settle0, settle, m["max_abs_error_N"],
-                     stable, elapsed, [n for n, v in checks.items() if not v]))
+        rows.append((scenario, base["overshoot_pct"], m["overshoot_pct"], m.get("disturbance_peak_pct"), settle0,
+                     settle, m["max_abs_error_N"], stable, elapsed, [n for n, v in checks.items() if not v]))
     # the table
-    print("| scenario | scenario's overshoot % | tuned overshoot % | scenario's settling s | tuned settling s |"
-          " tuned steady max error N | stable k/3..3k | tune time s | misses |")
-    print("|---|---:|---:|---:|---:|---:|---|---:|---|")
+    # (the overshoot is the contact's; a stiffness disturbance's own peak is its own column, and the
+    # steady max error covers it)
+    print("| scenario | scenario's overshoot % | tuned overshoot % | tuned disturbance peak % | scenario's settling s |"
+          " tuned settling s | tuned steady max error N | stable k/3..3k | tune time s | misses |")
+    print("|---|---:|---:|---:|---:|---:|---:|---|---:|---|")
     fmt = lambda v: "never" if v is None else f"{v:.3f}"
-    for s, o0, o, t0, t, e, st, el, miss in rows:
-        print(f"| {s} | {o0:.2f} | {o:.2f} | {fmt(t0)} | {fmt(t)} | {e:.3f} | {'yes' if st else 'no'} | {el:.1f} |"
-              f" {', '.join(miss) if miss else '—'} |")
+    for s, o0, o, dp, t0, t, e, st, el, miss in rows:
+        peak = "—" if dp is None else f"{dp:.2f}"
+        print(f"| {s} | {o0:.2f} | {o:.2f} | {peak} | {fmt(t0)} | {fmt(t)} | {e:.3f} | {'yes' if st else 'no'} |"
+              f" {el:.1f} | {', '.join(miss) if miss else '—'} |")
     return 0 if ok_all else 1
 
 

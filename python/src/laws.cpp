@@ -10,6 +10,7 @@
 #include <complex>
 #include <cstdint>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <string_view>
 #include <tuple>
@@ -252,9 +253,9 @@ void bind_ntd(py::module_& m) {
 std::string metrics_repr(const StepMetrics& s) {
   return fmt::format(
       "StepMetrics(step_time={}, f_desired={}, peak={}, overshoot_pct={}, settled={}, settling_time={}, "
-      "max_abs_error={}, rms_error={}, mean_error={})",
+      "max_abs_error={}, rms_error={}, mean_error={}, disturbance_peak_pct={})",
       s.step_time, s.f_desired, s.peak, s.overshoot_pct, py_bool(s.settled), s.settling_time, s.max_abs_error,
-      s.rms_error, s.mean_error);
+      s.rms_error, s.mean_error, s.disturbance_peak_pct);
 }
 
 void bind_metrics(py::module_& m) {
@@ -264,8 +265,12 @@ void bind_metrics(py::module_& m) {
       .def_readonly("window_end", &StepMetrics::window_end, "end of the step's window [s]")
       .def_readonly("f_initial", &StepMetrics::f_initial, "desired force before the step [N]")
       .def_readonly("f_desired", &StepMetrics::f_desired, "desired force after the step [N]")
-      .def_readonly("peak", &StepMetrics::peak, "extreme force in the step's direction [N]")
+      .def_readonly("disturbance_start", &StepMetrics::disturbance_start,
+                    "time a disturbance of the plant begins inside the window [s]; NaN if none")
+      .def_readonly("peak", &StepMetrics::peak, "extreme force in the step's direction before a disturbance [N]")
       .def_readonly("overshoot_pct", &StepMetrics::overshoot_pct, "max(0, (peak - f_d)/(f_d - f_0)) * 100 [%]")
+      .def_readonly("disturbance_peak_pct", &StepMetrics::disturbance_peak_pct,
+                    "the same figure after disturbance_start [%]; NaN without a disturbance")
       .def_readonly("settled", &StepMetrics::settled, "the force ends the window inside the band")
       .def_readonly("settling_time", &StepMetrics::settling_time, "time after the step to stay in the band [s]; NaN")
       .def_readonly("steady_start", &StepMetrics::steady_start, "start of the steady window [s]")
@@ -282,14 +287,15 @@ void bind_metrics(py::module_& m) {
             d["f_desired"] = s.f_desired, d["peak"] = s.peak, d["overshoot_pct"] = s.overshoot_pct;
             d["settled"] = s.settled, d["settling_time"] = s.settling_time, d["steady_start"] = s.steady_start;
             d["max_abs_error"] = s.max_abs_error, d["rms_error"] = s.rms_error, d["mean_error"] = s.mean_error;
-            d["steady_samples"] = s.steady_samples;
+            d["steady_samples"] = s.steady_samples, d["disturbance_start"] = s.disturbance_start;
+            d["disturbance_peak_pct"] = s.disturbance_peak_pct;
             return d;
           },
           "The fields as a dict, like dataclasses.asdict.");
   m.def(
       "measure_step",
       [](const Series& t, const Series& f, double step_time, double window_end, double f_initial, double f_desired,
-         double band) {
+         double band, double disturbance_start) {
         if (t.ndim() != 1 || f.ndim() != 1 || t.shape(0) != f.shape(0))
           throw py::value_error("measure_step: t and f must be 1-D arrays of equal length");
         MetricsOptions o;
@@ -297,12 +303,13 @@ void bind_metrics(py::module_& m) {
         o.validate();
         return measure_step({t.data(), static_cast<std::size_t>(t.size())},
                             {f.data(), static_cast<std::size_t>(f.size())}, step_time, window_end, f_initial, f_desired,
-                            o);
+                            o, disturbance_start);
       },
       py::arg("t"), py::arg("f"), py::arg("step_time"), py::arg("window_end"), py::arg("f_initial"), py::arg("f_desired"),
-      py::arg("band") = 0.2,
+      py::arg("band") = 0.2, py::arg("disturbance_start") = std::numeric_limits<double>::infinity(),
       "Metrics of one step: t [s] and f [N] 1-D series, the step at step_time [s], its window up to\n"
-      "window_end [s], from f_initial [N] to f_desired [N], settling band +-band [N].");
+      "window_end [s], from f_initial [N] to f_desired [N], settling band +-band [N]. A disturbance\n"
+      "starting inside the window at disturbance_start [s] ends the part the overshoot is taken over.");
 }
 
 std::optional<std::pair<double, double>> interval(const std::optional<StiffnessInterval>& i) {

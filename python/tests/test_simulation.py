@@ -58,6 +58,24 @@ def test_metrics_equal_the_command_lines_metrics_json(cli, tmp_path):
     assert m.asdict()["overshoot_pct"] == m.overshoot_pct
 
 
+def test_a_stiffness_disturbance_is_measured_apart_from_the_contact(cli, tmp_path):
+    cli("simulate", "paper-5-stiffness", "--controller", "dpavic", "--out", tmp_path)
+    expected = json.loads((tmp_path / "metrics.json").read_text())
+    trace = g.simulate(g.load_scenario("paper-5-stiffness"), "dpavic")
+    m = trace.metrics
+    assert m.disturbance_start == 3.0
+    assert m.overshoot_pct == expected["overshoot_pct"]
+    assert m.disturbance_peak_pct == expected["disturbance_peak_pct"]
+    # by hand from the trace: the contact's peak before 3 s, the disturbance's after
+    before = trace.f_contact[trace.t < 3.0].max()
+    after = trace.f_contact[trace.t >= 3.0].max()
+    assert m.peak == before
+    assert m.disturbance_peak_pct == pytest.approx(100.0 * (after - 5.0) / 5.0, rel=1e-12)
+    # and measure_step takes the same onset
+    again = g.measure_step(trace.t, trace.f_contact, 0.0, 10.0, 0.0, 5.0, disturbance_start=3.0)
+    assert (again.overshoot_pct, again.disturbance_peak_pct) == (m.overshoot_pct, m.disturbance_peak_pct)
+
+
 def test_compare_rows_equal_the_command_lines_compare_csv(cli, tmp_path):
     cli("compare", "paper-6.1-flat", "paper-2-ntd", "--out", tmp_path)
     rows = g.compare([g.load_scenario("paper-6.1-flat"), g.load_scenario("paper-2-ntd")])

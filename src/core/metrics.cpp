@@ -14,7 +14,8 @@ void MetricsOptions::validate() const {
 }
 
 StepMetrics measure_step(std::span<const double> t, std::span<const double> f, double step_time, double window_end,
-                         double f_initial, double f_desired, const MetricsOptions& options) noexcept {
+                         double f_initial, double f_desired, const MetricsOptions& options,
+                         double disturbance_start) noexcept {
   StepMetrics m;
   m.step_time = step_time;
   m.window_end = window_end;
@@ -29,13 +30,29 @@ StepMetrics measure_step(std::span<const double> t, std::span<const double> f, d
   while (last < n && t[last] < window_end) ++last;
   if (first == last) return m;
 
-  // peak in the step's direction, and the overshoot relative to the desired force
+  // the step's response ends where a disturbance inside the window begins
+  const bool disturbed = disturbance_start > step_time && disturbance_start < window_end;
+  std::size_t onset = last;
+  if (disturbed) {
+    m.disturbance_start = disturbance_start;
+    onset = first;
+    while (onset < last && t[onset] < disturbance_start) ++onset;
+  }
+
+  // peak in the step's direction, and the overshoot relative to the desired force, before and after
   const double dir = f_desired >= f_initial ? 1.0 : -1.0;
-  double peak = f[first];
-  for (std::size_t i = first; i < last; ++i) peak = dir > 0 ? std::max(peak, f[i]) : std::min(peak, f[i]);
-  m.peak = peak;
   const double span = f_desired - f_initial;
-  m.overshoot_pct = span != 0.0 ? std::max(0.0, (peak - f_desired) / span) * 100.0 : 0.0;
+  const auto peak_over = [&](std::size_t from, std::size_t to) {
+    double peak = f[from];
+    for (std::size_t i = from; i < to; ++i) peak = dir > 0 ? std::max(peak, f[i]) : std::min(peak, f[i]);
+    return peak;
+  };
+  const auto overshoot_of = [&](double peak) {
+    return span != 0.0 ? std::max(0.0, (peak - f_desired) / span) * 100.0 : 0.0;
+  };
+  m.peak = peak_over(first, std::max(onset, first + 1));
+  m.overshoot_pct = overshoot_of(m.peak);
+  if (disturbed && onset < last) m.disturbance_peak_pct = overshoot_of(peak_over(onset, last));
 
   // settling: the sample after the last one outside the band (a non-finite sample is outside)
   std::size_t settle = first;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -203,17 +204,29 @@ std::vector<Block> document(const ReportInput& in) {
   for (const auto& s : in.scenarios) {
     doc.push_back(heading(2, s.name));
     if (!s.description.empty()) doc.push_back(paragraph(s.description));
+    // the results; a column for the disturbance's peak where the plant has one
+    const auto onset = std::find_if(in.rows.begin(), in.rows.end(), [&](const sim::ComparisonRow& r) {
+      return r.scenario == s.name && !std::isnan(r.metrics.disturbance_start);
+    });
+    const bool disturbed = onset != in.rows.end();
     std::vector<std::vector<std::string>> results;
     for (const auto& r : in.rows) {
       if (r.scenario != s.name) continue;
       results.push_back({r.controller, num(r.metrics.overshoot_pct, 2),
                          r.metrics.settled ? num(r.metrics.settling_time, 3) : "never", num(r.metrics.max_abs_error, 3),
                          num(r.metrics.rms_error, 3), num(r.paper_overshoot_pct, 2), num(r.paper_error_N, 3)});
+      if (disturbed) results.back().push_back(num(r.metrics.disturbance_peak_pct, 2));
     }
+    std::vector<std::string> columns{"controller",  "overshoot %",       "settling time s", "max abs error N",
+                                     "RMS error N", "paper overshoot %", "paper error N"};
+    if (disturbed) columns.emplace_back("disturbance peak %");
     doc.push_back(heading(3, "Results"));
-    doc.push_back(table({"controller", "overshoot %", "settling time s", "max abs error N", "RMS error N",
-                         "paper overshoot %", "paper error N"},
-                        results));
+    if (disturbed)
+      doc.push_back(paragraph(fmt::format(
+          "The contact's stiffness changes from {:.3g} s on: the overshoot is the contact's, taken before it; the "
+          "disturbance's own peak is the last column, and the errors after settling cover it.",
+          onset->metrics.disturbance_start)));
+    doc.push_back(table(columns, results));
     // what the grinding leaves, where the scenario has a process section
     std::vector<std::vector<std::string>> process;
     for (const auto& r : in.rows) {

@@ -17,11 +17,13 @@ std::string step_json(const StepMetrics& m, std::string_view indent) {
       "{0}\"step_time_s\": {1},\n{0}\"f_initial_N\": {2},\n{0}\"f_desired_N\": {3},\n"
       "{0}\"peak_N\": {4},\n{0}\"overshoot_pct\": {5},\n{0}\"settled\": {6},\n"
       "{0}\"settling_time_s\": {7},\n{0}\"steady_window_start_s\": {8},\n"
-      "{0}\"max_abs_error_N\": {9},\n{0}\"rms_error_N\": {10},\n{0}\"mean_error_N\": {11}",
+      "{0}\"max_abs_error_N\": {9},\n{0}\"rms_error_N\": {10},\n{0}\"mean_error_N\": {11},\n"
+      "{0}\"disturbance_start_s\": {12},\n{0}\"disturbance_peak_pct\": {13}",
       indent, io::json_number(m.step_time), io::json_number(m.f_initial), io::json_number(m.f_desired),
       io::json_number(m.peak), io::json_number(m.overshoot_pct), m.settled ? "true" : "false",
       io::json_number(m.settling_time), io::json_number(m.steady_start), io::json_number(m.max_abs_error),
-      io::json_number(m.rms_error), io::json_number(m.mean_error));
+      io::json_number(m.rms_error), io::json_number(m.mean_error), io::json_number(m.disturbance_start),
+      io::json_number(m.disturbance_peak_pct));
 }
 
 // a table cell: fixed decimals, or "-" for nothing
@@ -41,10 +43,11 @@ std::string metrics_json(const Scenario& scenario, const ControllerSpec& control
   const StepMetrics first = steps.empty() ? StepMetrics{} : steps.front();
   out += fmt::format(
       "  \"overshoot_pct\": {},\n  \"settling_time_s\": {},\n  \"max_abs_error_N\": {},\n"
-      "  \"rms_error_N\": {},\n  \"mean_error_N\": {},\n  \"band_N\": {},\n  \"faults\": {},\n",
+      "  \"rms_error_N\": {},\n  \"mean_error_N\": {},\n  \"disturbance_peak_pct\": {},\n  \"band_N\": {},\n"
+      "  \"faults\": {},\n",
       io::json_number(first.overshoot_pct), io::json_number(first.settling_time), io::json_number(first.max_abs_error),
-      io::json_number(first.rms_error), io::json_number(first.mean_error), io::json_number(scenario.metrics.band),
-      faults);
+      io::json_number(first.rms_error), io::json_number(first.mean_error), io::json_number(first.disturbance_peak_pct),
+      io::json_number(scenario.metrics.band), faults);
   if (!extra_member.empty()) out += fmt::format("  {},\n", extra_member);
   out += "  \"steps\": [";
   for (std::size_t i = 0; i < steps.size(); ++i)
@@ -81,15 +84,20 @@ std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
   for (const auto& r : rows)
     for (const auto& [name, value] : r.extra)
       if (std::find(extra.begin(), extra.end(), name) == extra.end()) extra.push_back(name);
+  // the disturbance's peak, where any row's plant has a disturbance
+  const bool disturbed = std::any_of(rows.begin(), rows.end(),
+                                     [](const ComparisonRow& r) { return !std::isnan(r.metrics.disturbance_start); });
   std::string out =
       "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,"
       "paper_overshoot_pct,paper_error_N";
+  if (disturbed) out += ",disturbance_peak_pct";
   for (const auto& name : extra) out.append(",").append(name);
   out += "\n";
   for (const auto& r : rows) {
     out += fmt::format("{},{},{},{},{},{},{},{}", r.scenario, r.controller, csv_number(r.metrics.overshoot_pct),
                        csv_number(r.metrics.settling_time), csv_number(r.metrics.max_abs_error),
                        csv_number(r.metrics.rms_error), csv_number(r.paper_overshoot_pct), csv_number(r.paper_error_N));
+    if (disturbed) out.append(",").append(csv_number(r.metrics.disturbance_peak_pct));
     for (const auto& name : extra) {
       const auto it = std::find_if(r.extra.begin(), r.extra.end(), [&](const auto& e) { return e.first == name; });
       out += ',';
@@ -103,20 +111,26 @@ std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
 std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
   std::string out;
   std::string current;
+  bool disturbed = false;
   for (const auto& r : rows) {
-    // a heading and a table header at each new scenario
+    // a heading and a table header at each new scenario; a column for the disturbance's peak where it has one
     if (r.scenario != current) {
       current = r.scenario;
+      disturbed = std::any_of(rows.begin(), rows.end(), [&](const ComparisonRow& o) {
+        return o.scenario == current && !std::isnan(o.metrics.disturbance_start);
+      });
       out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
       out +=
-          "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |\n";
-      out += "|---|---:|---:|---:|---:|---:|---:|\n";
+          "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |";
+      out += disturbed ? " disturbance peak % |\n" : "\n";
+      out += disturbed ? "|---|---:|---:|---:|---:|---:|---:|---:|\n" : "|---|---:|---:|---:|---:|---:|---:|\n";
     }
     const std::string settling = r.metrics.settled ? cell(r.metrics.settling_time, 3) : "never";
-    out += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} |\n", r.controller,
+    out += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} |", r.controller,
                        r.faults > 0 ? fmt::format(" ({} faults)", r.faults) : "", cell(r.metrics.overshoot_pct, 2),
                        settling, cell(r.metrics.max_abs_error, 3), cell(r.metrics.rms_error, 3),
                        cell(r.paper_overshoot_pct, 2), cell(r.paper_error_N, 3));
+    out += disturbed ? fmt::format(" {} |\n", cell(r.metrics.disturbance_peak_pct, 2)) : "\n";
   }
   return out;
 }

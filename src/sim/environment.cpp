@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -73,6 +74,22 @@ double EnvironmentParams::stiffness_at(double t) const noexcept {
 double EnvironmentParams::stiffness_at(double t, double s) const noexcept {
   const double k = stiffness_at(t);
   return patch.enabled ? k + (patch.stiffness - stiffness) * patch.weight(s) : k;
+}
+
+double EnvironmentParams::disturbance_onset() const noexcept {
+  double onset = std::numeric_limits<double>::infinity();
+  // over time: a step or a sinusoid that changes something
+  const bool over_time = (disturbance.kind == DisturbanceKind::step && disturbance.delta != 0.0) ||
+                         (disturbance.kind == DisturbanceKind::sinusoid && disturbance.amplitude != 0.0);
+  if (over_time) onset = disturbance.start;
+  // at a place: where its first blend (or its sharp edge) begins, reached at the feed speed
+  if (patch.enabled && patch.stiffness != stiffness) {
+    const double s0 = patch.start - 0.5 * std::max(patch.edge, 0.0);
+    const double v = surface.feed_speed;
+    const double at = s0 <= 0.0 ? 0.0 : (v > 0.0 ? s0 / v : std::numeric_limits<double>::infinity());
+    onset = std::min(onset, at);
+  }
+  return onset;
 }
 
 double StiffnessPatch::weight(double s) const noexcept {

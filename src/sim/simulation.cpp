@@ -84,9 +84,12 @@ std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace) 
   const double end = scenario.duration;
   const ForceProfile& force = scenario.force;
   const bool two_steps = force.step_time < end;
-  steps.push_back(measure_step(t, f, 0.0, two_steps ? force.step_time : end, 0.0, force.desired, scenario.metrics));
+  // a disturbance of the contact ends the step response it falls in (metrics.hpp)
+  const double onset = scenario.plant.environment.disturbance_onset();
+  steps.push_back(
+      measure_step(t, f, 0.0, two_steps ? force.step_time : end, 0.0, force.desired, scenario.metrics, onset));
   if (two_steps)
-    steps.push_back(measure_step(t, f, force.step_time, end, force.desired, force.step_value, scenario.metrics));
+    steps.push_back(measure_step(t, f, force.step_time, end, force.desired, force.step_value, scenario.metrics, onset));
   return steps;
 }
 

@@ -84,7 +84,8 @@ std::string tune_report_markdown(const sim::Scenario& scenario, const TuneOption
   // the figures on each plant
   const CostWeights& w = options.weights;
   out += fmt::format(
-      "\n## On the nominal plant and at the ends of the ranges\n\nOn the true contact force. Cost per plant = {} x "
+      "\n## On the nominal plant and at the ends of the ranges\n\nOn the true contact force; the overshoot is the "
+      "contact's, before a stiffness disturbance starts, whose peak counts in the max error. Cost per plant = {} x "
       "overshoot [%] + {} x (max error / band)^2 + {} x settling [s] + {} x RMS / band + {} x ISE [N^2 s]; a "
       "candidate's cost is its worst plant's.\n\n",
       w.overshoot, w.band, w.settling, w.rms, w.ise);

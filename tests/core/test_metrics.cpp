@@ -8,14 +8,19 @@
 namespace grindforce {
 namespace {
 
+// one second of a response built by hand at 1 kHz: force(t) [N] at t [s]
+template <typename Force>
+void sample_response(std::vector<double>& t, std::vector<double>& f, Force force) {
+  for (int k = 0; k < 1000; ++k) {
+    t.push_back(k * 0.001);
+    f.push_back(force(t.back()));
+  }
+}
+
 // a response built by hand: 0 until 0.1 s, a peak of 6 N, then 5.1 N from 0.5 s on
 TEST(Metrics, OvershootSettlingAndSteadyErrorsOfAHandBuiltResponse) {
   std::vector<double> t, f;
-  for (int k = 0; k < 1000; ++k) {
-    const double time = k * 0.001;
-    t.push_back(time);
-    f.push_back(time < 0.1 ? 0.0 : (time < 0.3 ? 6.0 : (time < 0.5 ? 4.5 : 5.1)));
-  }
+  sample_response(t, f, [](double time) { return time < 0.1 ? 0.0 : (time < 0.3 ? 6.0 : (time < 0.5 ? 4.5 : 5.1)); });
   const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0);
   EXPECT_DOUBLE_EQ(m.peak, 6.0);
   EXPECT_NEAR(m.overshoot_pct, 20.0, 1e-12);
@@ -25,6 +30,33 @@ TEST(Metrics, OvershootSettlingAndSteadyErrorsOfAHandBuiltResponse) {
   EXPECT_NEAR(m.rms_error, 0.1, 1e-12);
   EXPECT_NEAR(m.mean_error, 0.1, 1e-12);
   EXPECT_EQ(m.steady_samples, 500u);
+}
+
+// a disturbance inside the window ends the step's response: the overshoot is the contact's, the
+// disturbance's peak is reported apart, and the steady errors still cover it
+TEST(Metrics, ADisturbanceEndsTheStepResponseButNotTheSteadyWindow) {
+  // contact peak 5.05 N at 0.1-0.2 s, 5 N, then the disturbance's 5.15 N from 0.6 s
+  std::vector<double> t, f;
+  sample_response(t, f, [](double time) { return time < 0.1 ? 4.0 : (time < 0.2 ? 5.05 : (time < 0.6 ? 5.0 : 5.15)); });
+  const StepMetrics plain = measure_step(t, f, 0.0, 1.0, 0.0, 5.0);
+  EXPECT_NEAR(plain.overshoot_pct, 3.0, 1e-9);
+  EXPECT_TRUE(std::isnan(plain.disturbance_start));
+  EXPECT_TRUE(std::isnan(plain.disturbance_peak_pct));
+  const StepMetrics m = measure_step(t, f, 0.0, 1.0, 0.0, 5.0, {}, 0.5);
+  EXPECT_EQ(m.disturbance_start, 0.5);
+  EXPECT_DOUBLE_EQ(m.peak, 5.05);
+  EXPECT_NEAR(m.overshoot_pct, 1.0, 1e-9);
+  EXPECT_NEAR(m.disturbance_peak_pct, 3.0, 1e-9);
+  // settling and the steady window are those of the whole window
+  EXPECT_EQ(m.settling_time, plain.settling_time);
+  EXPECT_EQ(m.steady_samples, plain.steady_samples);
+  EXPECT_NEAR(m.max_abs_error, 0.15, 1e-9);
+  // a disturbance at the step or past the window changes nothing
+  for (const double outside : {0.0, 1.0, 2.0}) {
+    const StepMetrics o = measure_step(t, f, 0.0, 1.0, 0.0, 5.0, {}, outside);
+    EXPECT_EQ(o.overshoot_pct, plain.overshoot_pct) << outside;
+    EXPECT_TRUE(std::isnan(o.disturbance_peak_pct)) << outside;
+  }
 }
 
 // overshoot is relative to the step size from f_0, for steps up and down

@@ -351,6 +351,32 @@ TEST(OutputComparisonCsv, HeaderRowsAndEmptyCells) {
   EXPECT_EQ(grindforce::sim::comparison_csv({}), lines[0] + "\n");
 }
 
+// a disturbance's peak gets a column of its own where a row's plant has one, empty for the others
+TEST(OutputComparison, ADisturbancesPeakHasItsOwnColumn) {
+  StepMetrics disturbed = step(1.29, 0.955, 0.197, 0.088);
+  disturbed.disturbance_start = 3.0;
+  disturbed.disturbance_peak_pct = 3.27;
+  const std::vector<ComparisonRow> rows{
+      row("paper-6.1-flat", "cic", step(34.5, 0.585, 0.053, 0.0425), 34.31, 0.409),
+      row("panda-5-stiffness", "dpavic", disturbed, std::nullopt, 0.2),
+  };
+  const auto lines = lines_of(grindforce::sim::comparison_csv(rows));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0],
+            "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,paper_overshoot_pct,"
+            "paper_error_N,disturbance_peak_pct");
+  EXPECT_EQ(lines[1], "paper-6.1-flat,cic,34.5,0.585,0.053,0.0425,34.31,0.409,");
+  EXPECT_EQ(lines[2], "panda-5-stiffness,dpavic,1.29,0.955,0.197,0.088,,0.2,3.27");
+  const std::string md = grindforce::sim::comparison_markdown(rows);
+  EXPECT_EQ(count_of(md, "disturbance peak %"), 1u) << md;
+  EXPECT_NE(md.find("| dpavic | 1.29 | 0.955 | 0.197 | 0.088 |  | 0.200 | 3.27 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 34.31 | 0.409 |\n"), std::string::npos) << md;  // no column where there is none
+  const Scenario s = grindforce::sim::load_scenario("panda-5-stiffness");
+  const JsonObject obj(grindforce::sim::metrics_json(s, *s.find_controller("dpavic"), {disturbed}, 0));
+  EXPECT_EQ(obj.raw("disturbance_peak_pct"), "3.27");
+  EXPECT_NE(obj.raw("steps").find("\"disturbance_start_s\": 3"), std::string::npos);
+}
+
 // compare.md has one table per scenario, in row order, and spells out what never settled
 TEST(OutputComparisonMarkdown, OneTablePerScenario) {
   const std::vector<ComparisonRow> rows{

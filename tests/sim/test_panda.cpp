@@ -192,8 +192,9 @@ TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
   EXPECT_NEAR(axis_y(trace.arm.back()), -std::sin(0.6), 0.01);
 }
 
-// the contact transition on the arm: the hand-tuned DPAVIC (kp 0.8, r 10, adapting from contact)
-// overshoots at most 3 % and holds +-0.2 N on the Section 6 plates and the curved panel
+// the contact transition on the arm: the hand-tuned DPAVIC (kp 0.8, r 10, adapting from contact),
+// or what `grindforce tune` found where that one misses, overshoots at most 2 % at contact and holds
+// +-0.2 N after settling, disturbances included (issue 13's arm target)
 TEST(PandaScenario, TunedDpavicWithTheTransitionMeetsTheSurfaceGently) {
   std::size_t scenarios = 0;
   for (const std::string& name : builtin_scenario_names()) {
@@ -209,16 +210,10 @@ TEST(PandaScenario, TunedDpavicWithTheTransitionMeetsTheSurfaceGently) {
     Trace trace;
     sim.run(trace);
     const auto steps = evaluate(s, trace);
-    // the contact's overshoot: the peak before a stiffness disturbance starts (panda-5-stiffness)
-    const double until = s.plant.environment.disturbance.kind == DisturbanceKind::none
-                             ? s.duration
-                             : s.plant.environment.disturbance.start;
-    double peak = 0.0;
-    for (std::size_t k = 0; k < trace.size() && trace.t[k] < until; ++k) peak = std::max(peak, trace.f_contact[k]);
-    const double contact_overshoot = 100.0 * std::max(0.0, peak - s.force.desired) / s.force.desired;
-    std::printf("%s %s: contact overshoot %.2f %%, run's %.2f %%, max |error| %.3f N\n", name.c_str(), c->name.c_str(),
-                contact_overshoot, steps[0].overshoot_pct, steps[0].max_abs_error);
-    EXPECT_LE(contact_overshoot, 3.0) << name;
+    // the overshoot is the contact's: the peak before a stiffness disturbance starts
+    std::printf("%s %s: overshoot %.2f %%, disturbance peak %.2f %%, max |error| %.3f N\n", name.c_str(), c->name.c_str(),
+                steps[0].overshoot_pct, steps[0].disturbance_peak_pct, steps[0].max_abs_error);
+    EXPECT_LE(steps[0].overshoot_pct, 2.0) << name;
     EXPECT_TRUE(steps[0].settled) << name;
     EXPECT_LT(steps[0].max_abs_error, 0.2) << name;
     EXPECT_EQ(trace.faults, 0u) << name;

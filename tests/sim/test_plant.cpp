@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -126,6 +127,40 @@ TEST(Environment, PatchWeightSharpAndSmooth) {
   EXPECT_EQ(p.stiffness_at(0.0, 0.12), 3000.0);
   p.patch.edge = 0.06;  // wider than the patch
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+// the first time the stiffness departs from k_e: a change over time at its start, a patch where the
+// reference path reaches its first blend, the earlier of both; never for changes of nothing
+TEST(Environment, DisturbanceOnsetOverTimeAndAtAPlace) {
+  EnvironmentParams p;
+  p.stiffness = 2000.0;
+  p.surface.feed_speed = 0.03;
+  EXPECT_EQ(p.disturbance_onset(), std::numeric_limits<double>::infinity());
+  p.disturbance = {DisturbanceKind::sinusoid, 3.0, 0.0, 1000.0, 0.5};
+  EXPECT_EQ(p.disturbance_onset(), 3.0);
+  p.disturbance.amplitude = 0.0;
+  EXPECT_EQ(p.disturbance_onset(), std::numeric_limits<double>::infinity());
+  p.disturbance = {DisturbanceKind::step, 1.5, 500.0, 0.0, 1.0};
+  EXPECT_EQ(p.disturbance_onset(), 1.5);
+  // a patch whose blend begins 5 mm before its start, reached at 30 mm/s
+  p.disturbance = {};
+  p.patch = {true, 0.12, 0.06, 3000.0, 0.01};
+  EXPECT_NEAR(p.disturbance_onset(), 0.115 / 0.03, 1e-12);
+  // where the stiffness first differs, in the environment's own terms
+  EXPECT_EQ(p.stiffness_at(0.0, 0.03 * (p.disturbance_onset() - 0.001)), 2000.0);
+  EXPECT_GT(p.stiffness_at(0.0, 0.03 * (p.disturbance_onset() + 0.001)), 2000.0);
+  p.disturbance = {DisturbanceKind::step, 2.0, 500.0, 0.0, 1.0};
+  EXPECT_EQ(p.disturbance_onset(), 2.0);
+  // a patch of the same stiffness, or one never reached, is none
+  p.disturbance = {};
+  p.patch.stiffness = 2000.0;
+  EXPECT_EQ(p.disturbance_onset(), std::numeric_limits<double>::infinity());
+  p.patch.stiffness = 3000.0;
+  p.surface.feed_speed = 0.0;
+  EXPECT_EQ(p.disturbance_onset(), std::numeric_limits<double>::infinity());
+  // one under the start
+  p.patch.start = 0.0;
+  EXPECT_EQ(p.disturbance_onset(), 0.0);
 }
 
 // in the 1-D plant the path length is feed_speed * t: the force over the penetration changes at the

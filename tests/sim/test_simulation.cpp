@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstring>
@@ -162,6 +163,27 @@ TEST(Simulation, DpavicOvershootsLessThanCicAndStaysInTheBand) {
     EXPECT_TRUE(md.settled) << scenario;
     EXPECT_LT(md.max_abs_error, 0.2) << scenario;
   }
+}
+
+// on the stiffness-disturbance plant the overshoot is the contact's, the peak before the disturbance
+// starts at 3 s, and the disturbance's own peak is the one after it (both by hand from the trace)
+TEST(Simulation, TheStiffnessDisturbanceIsMeasuredApartFromTheContact) {
+  const RunResult r = run("paper-5-stiffness", "dpavic");
+  const StepMetrics m = evaluate(r.scenario, r.trace).front();
+  ASSERT_EQ(m.disturbance_start, 3.0);
+  double before = 0.0, after = 0.0;
+  for (std::size_t k = 0; k < r.trace.size(); ++k) {
+    double& peak = r.trace.t[k] < 3.0 ? before : after;
+    peak = std::max(peak, r.trace.f_contact[k]);
+  }
+  const double fd = r.scenario.force.desired;
+  EXPECT_EQ(m.peak, before);
+  EXPECT_DOUBLE_EQ(m.overshoot_pct, 100.0 * (before - fd) / fd);
+  EXPECT_DOUBLE_EQ(m.disturbance_peak_pct, 100.0 * (after - fd) / fd);
+  // here the disturbance drives the force higher than the contact did
+  EXPECT_GT(m.disturbance_peak_pct, m.overshoot_pct);
+  // and the errors after settling still cover it
+  EXPECT_GE(m.max_abs_error, after - fd);
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ namespace grindforce::sim {
 
 //! The metrics of one run as a JSON object: scenario, controller, law, the first step's
 //! overshoot_pct, settling_time_s (null if never settled), max_abs_error_N, rms_error_N,
-//! mean_error_N, faults, and a `steps` array with the metrics of every step. `extra_member`, when
+//! mean_error_N, disturbance_peak_pct (null without a disturbance), band_N, faults, and a `steps` array with the metrics of every step. `extra_member`, when
 //! not empty, is one more member (`"name": value`, e.g. the process metrics) put before `steps`.
 std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
                          const std::vector<StepMetrics>& steps, std::size_t faults, std::string_view extra_member = {});
@@ -43,11 +43,13 @@ using RunObserver = std::function<void(const ControllerSpec&, const Trace&, cons
 std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run = {});
 
 //! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
-//! rms_error_N,paper_overshoot_pct,paper_error_N`, then every `extra` column any row has (in the
-//! order first seen), then the rows; empty cells where there is nothing.
+//! rms_error_N,paper_overshoot_pct,paper_error_N`, then `disturbance_peak_pct` when any row's plant
+//! has a disturbance, then every `extra` column any row has (in the order first seen), then the
+//! rows; empty cells where there is nothing.
 std::string comparison_csv(const std::vector<ComparisonRow>& rows);
 
-//! One Markdown table per scenario (in the order of the rows), ours beside the paper's figures.
+//! One Markdown table per scenario (in the order of the rows), ours beside the paper's figures; a
+//! scenario with a disturbance gets a last column with its peak (disturbance_peak_pct).
 std::string comparison_markdown(const std::vector<ComparisonRow>& rows);
 
 }  // namespace grindforce::sim

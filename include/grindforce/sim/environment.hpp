@@ -87,6 +87,11 @@ struct EnvironmentParams {
   //! Contact stiffness at time t [s] with the tool at path length s [m]: the disturbance over
   //! time, plus the patch's change (patch.stiffness - stiffness) times its weight at s [N/m].
   double stiffness_at(double t, double s) const noexcept;
+  //! The first time the stiffness departs from k_e [s]: the disturbance's start, or the time the
+  //! reference path (feed_speed * t) reaches the patch's first blend, whichever is earlier;
+  //! +infinity when neither changes the stiffness. On the arm the contact follows the reference
+  //! path within its tracking lag, so it meets the patch within that lag of this time.
+  double disturbance_onset() const noexcept;
 };
 
 //! The environment's contact state; contact_force() is real-time safe. The tool's path length is

@@ -76,7 +76,8 @@ class Simulation {
 };
 
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
-//! true contact force f_e.
+//! true contact force f_e. A disturbance of the contact (EnvironmentParams::disturbance_onset) ends
+//! the response of the step it falls in; its own peak is the step's disturbance_peak_pct.
 std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace);
 
 }  // namespace grindforce::sim
