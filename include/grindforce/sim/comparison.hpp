@@ -18,8 +18,9 @@ namespace grindforce::sim {
 
 //! The metrics of one run as a JSON object: scenario, controller, law, the first step's
 //! overshoot_pct, settling_time_s (null if never settled), max_abs_error_N, rms_error_N,
-//! mean_error_N, disturbance_peak_pct (null without a disturbance), band_N, faults, and a `steps` array with the metrics of every step. `extra_member`, when
-//! not empty, is one more member (`"name": value`, e.g. the process metrics) put before `steps`.
+//! mean_error_N, disturbance_peak_pct (null without a disturbance), band_N, faults, and a `steps`
+//! array with the metrics of every step. `extra_member`, when not empty, is one more member
+//! (`"name": value`, e.g. the process metrics) put before `steps`.
 std::string metrics_json(const Scenario& scenario, const ControllerSpec& controller,
                          const std::vector<StepMetrics>& steps, std::size_t faults, std::string_view extra_member = {});
 
