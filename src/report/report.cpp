@@ -206,7 +206,7 @@ std::vector<Block> document(const ReportInput& in) {
     if (!s.description.empty()) doc.push_back(paragraph(s.description));
     // the results; a column for the disturbance's peak where the plant has one
     const auto onset = std::find_if(in.rows.begin(), in.rows.end(), [&](const sim::ComparisonRow& r) {
-      return r.scenario == s.name && !std::isnan(r.metrics.disturbance_start);
+      return r.scenario == s.name && r.metrics.disturbed();
     });
     const bool disturbed = onset != in.rows.end();
     std::vector<std::vector<std::string>> results;

@@ -86,7 +86,7 @@ std::string comparison_csv(const std::vector<ComparisonRow>& rows) {
       if (std::find(extra.begin(), extra.end(), name) == extra.end()) extra.push_back(name);
   // the disturbance's peak, where any row's plant has a disturbance
   const bool disturbed = std::any_of(rows.begin(), rows.end(),
-                                     [](const ComparisonRow& r) { return !std::isnan(r.metrics.disturbance_start); });
+                                     [](const ComparisonRow& r) { return r.metrics.disturbed(); });
   std::string out =
       "scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,"
       "paper_overshoot_pct,paper_error_N";
@@ -116,9 +116,8 @@ std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
     // a heading and a table header at each new scenario; a column for the disturbance's peak where it has one
     if (r.scenario != current) {
       current = r.scenario;
-      disturbed = std::any_of(rows.begin(), rows.end(), [&](const ComparisonRow& o) {
-        return o.scenario == current && !std::isnan(o.metrics.disturbance_start);
-      });
+      disturbed = std::any_of(rows.begin(), rows.end(),
+                              [&](const ComparisonRow& o) { return o.scenario == current && o.metrics.disturbed(); });
       out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
       out +=
           "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |";

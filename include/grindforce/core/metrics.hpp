@@ -2,6 +2,7 @@
 //! \file metrics.hpp
 //! \brief Step-response metrics as the spec defines them (shared/spec/control-law.md, "Metrics").
 
+#include <cmath>
 #include <limits>
 #include <span>
 
@@ -40,6 +41,9 @@ struct StepMetrics {
   double rms_error{0.0};          //!< RMS of f - f_d over the steady window [N]
   double mean_error{0.0};         //!< mean of f - f_d over the steady window [N]
   std::size_t steady_samples{0};  //!< number of samples in the steady window
+
+  //! A disturbance began inside the step's window (disturbance_start is set).
+  bool disturbed() const noexcept { return !std::isnan(disturbance_start); }
 };
 
 //! Measures one step. `t` and `f` are equally long sample series (time [s], force [N]); the step's
