@@ -59,6 +59,9 @@ grindforce_add_test(test_sim
 grindforce_add_test(test_process process/test_removal.cpp process/test_profile_filter.cpp
   process/test_process_params.cpp)
 
+# bounded reads of the files a user names (issue 22)
+grindforce_add_test(test_io io/test_text_file.cpp LIBS grindforce::sim)
+
 # grindforce tune: the search, its robustness, determinism and budget (issue 13)
 grindforce_add_test(test_tune tune/test_tuner.cpp)
 
