@@ -5,13 +5,17 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <chrono>
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "grindforce/core/stability.hpp"
+#include "grindforce/sim/simulation.hpp"
 
 namespace grindforce::python {
 
@@ -38,6 +42,35 @@ std::optional<std::pair<double, double>> stiffness_interval(const std::optional<
 
 //! A new 1-D float64 array holding a copy of `values`.
 py::array_t<double> copy(const std::vector<double>& values);
+
+//! Ctrl-C for code that runs without the GIL: at most every kInterval of work it takes the GIL for
+//! a moment and runs Python's signal handlers (PyErr_CheckSignals), so a KeyboardInterrupt arrives
+//! within about 0.1 s. Made with the GIL held; only the main thread runs handlers, so on any other
+//! thread it never takes the GIL. One object per call: it is not shared between threads.
+class SignalCheck {
+ public:
+  //! Longest work between two checks [s].
+  static constexpr std::chrono::milliseconds kInterval{20};
+  //! Samples of a binding's own loop between two looks at the clock (about 0.1 ms of step()).
+  static constexpr std::size_t kPollSamples = 4096;
+
+  //! Notes whether the calling thread is Python's main thread (call with the GIL).
+  SignalCheck();
+  //! True when a signal handler raised (the loop must stop); call without the GIL.
+  bool interrupted();
+  //! The hook a Simulation's run asks (sim::CancelScope), calling interrupted().
+  sim::CancelHook hook() noexcept;
+  //! With the GIL: raises the handler's exception (e.g. KeyboardInterrupt), if one raised.
+  void raise_if_interrupted();
+
+ private:
+  bool main_thread_{false};
+  std::chrono::steady_clock::time_point last_{};
+  std::unique_ptr<py::error_already_set> error_;
+};
+
+//! `text` is valid UTF-8: the byte offset of the first byte that is not, or std::nullopt.
+std::optional<std::size_t> utf8_error(std::string_view text) noexcept;
 
 //! A `T` from keyword arguments: each sets the bound attribute of that name on a default `T`
 //! (so the attribute's own conversion applies); an unknown name raises TypeError listing the known.

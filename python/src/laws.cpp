@@ -181,21 +181,32 @@ void bind_controller(py::module_& m) {
             const double* fd = f_desired.data();
             const double* fm = f_measured.data();
             std::uint8_t* st = status.mutable_data();
-            // the loop over step, without the GIL
-            py::gil_scoped_release release;
-            for (std::size_t k = 0; k < n; ++k) {
-              st[k] = static_cast<std::uint8_t>(c.step(fd[k], fm[k]));
-              const ImpedanceState& s = c.state();
-              const double values[] = {s.dx, s.dx_rate, s.gamma, s.f_reference, s.error, s.delta_b};
-              for (std::size_t j = 0; j < std::size(values); ++j)
-                if (out[j]) out[j][k] = values[j];
+            // the loop over step on this call's copy of the controller, without the GIL: no other
+            // thread sees it half-way, and Ctrl-C stops it (the controller then unchanged)
+            ImpedanceController local = c;
+            SignalCheck signals;
+            {
+              py::gil_scoped_release release;
+              for (std::size_t k = 0; k < n; ++k) {
+                if (k % SignalCheck::kPollSamples == 0 && signals.interrupted()) break;
+                st[k] = static_cast<std::uint8_t>(local.step(fd[k], fm[k]));
+                const ImpedanceState& s = local.state();
+                const double values[] = {s.dx, s.dx_rate, s.gamma, s.f_reference, s.error, s.delta_b};
+                for (std::size_t j = 0; j < std::size(values); ++j)
+                  if (out[j]) out[j][k] = values[j];
+              }
             }
+            // the state the series ended in, committed with the GIL
+            signals.raise_if_interrupted();
+            c = local;
             return result;
           },
           py::arg("f_desired"), py::arg("f_measured"),
           py::arg("outputs") = std::vector<std::string>(std::begin(kRunOutputs), std::end(kRunOutputs)),
           "step() over whole series, for offline studies: f_desired [N] and f_measured [N], 1-D and equally long.\n"
-          "Continues from the controller's state (call reset() first for a fresh run), the GIL released.\n"
+          "Continues from the controller's state (call reset() first for a fresh run), the GIL released:\n"
+          "the loop runs on a copy, committed at the end (two threads at once each start from the same\n"
+          "state); Ctrl-C raises KeyboardInterrupt within about 0.1 s and leaves the controller unchanged.\n"
           "Returns a dict of 1-D arrays, one value per sample after its step: of `outputs` (default all) dx [m],\n"
           "dx_rate [m/s], gamma [m/s], f_reference [N], error [N], delta_b [N*s/m] (float64), and always\n"
           "status (uint8, int(Status)).")
@@ -232,17 +243,24 @@ void bind_ntd(py::module_& m) {
             const double* in = v0.data();
             double *p1 = x1.mutable_data(), *p2 = x2.mutable_data();
             std::uint8_t* st = status.mutable_data();
+            // on this call's copy, committed with the GIL at the end; Ctrl-C leaves `t` unchanged
+            TrackingDifferentiator local = t;
+            SignalCheck signals;
             {
               py::gil_scoped_release release;
               for (std::size_t k = 0; k < n; ++k) {
-                st[k] = static_cast<std::uint8_t>(t.update(in[k]));
-                p1[k] = t.reference(), p2[k] = t.reference_rate();
+                if (k % SignalCheck::kPollSamples == 0 && signals.interrupted()) break;
+                st[k] = static_cast<std::uint8_t>(local.update(in[k]));
+                p1[k] = local.reference(), p2[k] = local.reference_rate();
               }
             }
+            signals.raise_if_interrupted();
+            t = local;
             return std::make_tuple(x1, x2, status);
           },
           py::arg("v0"),
-          "update() over a 1-D series v0 [N]; returns (x1 reference [N], x2 its rate [N/s], status uint8).")
+          "update() over a 1-D series v0 [N]; returns (x1 reference [N], x2 its rate [N/s], status uint8).\n"
+          "The GIL released, on a copy committed at the end; Ctrl-C raises KeyboardInterrupt.")
       .def_property_readonly("reference", &TrackingDifferentiator::reference, "the reference f_r [N]")
       .def_property_readonly("reference_rate", &TrackingDifferentiator::reference_rate, "its derivative [N/s]");
   m.def("fhan", py::overload_cast<double, double, double, double>(&fhan), py::arg("x1"), py::arg("x2"), py::arg("r"),
@@ -368,14 +386,15 @@ void bind_stability(py::module_& m) {
 
   m.def(
       "analyze_stability",
-      [](const ImpedanceParams& p, const LoopPlant& l) {
+      [](ImpedanceParams p, LoopPlant l) {
+        // copies made with the GIL: another thread may change the Python objects meanwhile
         p.validate();
         l.validate();
+        py::gil_scoped_release release;
         return analyze_stability(p, l);
       },
       py::arg("params"), py::arg("loop"),
-      "The exact discrete verdict of `params` (ImpedanceParams) in `loop` (LoopPlant), at params.ts [s].",
-      py::call_guard<py::gil_scoped_release>());
+      "The exact discrete verdict of `params` (ImpedanceParams) in `loop` (LoopPlant), at params.ts [s].");
   m.def(
       "paper_routh_verdict",
       [](const ImpedanceParams& p, double stiffness) {
@@ -385,7 +404,8 @@ void bind_stability(py::module_& m) {
       py::arg("params"), py::arg("stiffness"), "The paper's Routh verdict on contact stiffness k_e [N/m].");
   m.def(
       "stiffness_margin",
-      [](const ImpedanceParams& p, const LoopPlant& l, double lo, double hi, int grid) {
+      [](ImpedanceParams p, LoopPlant l, double lo, double hi, int grid) {
+        // copies made with the GIL, as analyze_stability's
         p.validate();
         l.validate();
         py::gil_scoped_release release;
@@ -396,7 +416,8 @@ void bind_stability(py::module_& m) {
       "loop.stiffness when that is stable), searched on `grid` log points; None when none is stable.");
   m.def(
       "largest_stable_sigma",
-      [](const ImpedanceParams& p, const LoopPlant& l) {
+      [](ImpedanceParams p, LoopPlant l) {
+        // copies made with the GIL, as analyze_stability's
         p.validate();
         l.validate();
         py::gil_scoped_release release;

@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <fstream>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,21 +20,115 @@
 namespace grindforce::python {
 namespace {
 
-// one run of simulate(): the trace, its step metrics and what ran
+// one run of simulate(): the trace, its step metrics and what ran; `mutex` is held by the run that
+// fills the trace (taken without the GIL), so two threads never write one Trace at once
 struct Run {
   sim::Trace trace;
   std::vector<StepMetrics> steps;
   std::string scenario;
   std::string controller;
+  std::mutex mutex;
 };
 
-// a configured simulation with what it runs, for evaluate() and the trace's names
+// a configured simulation with what it runs, for evaluate() and the trace's names; its plant,
+// sensor and controller are one run's state, so `mutex` (taken without the GIL) serialises runs
 struct Simulation {
   Simulation(const sim::Scenario& s, const sim::ControllerSpec& c) : scenario(s), controller(c.name), simulation(s, c) {}
   sim::Scenario scenario;
   std::string controller;
   sim::Simulation simulation;
+  std::mutex mutex;
 };
+
+// `work()` without the GIL, its simulations stoppable by Ctrl-C: a run a signal handler stopped
+// raises that handler's exception (KeyboardInterrupt) once the GIL is back
+template <typename Work>
+auto interruptible(Work&& work) -> decltype(work()) {
+  SignalCheck signals;
+  try {
+    py::gil_scoped_release release;
+    const sim::CancelScope scope(signals.hook());
+    return work();
+  } catch (const sim::Cancelled&) {
+    signals.raise_if_interrupted();
+    throw;
+  }
+}
+
+// a scenario's name or path as UTF-8 text: a str, bytes or os.PathLike; anything else, or bytes
+// (or a str from os.fsdecode) that are not UTF-8, raise naming the argument
+std::string utf8_argument(const py::handle& value, const char* what) {
+  // a path-like object as its str or bytes
+  py::object text = py::reinterpret_borrow<py::object>(value);
+  if (!py::isinstance<py::str>(text) && !py::isinstance<py::bytes>(text)) {
+    if (!py::hasattr(text, "__fspath__"))
+      throw py::type_error(fmt::format("{}: expected a str, bytes or os.PathLike, got {}", what,
+                                       py::cast<std::string>(py::str(py::type::of(text).attr("__name__")))));
+    text = py::module_::import("os").attr("fspath")(text);
+  }
+  // bytes as they are; a str with the surrogate escapes of undecodable bytes has no UTF-8 form
+  std::string bytes;
+  if (py::isinstance<py::bytes>(text)) bytes = py::cast<std::string>(text);
+  else
+    bytes = py::cast<std::string>(py::bytes(text.attr("encode")("utf-8", "surrogateescape")));
+  if (const auto at = utf8_error(bytes))
+    throw py::value_error(
+        fmt::format("{}: {} is not UTF-8 (byte 0x{:02x} at offset {}); grindforce takes scenario "
+                    "names and paths as UTF-8 text",
+                    what, py::cast<std::string>(py::repr(text)), static_cast<unsigned char>(bytes[*at]), *at));
+  return bytes;
+}
+
+// why a scenario file is not UTF-8 text: its first bad byte by line and column, or std::nullopt
+// (read no further than the loader reads, kMaxScenarioBytes)
+std::optional<std::string> file_not_utf8(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return std::nullopt;
+  std::string text(sim::kMaxScenarioBytes, '\0');
+  file.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(file.gcount()));
+  const auto at = utf8_error(text);
+  if (!at) return std::nullopt;
+  // a sequence cut by the end of what was read is no error of the file
+  if (text.size() == sim::kMaxScenarioBytes && *at + 4 > text.size()) return std::nullopt;
+  // its line and column, 1-based (the column in bytes)
+  const std::size_t newline = *at == 0 ? std::string::npos : text.rfind('\n', *at - 1);
+  const std::size_t column = *at - (newline == std::string::npos ? 0 : newline + 1) + 1;
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(*at), '\n');
+  return fmt::format(
+      "{}: the file is not UTF-8 text: byte 0x{:02x} at line {}, column {} (a scenario is YAML, "
+      "which is UTF-8; save the file as UTF-8)",
+      path, static_cast<unsigned char>(text[*at]), line, column);
+}
+
+// every text of a loaded scenario is UTF-8 (so Python can show it)
+bool scenario_text_is_utf8(const sim::Scenario& s) {
+  for (const std::string* text : {&s.name, &s.description, &s.source})
+    if (utf8_error(*text)) return false;
+  for (const auto& c : s.controllers)
+    if (utf8_error(c.name)) return false;
+  return true;
+}
+
+// load_scenario() with a file that is not UTF-8 named as such: the loader's own message when that
+// is text, else (its message quotes the file's bytes, or a loaded name would) where the bad byte is
+sim::Scenario load_utf8_scenario(const std::string& name_or_path, const std::vector<sim::Override>& overrides) {
+  const bool file = !sim::builtin_scenario_text(name_or_path);
+  std::optional<sim::Scenario> loaded;
+  try {
+    loaded = sim::load_scenario(name_or_path, overrides);
+  } catch (const std::invalid_argument& e) {
+    if (file && utf8_error(e.what()))
+      if (const auto why = file_not_utf8(name_or_path)) throw py::value_error(*why);
+    throw;
+  }
+  if (!scenario_text_is_utf8(*loaded)) {
+    if (const auto why = file_not_utf8(name_or_path)) throw py::value_error(*why);
+    throw py::value_error(
+        fmt::format("{}: the scenario's name, description or a controller's name is not UTF-8", name_or_path));
+  }
+  return std::move(*loaded);
+}
 
 // a dict of overrides as `--set KEY=VALUE` would give them: each value as YAML text
 std::vector<sim::Override> overrides_from(const py::dict& overrides) {
@@ -128,11 +226,12 @@ void bind_scenario(py::module_& m) {
   m.def("builtin_scenario_names", &sim::builtin_scenario_names, "Names of the built-in scenarios.");
   m.def(
       "load_scenario",
-      [](const std::string& name_or_path, const py::dict& overrides) {
-        return sim::load_scenario(name_or_path, overrides_from(overrides));
+      [](const py::object& name_or_path, const py::dict& overrides) {
+        return load_utf8_scenario(utf8_argument(name_or_path, "load_scenario: name_or_path"), overrides_from(overrides));
       },
       py::arg("name_or_path"), py::arg("overrides") = py::dict(),
-      "A built-in scenario by name, or a YAML file by path, with `overrides` applied like --set:\n"
+      "A built-in scenario by name, or a YAML file by path (str, bytes or os.PathLike; UTF-8), with\n"
+      "`overrides` applied like --set:\n"
       "{'controllers.dpavic.sigma': 0.004, 'plant.environment.stiffness': 5000.0} (values as the\n"
       "scenario's units: SI). Raises ValueError '<source>: key '<key>': <problem>' on any error.");
 }
@@ -215,7 +314,8 @@ void bind_trace(py::module_& m) {
                          "One controller of a scenario on the plant: configured once, then run any number of times.\n\n"
                          "Simulation(scenario, controller=None, allow_unstable=False) takes the controller as\n"
                          "simulate() does and raises ValueError on a bad or (unless allowed) unstable one.")
-      .def(py::init([](const sim::Scenario& s, const py::object& controller, bool allow_unstable) {
+      .def(py::init([](sim::Scenario s, const py::object& controller, bool allow_unstable) {
+             // the scenario is this call's copy (made with the GIL): no other thread changes it
              const sim::ControllerSpec spec = pick(s, controller);
              py::gil_scoped_release release;
              check_stable(s, spec, allow_unstable);
@@ -228,46 +328,54 @@ void bind_trace(py::module_& m) {
             // a new Trace, or the given one's memory reused without reallocating (its views see the new run)
             if (trace.is_none()) trace = py::cast(std::make_unique<Run>());
             Run& run = py::cast<Run&>(trace);
-            const std::size_t n = self.scenario.samples();
-            const bool fresh = run.trace.t.empty();
-            const bool panda = self.scenario.plant.model == sim::PlantKind::panda;
-            if (!fresh && (run.trace.size() != n || (panda && run.trace.arm.size() != n)))
-              throw py::value_error(
-                  fmt::format("Simulation.run: trace has {} samples, this scenario's run {}: reuse a "
-                              "Trace of this Simulation, or pass none",
-                              run.trace.size(), n));
+            // one run at a time of this simulation and into this trace, the locks taken without the GIL
+            auto steps = interruptible([&self, &run] {
+              const std::scoped_lock lock(self.mutex, run.mutex);
+              const std::size_t n = self.scenario.samples();
+              const bool fresh = run.trace.t.empty();
+              const bool panda = self.scenario.plant.model == sim::PlantKind::panda;
+              if (!fresh && (run.trace.size() != n || (panda && run.trace.arm.size() != n)))
+                throw py::value_error(
+                    fmt::format("Simulation.run: trace has {} samples, this scenario's run {}: reuse a "
+                                "Trace of this Simulation, or pass none",
+                                run.trace.size(), n));
+              self.simulation.run(run.trace);
+              return sim::evaluate(self.scenario, run.trace);
+            });
+            // what Python reads of the Trace, written with the GIL
+            run.steps = std::move(steps);
             run.scenario = self.scenario.name, run.controller = self.controller;
-            py::gil_scoped_release release;
-            self.simulation.run(run.trace);
-            run.steps = sim::evaluate(self.scenario, run.trace);
             return trace;
           },
           py::arg("trace") = py::none(),
           "Runs the scenario from rest and returns its Trace: a new one, or `trace` (a Trace of this\n"
           "Simulation) refilled in place without allocating, as C++ Simulation::run does: arrays already\n"
-          "taken from it then show the new run. Deterministic; the GIL is released.");
+          "taken from it then show the new run. Deterministic; the GIL is released. Calls from several\n"
+          "threads on one Simulation (or into one Trace) run one after another, each trace as a lone run's.\n"
+          "Ctrl-C raises KeyboardInterrupt within about 0.1 s; a reused `trace` then holds a partial run.");
 
   m.def(
       "simulate",
-      [](const sim::Scenario& s, const py::object& controller, bool allow_unstable) {
+      [](sim::Scenario s, const py::object& controller, bool allow_unstable) {
+        // the scenario is this call's copy (made with the GIL), the simulation its own
         sim::ControllerSpec spec = pick(s, controller);
         auto run = std::make_unique<Run>();
         run->scenario = s.name, run->controller = spec.name;
         // the run, without the GIL: a thread pool runs many at once
-        {
-          py::gil_scoped_release release;
+        run->steps = interruptible([&] {
           check_stable(s, spec, allow_unstable);
           sim::Simulation simulation(s, spec);
           simulation.run(run->trace);
-          run->steps = sim::evaluate(s, run->trace);
-        }
+          return sim::evaluate(s, run->trace);
+        });
         return run;
       },
       py::arg("scenario"), py::arg("controller") = py::none(), py::arg("allow_unstable") = false,
       "Runs one controller of `scenario` (Scenario) and returns its Trace, as `grindforce simulate`.\n\n"
       "controller: None (the scenario's last, as the command line), a controller's name, a ControllerSpec\n"
       "or ImpedanceParams (run as 'custom'). allow_unstable: run even if the exact stability test fails\n"
-      "(else ValueError with the verdict and the nearest stable change). The GIL is released.");
+      "(else ValueError with the verdict and the nearest stable change). The GIL is released; Ctrl-C\n"
+      "raises KeyboardInterrupt within about 0.1 s.");
 }
 
 void bind_compare(py::module_& m) {
@@ -299,18 +407,20 @@ void bind_compare(py::module_& m) {
         if (py::isinstance<sim::Scenario>(scenarios)) list.push_back(py::cast<sim::Scenario>(scenarios));
         else
           list = py::cast<std::vector<sim::Scenario>>(scenarios);
-        std::vector<sim::ComparisonRow> rows;
-        py::gil_scoped_release release;
-        for (const auto& s : list) {
-          for (const auto& c : s.controllers) check_stable(s, c, allow_unstable);
-          const auto part = sim::compare_scenario(s);
-          rows.insert(rows.end(), part.begin(), part.end());
-        }
-        return rows;
+        return interruptible([&list, allow_unstable] {
+          std::vector<sim::ComparisonRow> rows;
+          for (const auto& s : list) {
+            for (const auto& c : s.controllers) check_stable(s, c, allow_unstable);
+            const auto part = sim::compare_scenario(s);
+            rows.insert(rows.end(), part.begin(), part.end());
+          }
+          return rows;
+        });
       },
       py::arg("scenarios"), py::arg("allow_unstable") = false,
       "Runs every controller of a Scenario (or of a list of them) and returns compare.csv's rows\n"
-      "(list of ComparisonRow), as `grindforce compare`. The GIL is released.");
+      "(list of ComparisonRow), as `grindforce compare`. The GIL is released; Ctrl-C raises\n"
+      "KeyboardInterrupt within about 0.1 s.");
   m.def("comparison_csv", &sim::comparison_csv, py::arg("rows"), "compare.csv's text for `rows`.");
   m.def("comparison_markdown", &sim::comparison_markdown, py::arg("rows"), "compare.md's tables for `rows`.");
 }
@@ -351,8 +461,8 @@ void bind_verdict(py::module_& m) {
       });
   m.def(
       "stability",
-      [](const sim::Scenario& s, const py::object& controller, std::pair<double, double> range) {
-        // the range as the command line's --stiffness-range takes it
+      [](sim::Scenario s, const py::object& controller, std::pair<double, double> range) {
+        // the scenario is this call's copy (made with the GIL); the range as --stiffness-range takes it
         const ranges::Range k = ranges::kStiffness;
         const auto [lo, hi] = range;
         if (!(lo >= k.lo) || !(hi > lo) || !(hi <= k.hi))

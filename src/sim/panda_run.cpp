@@ -1,5 +1,7 @@
 #include "grindforce/sim/panda_run.hpp"
 
+#include <string>
+
 #include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
 
@@ -44,6 +46,9 @@ void PandaRun::run(Trace& trace) {
   controller_.reset(0.0);
 
   for (std::size_t k = 0; k < n; ++k) {
+    // 0. a caller that asked to stop ends the run here (simulation.hpp, CancelScope)
+    if (k % kCancelPollSamples == 0 && cancel_requested())
+      throw Cancelled(s.name + ": run cancelled at sample " + std::to_string(k) + " of " + std::to_string(n));
     const double t = static_cast<double>(k) * s.sample_time;
     // 1-2. the last sample's reading through the sensor chain, the weight and drift corrected
     Wrench raw = last.wrench;

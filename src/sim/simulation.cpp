@@ -1,8 +1,24 @@
 #include "grindforce/sim/simulation.hpp"
 
 #include <span>
+#include <string>
 
 namespace grindforce::sim {
+namespace {
+
+// the hook of the calling thread's innermost CancelScope
+thread_local CancelHook current_hook{};
+
+}  // namespace
+
+CancelScope::CancelScope(CancelHook hook) noexcept : previous_(current_hook) { current_hook = hook; }
+
+CancelScope::~CancelScope() { current_hook = previous_; }
+
+bool cancel_requested() {
+  const CancelHook& hook = current_hook;
+  return hook.poll != nullptr && hook.poll(hook.context);
+}
 
 void Trace::resize(std::size_t n) {
   for (auto* column :
@@ -51,6 +67,9 @@ void Simulation::run(Trace& trace) {
   double x = x_reference;
 
   for (std::size_t k = 0; k < n; ++k) {
+    // 0. a caller that asked to stop ends the run here
+    if (k % kCancelPollSamples == 0 && cancel_requested())
+      throw Cancelled(s.name + ": run cancelled at sample " + std::to_string(k) + " of " + std::to_string(n));
     const double t = static_cast<double>(k) * s.sample_time;
     // 1. contact force from the tool's position and the surface
     const double f_contact = environment_.contact_force(x, t);

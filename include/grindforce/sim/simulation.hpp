@@ -10,9 +10,11 @@
 //! bit-identical traces. With `sensor.gravity.enabled` the sensor also sees the tool's weight and
 //! drift as the pressing axis tilts, and the controller runs on the corrected reading (see
 //! sensor_gravity.hpp); the trace's f_measured is then that corrected force.
+//! A caller may stop a long run from outside (Ctrl-C in the Python module) with a CancelScope.
 
 #include <cstddef>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "grindforce/core/impedance_controller.hpp"
@@ -48,6 +50,44 @@ struct Trace {
   std::size_t size() const noexcept { return t.size(); }
 };
 
+//! Samples between two asks of the calling thread's CancelHook in a run (about 12 ms of the arm,
+//! under 1 ms of the 1-D plant).
+inline constexpr std::size_t kCancelPollSamples = 1024;
+
+//! Asked every kCancelPollSamples samples of a run whether to stop: `poll(context)` returning true
+//! stops the run with Cancelled. The loop's arithmetic is untouched, so a run that is not stopped
+//! gives the same trace, bit for bit.
+struct CancelHook {
+  bool (*poll)(void* context){nullptr};  //!< true: stop the run now; nullptr: never asked
+  void* context{nullptr};                //!< passed to poll
+};
+
+//! Installs `hook` for every run on the calling thread while the scope lives (the runs inside
+//! compare_scenario() too), and restores the previous one after. Without a scope a run pays one
+//! thread-local load per kCancelPollSamples samples.
+class CancelScope {
+ public:
+  //! Installs `hook` for this thread.
+  explicit CancelScope(CancelHook hook) noexcept;
+  //! Restores the hook installed before.
+  ~CancelScope();
+  CancelScope(const CancelScope&) = delete;
+  CancelScope& operator=(const CancelScope&) = delete;
+
+ private:
+  CancelHook previous_;
+};
+
+//! True when the calling thread's CancelHook asks to stop (false without one).
+bool cancel_requested();
+
+//! Thrown by Simulation::run when the calling thread's CancelHook asked to stop; the trace then
+//! holds the new run only up to the sample named in what().
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 //! One controller of a scenario on the plant: configured once, then run any number of times.
 class Simulation {
  public:
@@ -60,7 +100,8 @@ class Simulation {
   //! Moves the simulation.
   Simulation(Simulation&&) noexcept;
   //! Runs the whole scenario from rest into `trace` (resized to the run's length). Deterministic;
-  //! allocates nothing when `trace` already has the run's length.
+  //! allocates nothing when `trace` already has the run's length. Throws Cancelled when the
+  //! thread's CancelHook asks to stop.
   void run(Trace& trace);
   //! The tool's weight and drift in the sensor, and its calibration (`sensor.gravity`).
   const SensorGravity& gravity() const noexcept { return gravity_; }
