@@ -50,3 +50,6 @@ safety:
   retract_speed: 0.02           # [m/s]
   contact_force: 0.5            # force that counts as contact [N]
   contact_loss_cycles: 50       # cycles below it after contact, while f_d is above it: a contact loss (reported)
+  deadline_miss_budget: 50      # missed deadlines tolerated in a burst; a sustained miss rate above 10 % faults
+  start_tolerance: 0.0005       # how far past the surface (x > 0) x_start may lie [m]
+  start_move_limit: 0.02        # the robot's first report may be this far from x_start; the start-up moves it there [m]

@@ -33,6 +33,7 @@ void SafetyParams::validate() const {
   require(std::isfinite(contact_force) && contact_force > 0.0, "contact_force", contact_force, "(0, inf)");
   require(contact_loss_cycles >= 1, "contact_loss_cycles", contact_loss_cycles, "[1, inf)");
   require(std::isfinite(retract_speed) && retract_speed > 0.0, "retract_speed", retract_speed, "(0, inf)");
+  require(deadline_miss_budget >= 1, "deadline_miss_budget", deadline_miss_budget, "[1, inf)");
 }
 
 std::string_view to_string(SafetyState s) noexcept {
@@ -58,6 +59,7 @@ std::string_view to_string(FaultCause c) noexcept {
     case FaultCause::robot_timeout: return "robot_timeout";
     case FaultCause::robot_status: return "robot_status";
     case FaultCause::interrupted: return "interrupted";
+    case FaultCause::deadline_overrun: return "deadline_overrun";
   }
   return "unknown";
 }
@@ -83,6 +85,7 @@ void SafetySupervisor::reset(double x0) noexcept {
   contact_lost_ = false;
   below_contact_ = 0;
   contact_losses_ = 0;
+  overrun_level_ = 0;
 }
 
 void SafetySupervisor::latch(FaultCause cause, SafetyState next) noexcept {
@@ -112,6 +115,10 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
   // checks, only while active: the first fault seen is the one latched
   if (state_ == SafetyState::active) {
     silent_cycles_ = in.fresh ? 0 : silent_cycles_ + 1;
+    // the leaky count of missed deadlines: a miss adds one, an on-time cycle drains a tenth
+    if (in.deadlines_missed > 0) overrun_level_ += in.deadlines_missed * kDeadlineMissDrainCycles;
+    else if (overrun_level_ > 0)
+      --overrun_level_;
     const bool finite = std::isfinite(in.f_measured) && std::isfinite(in.f_peak) && std::isfinite(in.dx) &&
                         std::isfinite(in.x_reference);
     const double dx_rate = have_dx_ ? (in.dx - dx_prev_) / params_.ts : 0.0;
@@ -134,6 +141,8 @@ double SafetySupervisor::step(const SafetyInput& in) noexcept {
       latch(FaultCause::robot_timeout, SafetyState::hold);
     else if (in.robot_error)
       latch(FaultCause::robot_status, SafetyState::hold);
+    else if (overrun_level_ > static_cast<std::uint64_t>(params_.deadline_miss_budget) * kDeadlineMissDrainCycles)
+      latch(FaultCause::deadline_overrun, SafetyState::hold);
     if (finite) {
       dx_prev_ = in.dx;
       have_dx_ = true;

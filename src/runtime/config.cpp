@@ -113,7 +113,7 @@ RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
   r.controller = law;
   r.law.use_ntd = law_traits(*chosen).ntd_by_default;
   in.read("ntd", r.law.use_ntd);
-  in.number("sample_time", r.law.ts, 1e-5, 0.1);
+  in.number("sample_time", r.law.ts, kMinLoopPeriod, 0.1);
   for (const LawParameter& f : kImpedanceParameters) {
     if (!law_reads(r.law.law, f.group, r.law.use_ntd)) continue;
     const std::string key(f.key);
@@ -128,8 +128,12 @@ RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
     r.law.adaptation = form == "product" ? DampingAdaptation::product : DampingAdaptation::literal_lambda;
     in.read("adapt_from_contact", r.law.adapt_from_contact);
   }
+  // on a real cell the start and the force are the user's to give: no default may press
+  if (!in.has("x_start")) in.fail("x_start", "missing (the start position along the force axis, 0 on the surface [m])");
   in.read("x_start", r.x_start);
+  if (!in.has("force")) in.fail("force", "missing (at least `force: {desired: F}` [N])");
   MapReader force(source, in.child("force"), "control.force.");
+  if (!force.has("desired")) force.fail("desired", "missing (the desired pressing force [N])");
   force.read("desired", r.force.desired);
   force.read("step_time", r.force.step_time);
   force.read("step_value", r.force.step_value);
@@ -159,7 +163,12 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   MapReader top(source, root, "");
   top.read("scenario", c.scenario);
   top.read("controller", c.controller);
-  if (top.has("control")) c.control = read_control(source, top.child("control"));
+  if (top.has("control")) {
+    // one source of the law: the config's own, or a scenario's controller, never both
+    if (top.has("controller"))
+      top.fail("controller", "given beside `control:`, which already names the law: keep one of them");
+    c.control = read_control(source, top.child("control"));
+  }
   top.number("duration", c.duration, 1e-3, 86400.0);
   top.read("output", c.output);
   top.number("startup_timeout", c.startup_timeout, 0.0, 3600.0);
@@ -251,14 +260,40 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   s.number("retract_speed", c.safety.retract_speed, 0.0);
   s.number("contact_force", c.safety.contact_force, 0.0);
   s.read("contact_loss_cycles", c.safety.contact_loss_cycles);
+  s.read("deadline_miss_budget", c.safety.deadline_miss_budget);
+  s.number("start_tolerance", c.start_tolerance, 0.0, 0.005);
+  s.number("start_move_limit", c.start_move_limit, 0.0, 0.1);
   s.finish();
   top.finish();
   try {
     c.safety.validate();
+    if (c.control) check_run(c, *c.control);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(source + ": " + e.what());
   }
   return c;
+}
+
+void check_run(const RuntimeConfig& config, const RuntimeParams& params, std::string_view prefix) {
+  const std::string p(prefix);
+  // the start: behind the surface, or at most the tolerance past it
+  if (!(params.x_start <= config.start_tolerance))
+    throw std::invalid_argument(fmt::format(
+        "{}.x_start: {} m is inside the workpiece (pressing-positive, 0 on the surface): a start may lie at most "
+        "safety.start_tolerance = {} m past the surface",
+        p, params.x_start, config.start_tolerance));
+  // the force asked for, below the limit that would fault it
+  const double limit = config.safety.force_limit;
+  if (!(std::abs(params.force.desired) < limit))
+    throw std::invalid_argument(
+        fmt::format("{}.force.desired: {} N is not below safety.force_limit = {} N", p, params.force.desired, limit));
+  if (std::isfinite(params.force.step_time) && !(std::abs(params.force.step_value) < limit))
+    throw std::invalid_argument(fmt::format("{}.force.step_value: {} N is not below safety.force_limit = {} N", p,
+                                            params.force.step_value, limit));
+  // a period the loop can hold
+  if (!(params.law.ts >= kMinLoopPeriod))
+    throw std::invalid_argument(fmt::format("{}.sample_time: {} s is below the shortest period the loop holds, {} s", p,
+                                            params.law.ts, kMinLoopPeriod));
 }
 
 RuntimeConfig load_runtime_config(const std::string& path) {

@@ -131,6 +131,11 @@ std::uint32_t GrindforceRobotPeer::take_commands(const PlantSample& sample, Plan
   return applied;
 }
 
+void GrindforceRobotPeer::publish(std::uint64_t, const PlantSample& sample) noexcept {
+  // the robot announces itself at rest; from the first command on, it answers commands only
+  if (!have_command_) send_state(sample, 0, 0);
+}
+
 KukaRsiRobotPeer::KukaRsiRobotPeer(UdpSocket socket, const sockaddr_in& controller, const RuntimeConfig& config,
                                    double ts, double x_start)
     : RobotPeer(std::move(socket), controller),

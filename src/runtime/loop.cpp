@@ -26,6 +26,7 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& param
     throw std::invalid_argument("robot.command: pose needs the scenario's path as poses (an arm scenario)");
   // controller and supervisor at the law's sample time
   params.validate();
+  check_run(config, params, params.name == "config" ? "control" : params.name + "'s " + params.controller);
   ts_ = params.law.ts;
   force_ = params.force;
   x_reference_ = params.x_start;
@@ -47,23 +48,22 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& param
     compensator_.emplace();
     compensator_->configure(io::parse_calibration_yaml(text.str(), config.calibration));
   }
-  // every per-cycle buffer sized once, here
-  const double retract_s = config.safety.retract_distance /
-                               std::min(config.safety.retract_speed, config.safety.command_rate_limit) +
-                           config.hold_ms * 1e-3 + 0.5;
-  const auto cycles = static_cast<std::size_t>(std::ceil((config.duration + retract_s) / ts_)) + 16;
-  periods_.reserve(cycles);
-  latencies_.reserve(cycles);
-  wakeups_.reserve(cycles);
+  // every per-cycle buffer sized once, here, whatever the run's length
+  periods_ = std::make_unique<TimingHistogram>();
+  latencies_ = std::make_unique<TimingHistogram>();
+  wakeups_ = std::make_unique<TimingHistogram>();
   forces_.assign(static_cast<std::size_t>(std::llround(0.5 / ts_)), 0.0);
 }
 
 std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
-  // poll at the loop's rate, holding the start position, until both ends have spoken
+  // poll every millisecond until both ends have spoken; nothing is commanded before the robot has
+  // said where it is, then the start-up move takes it to the start at the retract speed
   const std::int64_t until = monotonic_ns() + static_cast<std::int64_t>(config_.startup_timeout * 1e9);
-  bool wrench = false, report = false;
+  const double step = std::min(config_.safety.retract_speed, config_.safety.command_rate_limit) * 1e-3;
+  bool wrench = false, report = false, located = false;
+  double x_move = x_reference_;
   for (int k = 0; monotonic_ns() < until; ++k) {
-    // an operator's stop ends the wait at once: nothing has moved yet
+    // an operator's stop ends the wait at once: the robot stays where the move had taken it
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) return "interrupted while waiting for the hardware";
     // the request to stream, again every 100 ms until the sensor answers
     if (!wrench && k % 100 == 0) sensor_->start();
@@ -72,11 +72,35 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
       wrench = true;
       if (!wrench_.error) last_valid_ns_ = monotonic_ns();
     }
-    if (robot_->poll(feedback_)) report = report || feedback_.pose_valid || !compensator_;
+    if (robot_->poll(feedback_)) {
+      report = report || feedback_.pose_valid || !compensator_;
+      // where the robot is when it first reports: the move starts there, and only from near the start
+      if (!located) {
+        located = true;
+        x_move = feedback_.x_measured;
+        if (!std::isfinite(x_move) || std::abs(x_move - x_reference_) > config_.start_move_limit)
+          return fmt::format(
+              "the robot reports x = {} m, {} m from the start x_start = {} m: more than safety.start_move_limit = {} "
+              "m; nothing was commanded (jog the robot nearer the start, or correct x_start)",
+              x_move, std::abs(x_move - x_reference_), x_reference_, config_.start_move_limit);
+      }
+    }
     have_pose_ = have_pose_ || feedback_.pose_valid;
-    command(0.0, x_reference_);
     path_t_ = 0.0;
-    if (wrench && report) {
+    // once located, the robot is commanded every cycle (RSI needs its answer): held where it
+    // reported until the sensor has spoken, then moved to the start under the force limit
+    if (located && wrench) {
+      double f = 0.0;
+      if (pressing_force(wrench_, f) == Status::ok && std::abs(f) > config_.safety.force_limit)
+        return fmt::format(
+            "a force of {} N during the start-up move (at x = {} m, toward x_start = {} m) is above safety.force_limit "
+            "= {} N; stopped there",
+            f, x_move, x_reference_, config_.safety.force_limit);
+      const double left = x_reference_ - x_move;
+      x_move = std::abs(left) <= step ? x_reference_ : x_move + std::copysign(step, left);
+    }
+    if (located) command(0.0, x_move);
+    if (wrench && report && x_move == x_reference_) {
       // records the kernel dropped while nobody read count as the start's, not the run's
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       sensor_->poll(wrench_, gap);
@@ -150,7 +174,7 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   if (cycle_ == 0) last_start_ns_ = now_ns;
   const std::int64_t period = now_ns - last_start_ns_;
   last_start_ns_ = now_ns;
-  if (cycle_ > 0 && periods_.size() < periods_.capacity()) periods_.push_back(period);
+  if (cycle_ > 0) periods_->add(period);
   const double t = static_cast<double>(cycle_) * ts_;
   // the newest wrench and robot report
   std::uint32_t gap = 0;
@@ -194,12 +218,14 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   in.dx = controller_.state().dx;
   in.x_reference = x_reference_;
   in.controller_status = compensated != Status::ok ? compensated : status;
+  in.deadlines_missed = missed_;
+  missed_ = 0;
   const double x_command = supervisor_.step(in);
   // the path's time stops with a fault: holding or retracting, a pose command does not feed on
   if (supervisor_.state() == SafetyState::active) path_t_ = t;
   const std::int64_t answered = command(path_t_, x_command);
   const std::int64_t latency = answered >= 0 ? answered : reported ? feedback_.latency_ns : -1;
-  if (latency >= 0 && latencies_.size() < latencies_.capacity()) latencies_.push_back(latency);
+  if (latency >= 0) latencies_->add(latency);
   f_measured_ = f_measured;
   x_command_ = x_command;
   // log it
@@ -238,22 +264,25 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
       sleep_until(deadline);
     std::int64_t now = monotonic_ns();
     while (now < deadline) now = monotonic_ns();
-    if (wakeups_.size() < wakeups_.capacity()) wakeups_.push_back(now - deadline);
+    wakeups_->add(now - deadline);
     cycle(now);
     deadline += period;
     const std::int64_t finished = monotonic_ns();
     if (finished > deadline) {
       ++stats_.deadline_misses;
-      while (deadline < finished) deadline += period;
+      while (deadline < finished) {
+        deadline += period;
+        ++missed_;
+      }
     }
   }
   sensor_->stop();
   const std::int64_t ended = monotonic_ns();
   // the summary
   stats_.cycles = cycle_;
-  stats_.period = summarise(periods_);
-  stats_.latency = summarise(latencies_);
-  stats_.wakeup = summarise(wakeups_);
+  stats_.period = periods_->summary();
+  stats_.latency = latencies_->summary();
+  stats_.wakeup = wakeups_->summary();
   stats_.period_jitter_p99_ns = stats_.period.count > 0 ? stats_.period.p99 - period : 0;
   stats_.sensor_packets = sensor_->counters();
   stats_.robot_packets = robot_->counters();

@@ -68,7 +68,10 @@ bool GrindforceRobotLink::poll(RobotFeedback& out) noexcept {
                  out.contact_valid = (s.content & kStateContactValid) != 0;
                  out.f_contact = out.contact_valid ? s.f_contact : 0.0;
                  out.error = s.status != 0;
-                 out.latency_ns = monotonic_ns() - static_cast<std::int64_t>(s.command_timestamp_ns);
+                 // a state sent before any command (the robot announcing itself) echoes no command
+                 out.latency_ns = s.command_timestamp_ns == 0
+                                      ? -1
+                                      : monotonic_ns() - static_cast<std::int64_t>(s.command_timestamp_ns);
                  reported = true;
                });
   count(drops);

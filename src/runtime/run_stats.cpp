@@ -9,21 +9,42 @@
 
 namespace grindforce::runtime {
 
-TimingSummary summarise(std::vector<std::int64_t>& values) {
+void TimingHistogram::add(std::int64_t ns) noexcept {
+  // the 1 us bin, the last for anything longer; the largest exactly
+  const std::int64_t clamped = std::max<std::int64_t>(ns, 0);
+  const auto bin = std::min<std::uint64_t>(static_cast<std::uint64_t>(clamped) / 1000u, kBins - 1);
+  ++bins_[bin];
+  max_ = count_ == 0 ? clamped : std::max(max_, clamped);
+  ++count_;
+}
+
+TimingSummary TimingHistogram::summary() const noexcept {
   TimingSummary s;
-  s.count = values.size();
-  if (values.empty()) return s;
-  std::sort(values.begin(), values.end());
-  // nearest rank: the smallest value with at least q of the values at or below it
+  s.count = count_;
+  s.max = max_;
+  if (count_ == 0) return s;
+  // nearest rank: the first bin whose cumulative count reaches ceil(q n), at its upper edge
   const auto rank = [&](double q) {
-    const auto i = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-    return values[std::clamp<std::size_t>(i, 1, values.size()) - 1];
+    const auto target = std::max<std::uint64_t>(1,
+                                                static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_))));
+    std::uint64_t seen = 0;
+    for (std::size_t b = 0; b < kBins; ++b) {
+      seen += bins_[b];
+      if (seen >= target)
+        return b + 1 == kBins ? max_ : std::min<std::int64_t>(static_cast<std::int64_t>(b + 1) * 1000 - 1, max_);
+    }
+    return max_;
   };
   s.p50 = rank(0.5);
   s.p99 = rank(0.99);
   s.p999 = rank(0.999);
-  s.max = values.back();
   return s;
+}
+
+void TimingHistogram::clear() noexcept {
+  bins_.fill(0);
+  count_ = 0;
+  max_ = 0;
 }
 
 namespace {

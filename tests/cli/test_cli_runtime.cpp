@@ -168,6 +168,25 @@ TEST(CliRuntime, BadConfigIsRefused) {
   EXPECT_NE(r.err.find("key 'robot.command': pose is not available with kuka-rsi"), std::string::npos) << r.err;
 }
 
+// configs/cell.yaml with `x_start: 0.5` once commanded half a metre into the part at once (1074 N
+// against the sim-server before force_limit tripped); now `run` refuses it before binding a socket,
+// naming the key, the value and the tolerance, and so does a desired force above the force limit
+TEST(CliRuntime, CellConfigStartingInsideThePartIsRefused) {
+  test::TempDir dir("gf-cli-runtime-");
+  const std::string cell = test::read_text(std::filesystem::path(GRINDFORCE_SOURCE_DIR) / "configs" / "cell.yaml");
+  test::write_bytes(dir.path() / "inside.yaml", test::replaced(cell, "x_start: -0.002371", "x_start: 0.5"));
+  auto r = test::run_grindforce(dir.path(), dir.path(), "run inside.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(test::has_all(r.err, {"inside.yaml", "control.x_start", "0.5 m is inside the workpiece",
+                                    "safety.start_tolerance = 0.0005 m"}))
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "cell" / "trace.csv"));
+  test::write_bytes(dir.path() / "force.yaml", test::replaced(cell, "force: {desired: 5.0}", "force: {desired: 80.0}"));
+  r = test::run_grindforce(dir.path(), dir.path(), "run force.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(test::has_all(r.err, {"control.force.desired: 80 N is not below safety.force_limit = 50 N"})) << r.err;
+}
+
 // `sim-server` and `run` in `dir` as run_against_server, with `signal` sent to run after `after`
 // seconds; run's exit status
 int signal_run(const std::filesystem::path& dir, const std::string& signal, const std::string& after) {

@@ -40,9 +40,13 @@
 namespace {
 std::atomic<long> allocations{0};
 std::atomic<bool> counting{false};
+std::atomic<std::size_t> allocated_bytes{0};
 
 void* counted_alloc(std::size_t size) {
-  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (counting.load(std::memory_order_relaxed)) {
+    allocations.fetch_add(1, std::memory_order_relaxed);
+    allocated_bytes.fetch_add(size, std::memory_order_relaxed);
+  }
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
   throw std::bad_alloc();
 }
@@ -51,6 +55,7 @@ void* counted_alloc(std::size_t size) {
 template <class F>
 long allocations_in(F&& body) {
   allocations = 0;
+  allocated_bytes = 0;
   counting = true;
   body();
   counting = false;
@@ -215,6 +220,35 @@ TEST(Realtime, RuntimeCycleAllocatesNothing) {
   std::filesystem::remove(path);
   EXPECT_EQ(n, 0);
   EXPECT_GT(loop.stats().sensor_packets.received, 100u);
+}
+
+// `duration: 86400` with a short period once reserved the whole run's timing samples up front (207
+// GB: a bare std::bad_alloc); the loop's memory is now fixed whatever the duration: a day at 1 kHz
+// costs what a second does, under 4 MB
+TEST(Realtime, RuntimeLoopMemoryIsIndependentOfTheDuration) {
+  using namespace grindforce::runtime;
+  const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
+  const auto built_with = [&](double duration) {
+    RuntimeConfig c;
+    c.realtime = false;
+    c.duration = duration;
+    UdpSocket sensor(Endpoint{"127.0.0.1", 0});
+    UdpSocket robot(Endpoint{"127.0.0.1", 0});
+    const sockaddr_in peer = Endpoint{"127.0.0.1", 9}.to_sockaddr();
+    std::unique_ptr<SensorLink> s = std::make_unique<GrindforceSensorLink>(std::move(sensor), peer);
+    std::unique_ptr<RobotLink> r = std::make_unique<GrindforceRobotLink>(std::move(robot), peer);
+    const RuntimeParams params = simserver::runtime_params(scenario, c.controller);
+    std::size_t bytes = 0;
+    allocations_in([&] {
+      RuntimeLoop loop(c, params, std::move(s), std::move(r));
+      bytes = allocated_bytes.load();
+    });
+    return bytes;
+  };
+  const std::size_t second = built_with(1.0);
+  const std::size_t day = built_with(86400.0);
+  EXPECT_EQ(day, second);
+  EXPECT_LT(day, std::size_t{4} << 20);
 }
 
 // decoding a long KUKA RSI message and answering it, 10^4 times, allocates nothing; nor do numbers

@@ -172,5 +172,67 @@ TEST(ProtocolList, UnknownNamesAreRefusedWithTheList) {
       has_all(refusal("robot: {protocol: rsi}\n"), {"robot.protocol", "'rsi' is not one of grindforce, kuka-rsi"}));
 }
 
+// the config's text with `from` replaced by `to` (which must occur)
+std::string with(const std::string& yaml, const std::string& from, const std::string& to) {
+  const auto at = yaml.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  std::string out = yaml;
+  return at == std::string::npos ? out : out.replace(at, from.size(), to);
+}
+
+// a start inside the workpiece is refused before anything moves, naming the value and the
+// tolerance; one within the tolerance is taken
+TEST(RuntimeControl, StartInsideTheSurfaceIsRefused) {
+  EXPECT_TRUE(
+      has_all(refusal(with(kControl, "x_start: -0.002371", "x_start: 0.5")),
+              {"cell.yaml", "control.x_start", "0.5", "inside the workpiece", "safety.start_tolerance = 0.0005"}));
+  EXPECT_EQ(refusal(with(kControl, "x_start: -0.002371", "x_start: 0.0004")), "");
+  EXPECT_TRUE(
+      has_all(refusal(with(kControl, "x_start: -0.002371", "x_start: 0.002") + "safety: {start_tolerance: 0.001}\n"),
+              {"control.x_start", "safety.start_tolerance = 0.001"}));
+}
+
+// a desired force at or above the force limit is refused naming both (likewise a step's value)
+TEST(RuntimeControl, DesiredForceAboveTheForceLimitIsRefused) {
+  EXPECT_TRUE(has_all(refusal(with(kControl, "force: {desired: 5.0}", "force: {desired: 80.0}")),
+                      {"control.force.desired", "80 N", "safety.force_limit = 50 N"}));
+  EXPECT_TRUE(
+      has_all(refusal(with(kControl, "force: {desired: 5.0}", "force: {desired: 5.0, step_time: 1, step_value: 60}")),
+              {"control.force.step_value", "60 N", "safety.force_limit = 50 N"}));
+  EXPECT_TRUE(
+      has_all(refusal(with(kControl, "force: {desired: 5.0}", "force: {desired: 30.0}") + "safety: {force_limit: 20}\n"),
+              {"control.force.desired", "30 N", "safety.force_limit = 20 N"}));
+}
+
+// a period the loop cannot hold is refused, with the shortest it can
+TEST(RuntimeControl, SampleTimeBelowWhatTheLoopHoldsIsRefused) {
+  EXPECT_TRUE(has_all(refusal(with(kControl, "law: dpavic", "law: dpavic\n  sample_time: 1e-5")),
+                      {"control.sample_time", "1e-05", "0.00025"}));
+  EXPECT_EQ(refusal(with(kControl, "law: dpavic", "law: dpavic\n  sample_time: 0.0005")), "");
+}
+
+// a real cell gives its start and its force: neither has a silent default; and the law comes from
+// `control:` or a scenario's `controller:`, never both
+TEST(RuntimeControl, MissingStartOrForceAndAmbiguousLawAreRefused) {
+  EXPECT_TRUE(has_all(refusal(with(kControl, "  x_start: -0.002371\n", "")), {"control.x_start", "missing"}));
+  EXPECT_TRUE(has_all(refusal(with(kControl, "  force: {desired: 5.0}\n", "")), {"control.force", "missing"}));
+  EXPECT_TRUE(has_all(refusal(with(kControl, "force: {desired: 5.0}", "force: {step_time: 1.0}")),
+                      {"control.force.desired", "missing"}));
+  EXPECT_TRUE(has_all(refusal("controller: cic\n" + kControl), {"'controller'", "beside `control:`"}));
+}
+
+// the start-up's own limits are read and range-checked
+TEST(RuntimeControl, StartupLimitsAreRead) {
+  const RuntimeConfig c = parse_runtime_config(kControl +
+                                                   "safety: {start_tolerance: 0.001, start_move_limit: 0.05, "
+                                                   "deadline_miss_budget: 7}\n",
+                                               "cell.yaml");
+  EXPECT_EQ(c.start_tolerance, 0.001);
+  EXPECT_EQ(c.start_move_limit, 0.05);
+  EXPECT_EQ(c.safety.deadline_miss_budget, 7);
+  EXPECT_TRUE(has_all(refusal(kControl + "safety: {start_move_limit: 2}\n"), {"safety.start_move_limit", "2"}));
+  EXPECT_TRUE(has_all(refusal(kControl + "safety: {deadline_miss_budget: 0}\n"), {"deadline_miss_budget"}));
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

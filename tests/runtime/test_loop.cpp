@@ -272,12 +272,12 @@ TEST(RuntimeLoop, FinalMeanAndAgeAreOfValidSamples) {
     std::uint32_t k = 0;
     for (; monotonic_ns() - start < 600'000'000 && !done.load(); ++k) {
       b.send_force(k, 5.0);
-      b.send_state(k, Eigen::Quaterniond::Identity());
+      b.send_position(k, b.loop->x_reference());
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     b.send_force(k, 20.0, 1);
     for (; !done.load(); ++k) {
-      b.send_state(k, Eigen::Quaterniond::Identity());
+      b.send_position(k, b.loop->x_reference());
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });
@@ -315,6 +315,99 @@ TEST(RuntimeLoop, LogHoldsEveryCycle) {
   EXPECT_NE(lines[40].find(",active,none"), std::string::npos) << lines[40];
   EXPECT_EQ(lines[41].rfind("40,", 0), 0u);
   EXPECT_NE(lines[41].find(",retract,force_limit"), std::string::npos) << lines[41];
+}
+
+// the scripted robot of the start-up tests: every millisecond a wrench of `force` and the robot's
+// state at `x` (moved by nothing), collecting every datagram the loop sends it, until `done`
+struct StartupRobot {
+  Bench& bench;
+  double x;
+  double force;
+  std::atomic<bool> done{false};
+  std::vector<std::vector<std::uint8_t>> sent;
+  std::thread thread;
+  StartupRobot(Bench& b, double x_robot, double f) : bench(b), x(x_robot), force(f) {
+    thread = std::thread([this] {
+      for (std::uint32_t k = 0; !done.load(); ++k) {
+        bench.send_force(k, force);
+        bench.send_position(k, x);
+        for (auto& d : test::waiting(bench.hardware, std::chrono::milliseconds(1))) sent.push_back(std::move(d));
+      }
+    });
+  }
+  // stops the robot and returns the axis commands it received
+  std::vector<double> stop() {
+    done.store(true);
+    thread.join();
+    for (auto& d : bench.received()) sent.push_back(std::move(d));
+    return Bench::commands_in(sent);
+  }
+};
+
+// x_start: 0.5 once reached 1074 N; now the robot is moved to the start only from where it
+// reports, never faster than the retract speed: 10 mm behind the start takes at least 0.5 s at
+// 20 mm/s, each command within 20 um of the last, the first at the robot's own position
+TEST(RuntimeLoop, StartupMoveIsRateLimitedFromTheReportedPosition) {
+  RuntimeConfig c = test::cycle_config();
+  c.startup_timeout = 10.0;
+  Bench b(c);
+  const double x_start = b.loop->x_reference();
+  StartupRobot robot(b, x_start - 0.01, 0.0);
+  const std::int64_t began = monotonic_ns();
+  const std::string missing = b.loop->wait_for_hardware();
+  const double took_s = static_cast<double>(monotonic_ns() - began) * 1e-9;
+  const std::vector<double> commands = robot.stop();
+  ASSERT_EQ(missing, "");
+  ASSERT_GE(commands.size(), 500u);
+  EXPECT_NEAR(commands.front(), x_start - 0.01, 2e-5);
+  EXPECT_EQ(commands.back(), x_start);
+  double largest = 0.0;
+  for (std::size_t i = 1; i < commands.size(); ++i) largest = std::max(largest, std::abs(commands[i] - commands[i - 1]));
+  EXPECT_LE(largest, c.safety.retract_speed * 1e-3 + 1e-12);
+  EXPECT_GE(took_s, 0.5);
+}
+
+// a robot reporting farther from the start than start_move_limit is not moved: refused, naming
+// both positions and the limit, and no command was sent
+TEST(RuntimeLoop, StartupFarFromTheStartIsRefusedWithoutACommand) {
+  RuntimeConfig c = test::cycle_config();
+  c.startup_timeout = 5.0;
+  Bench b(c);
+  StartupRobot robot(b, b.loop->x_reference() - 0.05, 0.0);
+  const std::string missing = b.loop->wait_for_hardware();
+  const std::vector<double> commands = robot.stop();
+  EXPECT_TRUE(
+      test::has_all(missing, {"the robot reports x = ", "safety.start_move_limit = 0.02", "nothing was commanded"}))
+      << missing;
+  EXPECT_TRUE(commands.empty()) << commands.size();
+}
+
+// a force above the limit during the start-up move stops it there
+TEST(RuntimeLoop, StartupMoveStopsOnForceAboveTheLimit) {
+  RuntimeConfig c = test::cycle_config();
+  c.startup_timeout = 5.0;
+  Bench b(c);
+  StartupRobot robot(b, b.loop->x_reference() - 0.005, 60.0);
+  const std::string missing = b.loop->wait_for_hardware();
+  const std::vector<double> commands = robot.stop();
+  EXPECT_TRUE(test::has_all(missing, {"a force of 60 N during the start-up move", "safety.force_limit = 50 N"}))
+      << missing;
+  for (double x : commands) EXPECT_LE(x, b.loop->x_reference() - 0.005 + 1e-3);
+}
+
+// a loop period a general-purpose kernel cannot hold, asked for by a scenario rather than a
+// config, is refused where the loop is built
+TEST(RuntimeLoop, ScenarioPeriodBelowWhatTheLoopHoldsIsRefused) {
+  RuntimeConfig c = test::cycle_config();
+  RuntimeParams p = simserver::runtime_params(sim::load_scenario("paper-6.1-flat"), "dpavic");
+  p.law.ts = 1e-5;
+  try {
+    RuntimeLoop loop(c, p, make_sensor_link(c.sensor, UdpSocket(Endpoint{"127.0.0.1", 0})),
+                     make_robot_link(c.robot, p.x_start, UdpSocket(Endpoint{"127.0.0.1", 0})));
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(test::has_all(e.what(), {"sample_time", "1e-05", "0.00025"})) << e.what();
+  }
 }
 
 }  // namespace

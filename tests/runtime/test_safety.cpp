@@ -279,5 +279,39 @@ TEST(SafetySupervisor, CommandIsRateLimited) {
   EXPECT_EQ(s.state(), SafetyState::active);
 }
 
+// a loop that cannot hold its period: a burst of missed deadlines up to the budget passes, one
+// more latches deadline_overrun in hold; a sustained miss rate above 10 % does too, one below it never
+TEST(SafetySupervisor, DeadlineOverrunBeyondItsBudgetHolds) {
+  // a burst: 50 missed at once is within the budget of 50, the 51st is not
+  SafetySupervisor burst = settled();
+  SafetyInput late = healthy();
+  late.deadlines_missed = 50;
+  burst.step(late);
+  EXPECT_EQ(burst.state(), SafetyState::active);
+  late.deadlines_missed = 1;
+  burst.step(late);
+  EXPECT_EQ(burst.state(), SafetyState::hold);
+  EXPECT_EQ(burst.cause(), FaultCause::deadline_overrun);
+  // sustained: one miss every 5 cycles (20 %) faults
+  SafetySupervisor sustained = settled();
+  int k = 0;
+  for (; k < 20000 && sustained.state() == SafetyState::active; ++k) {
+    SafetyInput in = healthy();
+    in.deadlines_missed = k % 5 == 0 ? 1 : 0;
+    sustained.step(in);
+  }
+  EXPECT_EQ(sustained.cause(), FaultCause::deadline_overrun);
+  EXPECT_LT(k, 20000);
+  // one miss every 20 cycles (5 %) drains faster than it fills: never a fault
+  SafetySupervisor tolerated = settled();
+  for (int n = 0; n < 100000; ++n) {
+    SafetyInput in = healthy();
+    in.deadlines_missed = n % 20 == 0 ? 1 : 0;
+    tolerated.step(in);
+  }
+  EXPECT_EQ(tolerated.state(), SafetyState::active);
+  EXPECT_EQ(tolerated.cause(), FaultCause::none);
+}
+
 }  // namespace
 }  // namespace grindforce

@@ -95,6 +95,24 @@ struct RuntimeRig {
     encode(s, bytes);
     hardware.send_to(bytes, robot_address());
   }
+  // a grindforce state without a pose, the robot at `x` along the force axis [m]
+  void send_position(std::uint32_t sequence, double x) {
+    runtime::RobotStatePacket s;
+    s.sequence = sequence;
+    s.x_measured = x;
+    std::array<std::uint8_t, runtime::kStateSize> bytes{};
+    encode(s, bytes);
+    hardware.send_to(bytes, robot_address());
+  }
+  // the grindforce axis commands among `datagrams` [m], in order
+  static std::vector<double> commands_in(const std::vector<std::vector<std::uint8_t>>& datagrams) {
+    std::vector<double> out;
+    for (const auto& d : datagrams) {
+      runtime::CommandPacket c;
+      if (decode(d, c) == runtime::DecodeResult::ok) out.push_back(c.x_command);
+    }
+    return out;
+  }
 };
 
 }  // namespace grindforce::test

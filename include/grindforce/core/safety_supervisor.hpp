@@ -13,7 +13,10 @@
 //! - no fresh sensor sample for more than `timeout_cycles` cycles, or a sequence gap larger than
 //!   `max_sequence_gap`, or no robot state for more than `robot_timeout_cycles` cycles, or a robot
 //!   reporting an error -> latched, hold the last command for `hold_cycles` cycles (counting the
-//!   latching one), then retract.
+//!   latching one), then retract;
+//! - deadlines missed beyond `deadline_miss_budget` (a leaky count: each missed deadline adds one,
+//!   each cycle on time drains 1/`kDeadlineMissDrainCycles`, so bursts up to the budget pass and a
+//!   sustained miss rate above 10 % does not) -> latched as `deadline_overrun`, hold, then retract.
 //! interrupt() (an operator's stop: SIGINT, SIGTERM) retracts from any state: latched as
 //! `interrupted` when nothing was, else the latched cause is kept; retracted() tells when the
 //! command has reached its retract target.
@@ -46,6 +49,7 @@ struct SafetyParams {
   double retract_speed{0.02};           //!< retract speed [m/s]; > 0 (capped by command_rate_limit)
   double contact_force{0.5};            //!< force that counts as contact [N]; > 0
   int contact_loss_cycles{50};          //!< cycles below it, after contact, that are a loss; >= 1
+  int deadline_miss_budget{50};         //!< missed deadlines tolerated in a burst (leaky count); >= 1
 
   //! Throws std::invalid_argument naming `safety.<field>`, its value and the allowed range.
   void validate() const;
@@ -72,7 +76,11 @@ enum class FaultCause : std::uint8_t {
   robot_timeout,            //!< the robot stopped answering
   robot_status,             //!< the robot reported an error
   interrupted,              //!< an operator's stop (interrupt())
+  deadline_overrun,         //!< the loop missed more deadlines than its budget
 };
+
+//! On-time cycles that drain one missed deadline from the supervisor's leaky count.
+inline constexpr std::uint64_t kDeadlineMissDrainCycles = 10;
 
 //! A short lowercase name for a state.
 std::string_view to_string(SafetyState s) noexcept;
@@ -92,6 +100,7 @@ struct SafetyInput {
   double dx{0.0};                        //!< the controller's command offset [m]
   double x_reference{0.0};               //!< reference position [m]
   Status controller_status{Status::ok};  //!< what the control step returned
+  std::uint32_t deadlines_missed{0};     //!< deadlines the loop missed just before this cycle
 };
 
 //! The supervisor; configure() may throw, reset() and step() never allocate or throw.
@@ -148,6 +157,7 @@ class SafetySupervisor {
   bool contact_lost_{false};
   std::uint64_t below_contact_{0};
   std::uint64_t contact_losses_{0};
+  std::uint64_t overrun_level_{0};  // missed deadlines, in 1/kDeadlineMissDrainCycles
 };
 
 }  // namespace grindforce

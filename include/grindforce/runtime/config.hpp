@@ -99,8 +99,24 @@ struct RuntimeConfig {
   double sensor_timeout_ms{20.0};  //!< silence before the fault (`safety.sensor_timeout_ms`) [ms]
   double hold_ms{50.0};            //!< hold before retracting (`safety.hold_ms`) [ms]
   double robot_timeout_ms{100.0};  //!< robot silence before the fault (`safety.robot_timeout_ms`) [ms]
-  std::string output{"out/run"};   //!< directory of trace.csv and stats.json
+  //! `safety.start_tolerance`: how far past the surface (x > 0) a start may lie [m], 0..0.005
+  double start_tolerance{0.0005};
+  //! `safety.start_move_limit`: the farthest the robot may be from the start when it first reports
+  //! (the start-up moves it there at the retract speed) [m], 0..0.1
+  double start_move_limit{0.02};
+  std::string output{"out/run"};  //!< directory of trace.csv and stats.json
 };
+
+//! The shortest loop period `run` accepts [s]: a shorter one cannot be held on a general-purpose
+//! kernel (1e-5 s missed 83-95 % of its deadlines here); the supervisor's deadline-miss budget
+//! faults a period that is accepted but still not held.
+inline constexpr double kMinLoopPeriod = 2.5e-4;
+
+//! Checks what runs against the limits it runs under, before anything moves: the start no more
+//! than `start_tolerance` past the surface, the desired force (and its step) below
+//! `safety.force_limit`, the period at least kMinLoopPeriod. Throws std::invalid_argument naming
+//! `prefix.<field>`, its value and the limit (with the limit's key).
+void check_run(const RuntimeConfig& config, const RuntimeParams& params, std::string_view prefix = "control");
 
 //! Loads the config from a YAML file; unknown keys and bad values throw std::invalid_argument
 //! naming the file, the key, the value and what is allowed. Paths in it (scenario, calibration,

@@ -141,6 +141,9 @@ class GrindforceRobotPeer final : public RobotPeer {
     connect_to_controller();
   }
   std::uint32_t take_commands(const PlantSample& sample, PlantCommand& command) noexcept override;
+  //! Until the first command, the robot's state every sample (command sequence and timestamp 0),
+  //! so the controller knows where the robot is before it commands anything.
+  void publish(std::uint64_t k, const PlantSample& sample) noexcept override;
 
  private:
   // the state record answering command `sequence` sent at `timestamp_ns`

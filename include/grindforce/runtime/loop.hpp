@@ -41,17 +41,21 @@ namespace grindforce::runtime {
 class RuntimeLoop {
  public:
   //! Configures controller, supervisor and compensation from the config and the parameters, takes
-  //! the links (and, for CommandMode::pose, the pose reference) and preallocates the statistics for
-  //! `duration`. Throws std::invalid_argument on bad parameters or a missing pose reference.
+  //! the links (and, for CommandMode::pose, the pose reference) and preallocates the statistics
+  //! (fixed-size, whatever the duration). Throws std::invalid_argument on bad parameters, on what
+  //! check_run() refuses, or on a missing pose reference.
   RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& params, std::unique_ptr<SensorLink> sensor,
               std::unique_ptr<RobotLink> robot, std::unique_ptr<PoseReference> pose = nullptr);
   //! Logs every cycle to `writer` (which must outlive the loop), or nothing when null.
   void set_writer(TraceWriter* writer) noexcept { writer_ = writer; }
-  //! Start-up, not real-time: starts the sensor, then every millisecond polls both links and
-  //! commands the start position, until a wrench and a robot report (with a pose, when the
-  //! compensation needs one) have arrived, the startup timeout, or `stop` (at once). Returns what
-  //! is missing, with how many datagrams came from where, empty when ready; the counts start
-  //! afresh after it.
+  //! Start-up, not real-time: starts the sensor, then every millisecond polls both links. Nothing
+  //! is commanded until the robot has reported where it is (refused when that is farther than
+  //! `safety.start_move_limit` from the start) and a wrench has arrived; then the command moves
+  //! from the reported position to the start at the retract speed (capped by the command rate
+  //! limit), stopping should the force exceed `safety.force_limit`. Ready when the command is at
+  //! the start and the robot has reported (with a pose, when the compensation needs one); ends
+  //! early on the startup timeout or `stop` (at once). Returns what is missing or went wrong, with
+  //! how many datagrams came from where, empty when ready; the counts start afresh after it.
   std::string wait_for_hardware(const std::atomic<bool>* stop = nullptr);
   //! One cycle started at `now_ns`; real-time safe.
   void cycle(std::int64_t now_ns) noexcept;
@@ -89,9 +93,10 @@ class RuntimeLoop {
   std::unique_ptr<PoseReference> pose_;
   TraceWriter* writer_{nullptr};
   RunStats stats_{};
-  std::vector<std::int64_t> periods_;
-  std::vector<std::int64_t> latencies_;
-  std::vector<std::int64_t> wakeups_;
+  std::unique_ptr<TimingHistogram> periods_;
+  std::unique_ptr<TimingHistogram> latencies_;
+  std::unique_ptr<TimingHistogram> wakeups_;
+  std::uint32_t missed_{0};
   std::vector<double> forces_;
   std::uint64_t cycle_{0};
   std::int64_t last_start_ns_{0};

@@ -77,7 +77,7 @@ struct PoseCommandPacket {
   std::array<double, 4> orientation{1.0, 0.0, 0.0, 0.0};  //!< TCP orientation qw qx qy qz (unit)
 };
 
-//! The robot's state, sent back for each command.
+//! The robot's state, sent back for each command (and, before the first, every cycle unasked).
 struct RobotStatePacket {
   std::uint32_t sequence{0};              //!< record counter
   std::uint32_t status{0};                //!< 0 = ok
