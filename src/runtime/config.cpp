@@ -4,12 +4,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 #include <vector>
 
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/protocols.hpp"
 
@@ -297,11 +296,8 @@ void check_run(const RuntimeConfig& config, const RuntimeParams& params, std::st
 }
 
 RuntimeConfig load_runtime_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_runtime_config(text.str(), path);
+  // a config is a few KB: a device, a directory or a huge file is refused before it is read
+  return parse_runtime_config(io::read_text_file(path, io::kMaxConfigBytes, "runtime config"), path);
 }
 
 }  // namespace grindforce::runtime

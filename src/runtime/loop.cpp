@@ -7,13 +7,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include "grindforce/io/calibration_io.hpp"
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/runtime/protocol.hpp"
 
 namespace grindforce::runtime {
@@ -41,12 +40,14 @@ RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& param
   supervisor_.reset(x_reference_);
   // the weight and drift, from a `grindforce calibrate` file
   if (!config.calibration.empty()) {
-    std::ifstream in(config.calibration);
-    if (!in) throw std::invalid_argument(fmt::format("gravity.calibration: cannot read {}", config.calibration));
-    std::ostringstream text;
-    text << in.rdbuf();
+    std::string text;
+    try {
+      text = io::read_text_file(config.calibration, io::kMaxCalibrationBytes, "calibration");
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("gravity.calibration: {}", e.what()));
+    }
     compensator_.emplace();
-    compensator_->configure(io::parse_calibration_yaml(text.str(), config.calibration));
+    compensator_->configure(io::parse_calibration_yaml(text, config.calibration));
   }
   // every per-cycle buffer sized once, here, whatever the run's length
   periods_ = std::make_unique<TimingHistogram>();

@@ -187,6 +187,21 @@ TEST(CliRuntime, CellConfigStartingInsideThePartIsRefused) {
   EXPECT_TRUE(test::has_all(r.err, {"control.force.desired: 80 N is not below safety.force_limit = 50 N"})) << r.err;
 }
 
+// `run /dev/zero` and `sim-server /dev/zero` once read until std::bad_alloc; a config that is not a
+// regular file, or larger than 1 MiB, is refused at once naming it
+TEST(CliRuntime, ConfigThatIsADeviceOrHugeIsRefused) {
+  test::TempDir dir("gf-cli-runtime-");
+  for (const char* command : {"run", "sim-server"}) {
+    const auto r = test::run_grindforce(dir.path(), dir.path(), std::string(command) + " /dev/zero");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_TRUE(test::has_all(r.err, {"/dev/zero", "not a regular file"})) << r.err;
+  }
+  test::write_bytes(dir.path() / "huge.yaml", "# " + std::string(std::size_t{2} << 20, 'x') + "\n" + config(1.0));
+  const auto r = test::run_grindforce(dir.path(), dir.path(), "run huge.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(test::has_all(r.err, {"huge.yaml", "1048576"})) << r.err;
+}
+
 // `sim-server` and `run` in `dir` as run_against_server, with `signal` sent to run after `after`
 // seconds; run's exit status
 int signal_run(const std::filesystem::path& dir, const std::string& signal, const std::string& after) {
@@ -246,8 +261,8 @@ TEST(CliRuntime, SignalDuringStartupStopsAtOnce) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "stats.json"));
 }
 
-// a trace.csv that cannot be written (here /dev/full) is an error naming it, before the loop
-// starts; nothing is said to be written
+// a trace.csv that is a link (here to /dev/full) is refused naming it, before the loop starts
+// (issue 22: no output that is not a regular file is replaced); nothing is said to be written
 TEST(CliRuntime, TraceOnAFullDeviceIsRefused) {
   test::TempDir dir("gf-cli-runtime-");
   test::write_bytes(dir.path() / "loop.yaml", test::replaced(config(1.0), "max_duration: 60", "max_duration: 2"));
@@ -257,7 +272,7 @@ TEST(CliRuntime, TraceOnAFullDeviceIsRefused) {
   const std::string run = test::read_text(dir.path() / "run.txt");
   ASSERT_TRUE(WIFEXITED(status)) << run;
   EXPECT_EQ(WEXITSTATUS(status), 1) << run;
-  EXPECT_TRUE(test::has_all(run, {"trace.csv: cannot write: No space left on device"})) << run;
+  EXPECT_TRUE(test::has_all(run, {"out/trace.csv: not a regular file; refusing to replace it"})) << run;
   EXPECT_EQ(run.find("wrote"), std::string::npos) << run;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "stats.json"));
 }
@@ -284,22 +299,23 @@ TEST(CliRuntime, TraceWriteErrorMidRunIsReported) {
   EXPECT_EQ(trace.back(), '\n');
 }
 
-// stats.json is written whole or not at all: its staging file failing (a link to /dev/full, put
-// where the run stages it) leaves no stats.json, names it, and exits 1; the trace is written
+// stats.json is written whole or not at all: its staging file failing (a directory, put where the
+// run stages it: a link there would be replaced, not followed) leaves no stats.json, names it, and
+// exits 1; the trace is written
 TEST(CliRuntime, StatsWriteErrorLeavesNoStats) {
   test::TempDir dir("gf-cli-runtime-");
   test::write_bytes(dir.path() / "loop.yaml", config(1.0));
   std::filesystem::create_directories(dir.path() / "out");
   const int status = run_against_server(dir.path(), "loop.yaml", "loop.yaml", "",
-                                        "sh -c 'ln -s /dev/full out/stats.json.tmp-$$ && exec \"$0\" run loop.yaml' ");
+                                        "sh -c 'mkdir out/stats.json.tmp-$$ && exec \"$0\" run loop.yaml' ");
   const std::string run = test::read_text(dir.path() / "run.txt");
   ASSERT_TRUE(WIFEXITED(status)) << run;
   EXPECT_EQ(WEXITSTATUS(status), 1) << run;
-  EXPECT_NE(run.find("out/stats.json: write failed"), std::string::npos) << run;
+  EXPECT_NE(run.find("out/stats.json: cannot create the file"), std::string::npos) << run;
   EXPECT_EQ(run.find("wrote out/stats.json"), std::string::npos) << run;
   EXPECT_NE(run.find("wrote out/trace.csv"), std::string::npos) << run;
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "out" / "stats.json"));
-  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path() / "out"), {}), 2);  // trace.csv, run.lock
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path() / "out"), {}), 3);  // and the directory
 }
 
 // a run removes the previous run's stats.json before it starts: a run that never ran leaves none
