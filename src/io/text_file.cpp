@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -31,11 +32,13 @@ std::string bytes_text(std::uintmax_t bytes) {
   return out;
 }
 
-// the refusal of a file above the limit
-std::invalid_argument too_large(const std::string& head, std::string_view what, const std::string& size,
+// the refusal of a file above the limit: its size when known, else that it holds more
+std::invalid_argument too_large(const std::string& head, std::string_view what, std::optional<std::uintmax_t> size,
                                 std::size_t max_bytes) {
-  return std::invalid_argument(head + "the " + std::string(what) + " is " + size + ", more than the limit of " +
-                               bytes_text(max_bytes));
+  const std::string limit = "the limit of " + bytes_text(max_bytes);
+  return std::invalid_argument(
+      head + "the " + std::string(what) +
+      (size ? " is " + bytes_text(*size) + ", more than " + limit : " holds more than " + limit));
 }
 
 // closes a descriptor when the read ends, however it ends
@@ -58,7 +61,7 @@ std::string read_text_file(const std::filesystem::path& path, std::size_t max_by
   if (!S_ISREG(before.st_mode))
     throw std::invalid_argument(head + "the " + name + " is " + kind_of(before.st_mode) + ", not a regular file");
   if (static_cast<std::uintmax_t>(before.st_size) > max_bytes)
-    throw too_large(head, what, bytes_text(static_cast<std::uintmax_t>(before.st_size)), max_bytes);
+    throw too_large(head, what, static_cast<std::uintmax_t>(before.st_size), max_bytes);
   // opened without blocking, and checked again: the path may have changed in between
   Fd file{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY)};
   if (file.fd < 0) throw std::invalid_argument(head + "cannot read the " + name + ": " + std::strerror(errno));
@@ -81,7 +84,7 @@ std::string read_text_file(const std::filesystem::path& path, std::size_t max_by
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) throw std::invalid_argument(head + "read error in the " + name + ": " + std::strerror(errno));
     if (n == 0) break;
-    if (past_limit) throw too_large(head, what, "more than " + bytes_text(max_bytes), max_bytes);
+    if (past_limit) throw too_large(head, what, std::nullopt, max_bytes);
     got += static_cast<std::size_t>(n);
   }
   text.resize(got);

@@ -6,7 +6,6 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -14,6 +13,7 @@
 #include <stdexcept>
 
 #include "grindforce/core/validation.hpp"
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
@@ -25,6 +25,7 @@ struct Leaf {
   YAML::Node node;
   int line{0};  // 1-based line in the file; 0 for an override
   bool from_override{false};
+  std::string origin{};  // "FILE:LINE" of an override file's key; empty for a --set
 };
 
 // the refusal of a file over kMaxScenarioBytes
@@ -51,22 +52,34 @@ class Reader {
   }
 
   void apply(const Override& o) {
-    if (o.key.empty()) throw std::invalid_argument(source_ + ": --set with an empty key");
+    // an override file's key is named by its file and line, a --set by itself
+    const std::string from = o.origin.empty() ? source_ + ": --set " + o.key + "=" + o.value
+                                              : o.origin + ": key '" + o.key + "'";
+    if (o.key.empty()) throw std::invalid_argument(o.origin.empty() ? source_ + ": --set with an empty key" : from);
     YAML::Node value;
     try {
       value = YAML::Load(o.value);
     } catch (const YAML::Exception& e) {
-      throw std::invalid_argument(source_ + ": --set " + o.key + "=" + o.value + ": " + e.msg);
+      throw std::invalid_argument(from + ": " + e.msg);
     }
-    overrides_[o.key] = Leaf{value, 0, true};
+    overrides_[o.key] = Leaf{value, 0, true, o.origin};
   }
 
-  // "<source>:<line>: key '<key>'" or "<source>: --set <key>": where a key's value came from
+  // "<source>:<line>: key '<key>'", "<file>:<line>: key '<key>'" (an override file) or
+  // "<source>: --set <key>": where a key's value came from
   std::string where(const std::string& key) const {
-    if (overrides_.contains(key)) return source_ + ": --set " + key;
+    if (const auto o = overrides_.find(key); o != overrides_.end())
+      return o->second.origin.empty() ? source_ + ": --set " + key : o->second.origin + ": key '" + key + "'";
     if (const auto f = file_.find(key); f != file_.end())
       return source_ + ":" + std::to_string(f->second.line) + ": key '" + key + "'";
     return source_ + ": key '" + key + "'";
+  }
+
+  // "<file>:<line>: key '<key>'" when an override file gave the key, else std::nullopt
+  std::optional<std::string> from_file(const std::string& key) const {
+    const auto o = overrides_.find(key);
+    if (o == overrides_.end() || o->second.origin.empty()) return std::nullopt;
+    return o->second.origin + ": key '" + key + "'";
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
@@ -217,7 +230,8 @@ class Reader {
     const Leaf& leaf = *find(key);
     if (leaf.node.IsScalar()) return {number_of(key, leaf)};
     if (!leaf.node.IsSequence()) fail(key, "expected a number or a list of numbers");
-    for (const auto& item : leaf.node) out.push_back(number_of(key, Leaf{item, leaf.line, leaf.from_override}));
+    for (const auto& item : leaf.node)
+      out.push_back(number_of(key, Leaf{item, leaf.line, leaf.from_override, leaf.origin}));
     return out;
   }
 
@@ -550,7 +564,11 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   try {
     s.validate();
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(src + ": " + e.what());
+    // a range refused names its key first: an override file's key is named by its file and line
+    const std::string message = e.what();
+    if (const auto at = in.from_file(message.substr(0, message.find(' '))))
+      throw std::invalid_argument(*at + ": " + message);
+    throw std::invalid_argument(src + ": " + message);
   }
   return s;
 }
@@ -562,22 +580,15 @@ Scenario load_scenario(std::string_view name_or_path, const std::vector<Override
     return s;
   }
   const std::string path(name_or_path);
-  if (std::filesystem::is_directory(path)) throw std::invalid_argument(path + ": is a directory, not a scenario file");
-  // a scenario is a few KB: refuse a large file before reading it
+  // neither a built-in name nor a file: say which names there are
   std::error_code ec;
-  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxScenarioBytes)
-    throw std::invalid_argument(too_large(path, size));
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
+  if (!std::filesystem::exists(std::filesystem::status(path, ec))) {
     std::string names;
     for (const auto& n : builtin_scenario_names()) names += (names.empty() ? "" : ", ") + n;
     throw std::invalid_argument(path + ": cannot read the file, and it is not a built-in scenario (" + names + ")");
   }
-  // at most one byte past the limit, whatever the file is (a pipe has no size)
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  file.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (file.bad()) throw std::invalid_argument(path + ": read error");
-  text.resize(static_cast<std::size_t>(file.gcount()));
+  // a regular file of at most kMaxScenarioBytes, read with at most one byte more
+  const std::string text = io::read_text_file(path, kMaxScenarioBytes, "scenario file");
   return parse_scenario(text, path, overrides);
 }
 

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "grindforce/io/text_file.hpp"
+#include "grindforce/sim/override_file.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "support/test_support.hpp"
 
@@ -795,7 +797,8 @@ TEST(ScenarioLoad, OversizedFileIsRefusedUnread) {
       out << "k" << i << ": 1\n";
   }
   const std::string message = load_error(path.string());
-  EXPECT_TRUE(has_all(message, {path.string(), "bytes is too large for a scenario", "1048576"})) << message;
+  EXPECT_TRUE(has_all(message, {path.string(), "the scenario file is", "more than the limit of 1048576 bytes"}))
+      << message;
   // and the text itself, however it arrives
   std::string text = read_bytes(path);
   std::string parse_message;
@@ -851,6 +854,129 @@ TEST(ScenarioErrors, PhysicalParametersHavePhysicalRanges) {
     const std::string message = load_error("paper-6.1-flat", {{c.key, c.value}});
     EXPECT_TRUE(has_all(message, {c.key, "out of range", c.rule})) << c.key << "=" << c.value << ": " << message;
   }
+}
+
+}  // namespace
+
+namespace {
+
+using grindforce::sim::parse_override_file;
+using grindforce::sim::read_override_file;
+
+// the message of an invalid_argument from `read`, or "" when it reads
+template <class Read>
+std::string override_error(Read read) {
+  try {
+    (void)read();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// issue 22, item 10: `--set-file /dev/zero` read until std::bad_alloc
+TEST(OverrideFile, RefusesDevZeroUnread) {
+  EXPECT_EQ(override_error([] { return read_override_file("/dev/zero"); }),
+            "/dev/zero: the override file is a character device, not a regular file");
+}
+
+// issue 22, item 15: `--set-file DIR` was ignored silently
+TEST(OverrideFile, RefusesADirectory) {
+  const TempDir dir;
+  EXPECT_EQ(override_error([&] { return read_override_file(dir.path().string()); }),
+            dir.path().string() + ": the override file is a directory, not a regular file");
+}
+
+// issue 22, item 15: an empty file was taken as no overrides without a word
+TEST(OverrideFile, RefusesAnEmptyOrCommentOnlyFile) {
+  const TempDir dir;
+  const fs::path empty = dir.path() / "empty.yaml";
+  grindforce::test::write_bytes(empty, "");
+  EXPECT_EQ(override_error([&] { return read_override_file(empty.string()); }),
+            empty.string() + ": has no overrides (the file is empty or only comments; give KEY: VALUE lines)");
+  for (const char* text : {"# tuned by hand\n\n# nothing yet\n", "~\n", "{}\n", "---\n"})
+    EXPECT_TRUE(
+        has_all(override_error([&] { return parse_override_file(text, "t.yaml"); }), {"t.yaml: has no overrides"}))
+        << text;
+}
+
+// issue 22, item 10: a 56 MB override file took 49 s and 2.4 GB; the text is refused by its size
+TEST(OverrideFile, RefusesATextAboveTheLimitBeforeParsing) {
+  std::string text;
+  for (int i = 0; text.size() <= grindforce::io::kMaxOverrideFileBytes; ++i)
+    text.append("k").append(std::to_string(i)).append(": 1\n");
+  EXPECT_EQ(override_error([&] { return parse_override_file(text, "big.yaml"); }),
+            "big.yaml: the override file is " + std::to_string(text.size()) +
+                " bytes, more than the limit of 1048576 bytes");
+  const TempDir dir;
+  grindforce::test::write_bytes(dir.path() / "big.yaml", text);
+  EXPECT_TRUE(has_all(override_error([&] { return read_override_file((dir.path() / "big.yaml").string()); }),
+                      {"big.yaml: the override file is", "more than the limit of 1048576 bytes (1 MiB)"}));
+}
+
+// issue 22, item 10: what the parser keeps is bounded by counts, not by the text
+TEST(OverrideFile, RefusesMoreOverridesThanAScenarioHasKeys) {
+  std::string text;
+  for (std::size_t i = 0; i <= grindforce::sim::kMaxScenarioKeys; ++i)
+    text.append("k").append(std::to_string(i)).append(": 1\n");
+  EXPECT_EQ(override_error([&] { return parse_override_file(text, "many.yaml"); }),
+            "many.yaml:10001: key 'k10000': more than 10000 overrides (a scenario has about a hundred keys)");
+  const std::string long_key(grindforce::sim::kMaxOverrideKeyBytes, 'k');
+  EXPECT_TRUE(has_all(override_error([&] { return parse_override_file("a:\n  " + long_key + ": 1\n", "long.yaml"); }),
+                      {"long.yaml:2: key 'a...': a key of more than 1024 characters"}));
+  EXPECT_EQ(override_error([] { return parse_override_file("a: &x [1, 2]\nb: *x\n", "alias.yaml"); }),
+            "alias.yaml:2: key 'b': an alias (*name): an override file takes plain values only");
+}
+
+// the event reader gives what the tree reader gave: nested and dotted keys, lists and maps as flow
+// values, nulls, in file order, each with its file and line
+TEST(OverrideFile, ReadsKeysValuesAndTheirLines) {
+  const auto o = parse_override_file(
+      "controllers:\n  dpavic:\n    b: 7.5\nforce.steps: [[2.0, 10.0]]\nplant:\n  gap:\nsensor: {}\nname: 'a b'\n",
+      "t.yaml");
+  ASSERT_EQ(o.size(), 5u);
+  EXPECT_EQ(o[0].key, "controllers.dpavic.b");
+  EXPECT_EQ(o[0].value, "7.5");
+  EXPECT_EQ(o[0].origin, "t.yaml:3");
+  EXPECT_EQ(o[1].key, "force.steps");
+  EXPECT_EQ(o[1].value, "[[2.0, 10.0]]");
+  EXPECT_EQ(o[1].origin, "t.yaml:4");
+  EXPECT_EQ(o[2].key, "plant.gap");
+  EXPECT_EQ(o[2].value, "~");
+  EXPECT_EQ(o[3].key, "sensor");
+  EXPECT_EQ(o[3].value, "{}");
+  EXPECT_EQ(o[4].value, "a b");
+  EXPECT_EQ(o[4].origin, "t.yaml:8");
+  EXPECT_EQ(override_error([] { return parse_override_file("a: 1\n---\nb: 2\n", "two.yaml"); }),
+            "two.yaml: more than one YAML document ('---'); an override file holds one mapping");
+  EXPECT_EQ(override_error([] { return parse_override_file("a:\n  b: 1\na.b: 2\n", "dup.yaml"); }),
+            "dup.yaml:3: key 'a.b': given twice");
+}
+
+// issue 22, item 18: an override file's errors said "--set KEY" instead of the file and the line
+TEST(OverrideFile, ErrorsNameTheFileAndLineNotSet) {
+  const auto in_file = [](const std::string& yaml) {
+    std::string message;
+    EXPECT_TRUE(parse_fails(flat_text(), message, parse_override_file(yaml, "out/tuned.yaml")));
+    return message;
+  };
+  EXPECT_EQ(in_file("seed: 1\nplant:\n  environment:\n    stiffness: stiff\n"),
+            "out/tuned.yaml:4: key 'plant.environment.stiffness': expected a number, got 'stiff'");
+  EXPECT_EQ(in_file("plant.environment.stifness: 5000\n"),
+            "out/tuned.yaml:1: key 'plant.environment.stifness': no such key in this scenario");
+  const std::string range = in_file("\nplant.environment.stiffness: -5\n");
+  EXPECT_EQ(range.rfind("out/tuned.yaml:2: key 'plant.environment.stiffness': plant.environment.stiffness = -5", 0), 0u)
+      << range;
+  EXPECT_EQ(in_file("seed: '[1'\n"), "out/tuned.yaml:1: key 'seed': expected an integer, got '[1'");
+  // a --set still names itself
+  std::string set;
+  ASSERT_TRUE(parse_fails(flat_text(), set, {parse_override("plant.environment.stiffness=stiff")}));
+  EXPECT_TRUE(has_all(set, {kSource, "--set plant.environment.stiffness"})) << set;
+}
+
+// issue 22, item 10: `simulate /dev/zero` read until std::bad_alloc
+TEST(ScenarioLoad, RefusesDevZeroUnread) {
+  EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: the scenario file is a character device, not a regular file");
 }
 
 }  // namespace

@@ -79,7 +79,9 @@ struct ControllerSpec {
 struct SectionValue {
   std::string key;    //!< the dotted key, e.g. "process.spindle_rpm"
   std::string value;  //!< the scalar as YAML text
-  std::string where;  //!< where it came from, for errors: "<source>:<line>: key '<key>'" or "<source>: --set <key>"
+  //! where it came from, for errors: "<source>:<line>: key '<key>'", "<file>:<line>: key '<key>'" (an
+  //! override file) or "<source>: --set <key>"
+  std::string where;
 };
 
 //! A complete scenario.
@@ -122,8 +124,9 @@ std::optional<std::string_view> builtin_scenario_text(std::string_view name);
 
 //! A `--set KEY=VALUE` override.
 struct Override {
-  std::string key;    //!< dotted key, e.g. "plant.environment.stiffness"
-  std::string value;  //!< the value as YAML text
+  std::string key;       //!< dotted key, e.g. "plant.environment.stiffness"
+  std::string value;     //!< the value as YAML text
+  std::string origin{};  //!< "FILE:LINE" of an override file's key, for errors; empty for a `--set`
 };
 
 //! Parses "KEY=VALUE"; throws std::invalid_argument when there is no '=' or the key is empty.
