@@ -87,6 +87,12 @@ if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_calibrate cli/test_cli_calibrate.cpp CLI)
   add_dependencies(test_cli_calibrate grindforce_cli)
 endif()
+# what the commands write, and only there: no non-regular output replaced, no link followed, the
+# output directory checked first, no temporary left by a signal (issue 22); `run` takes free ports
+if(TARGET grindforce_cli)
+  grindforce_add_test(test_cli_outputs cli/test_cli_outputs.cpp CLI LOCK free_udp_ports)
+  add_dependencies(test_cli_outputs grindforce_cli)
+endif()
 
 # the Panda arm in MuJoCo (issue 5): KDL, when present, is the independent inverse dynamics
 if(GRINDFORCE_WITH_MUJOCO)

@@ -61,9 +61,14 @@ int run_compare(const CompareOptions& o) {
   if (!o.allow_unstable)
     for (const auto& s : scenarios)
       for (const auto& c : s.controllers) refuse_unstable(s, c);
+  // the output directory and each run's folder in it (never through a symbolic link), before the runs
+  const fs::path out(o.out);
+  io::prepare_output_directory(out, {out / "compare.csv", out / "compare.md", out / "report.md", out / "report.html",
+                                     out / io::kManifestName});
+  for (const auto& s : scenarios)
+    for (const auto& c : s.controllers) io::make_directories_inside(out, fs::path(s.name) / c.name);
 
   // run every controller of every scenario, keeping each run's trace and metrics as files to write
-  const fs::path out(o.out);
   std::size_t runs = 0;
   for (const auto& s : scenarios) runs += s.controllers.size();
   std::vector<sim::ComparisonRow> rows;
@@ -107,9 +112,6 @@ int run_compare(const CompareOptions& o) {
 
   // the tables and every run's data, all together
   const std::string markdown = sim::comparison_markdown(rows);
-  ensure_directory(o.out);
-  for (const auto& s : scenarios)
-    for (const auto& c : s.controllers) ensure_directory((out / s.name / c.name).string());
   {
     io::OutputBatch batch;
     batch.add(out / "compare.csv", sim::comparison_csv(rows));

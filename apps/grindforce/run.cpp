@@ -64,11 +64,12 @@ int run_run(const std::string& path) {
   std::optional<sim::Scenario> scenario;
   if (!c.control || c.robot.command == runtime::CommandMode::pose) scenario = sim::load_scenario(c.scenario);
   const runtime::RuntimeParams params = c.control ? *c.control : simserver::runtime_params(*scenario, c.controller);
-  // the output directory, ours alone; the previous run's statistics never beside this run's trace
-  ensure_directory(c.output);
-  const io::DirectoryLock lock(c.output);
+  // the output directory, writable and ours alone, with no output there that is not a regular file
+  // (a symbolic link is never followed); the previous run's statistics never beside this run's trace
   const auto json_path = std::filesystem::path(c.output) / "stats.json";
   const auto trace_path = std::filesystem::path(c.output) / "trace.csv";
+  io::prepare_output_directory(c.output, {json_path, trace_path, std::filesystem::path(c.output) / "run.lock"});
+  const io::DirectoryLock lock(c.output);
   std::error_code removed;
   std::filesystem::remove(json_path, removed);
   if (removed) throw std::runtime_error(json_path.string() + ": cannot remove the previous run's: " + removed.message());

@@ -34,6 +34,13 @@ int run_simulate(const SimulateOptions& o) {
                                                                : &require_controller(scenario, o.controller);
   if (!o.allow_unstable) refuse_unstable(scenario, *controller);
   const std::optional<process::ProcessParams> process = process::read_process_params(scenario);
+  // the output directory, writable, and no output there that would be refused after the run
+  const std::filesystem::path out(o.out);
+  std::vector<std::filesystem::path> outputs{out / "trace.csv",   out / "metrics.json", out / "removal.csv",
+                                             out / "profile.csv", out / "joints.csv",   out / io::kManifestName};
+  if (o.plot)
+    for (const auto& f : report::figure_files(out)) outputs.push_back(f);
+  io::prepare_output_directory(out, outputs);
 
   // run into memory
   sim::Simulation simulation(scenario, *controller);
@@ -46,8 +53,6 @@ int run_simulate(const SimulateOptions& o) {
   // write trace and metrics together, or neither
   std::string csv;
   sim::append_trace_csv(trace, csv);
-  ensure_directory(o.out);
-  const std::filesystem::path out(o.out);
   std::vector<std::filesystem::path> written{out / "trace.csv", out / "metrics.json"};
   io::OutputBatch batch;
   batch.add(written[0], csv);

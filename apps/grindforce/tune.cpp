@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "commands.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/io/output_manifest.hpp"
 #include "grindforce/report/figures.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/trace_csv.hpp"
@@ -34,6 +36,9 @@ struct TuneCommandOptions {
   tune::TuneOptions tune{};
 };
 
+// the largest high end of --stiffness-range, times the scenario's stiffness (TuneOptions::stiffness_hi_factor's) [-]
+constexpr double kMaxStiffnessFactor = 1e3;
+
 // "LO:HI" as two numbers with LO <= HI, or throws naming the option and the form
 std::pair<double, double> parse_pair(const std::string& option, const std::string& text, const std::string& form) {
   const auto pair = parse_number_pair(text);
@@ -54,6 +59,12 @@ tune::TuneOptions tune_options(const TuneCommandOptions& o, const sim::Scenario&
       throw std::invalid_argument(
           fmt::format("--stiffness-range {}: must contain the scenario's contact stiffness {} N/m (0 < LO <= k_e <= HI)",
                       o.stiffness_range, k));
+    // the tuner's limit on the high end, said in N/m
+    if (hi > kMaxStiffnessFactor * k)
+      throw std::invalid_argument(
+          fmt::format("--stiffness-range {}: HI = {:g} N/m is out of range: must satisfy k_e <= HI <= {:g} k_e, here "
+                      "{:g} <= HI <= {:g} N/m (the scenario's contact stiffness k_e = {:g} N/m)",
+                      o.stiffness_range, hi, kMaxStiffnessFactor, k, kMaxStiffnessFactor * k, k));
     t.stiffness_lo_factor = lo / k;
     t.stiffness_hi_factor = hi / k;
   }
@@ -87,10 +98,13 @@ tune::TuneOptions tune_options(const TuneCommandOptions& o, const sim::Scenario&
       throw std::invalid_argument(fmt::format("--weight {}: the value is not a number", w));
     }
   }
-  // the parameters, comma-separated
+  // the parameters, comma-separated, each once
   for (std::size_t start = 0; start < o.parameters.size();) {
     const auto comma = o.parameters.find(',', start);
     const std::string key = o.parameters.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (std::find(t.parameters.begin(), t.parameters.end(), key) != t.parameters.end())
+      throw std::invalid_argument(
+          fmt::format("--params {}: '{}' is given twice; name each parameter once", o.parameters, key));
     if (!key.empty()) t.parameters.push_back(key);
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -99,13 +113,34 @@ tune::TuneOptions tune_options(const TuneCommandOptions& o, const sim::Scenario&
   return t;
 }
 
+// one candidate, in a line: its cost and nominal figures, or why it was rejected
+std::string describe(const tune::Candidate& c) {
+  if (c.outcomes.empty()) return fmt::format("rejected: {}", c.rejection);
+  const tune::PlantOutcome& n = c.outcomes.front();
+  return fmt::format("cost {:.4g}; nominal: overshoot {:.2f} %, settling {}, max |error| {:.3f} N{}", c.cost,
+                     n.overshoot_pct,
+                     std::isnan(n.settling_time) ? std::string("never") : fmt::format("{:.3f} s", n.settling_time),
+                     n.max_error, c.feasible ? "" : fmt::format(" ({})", c.rejection));
+}
+
 int run_tune(const TuneCommandOptions& o) {
-  // load and check everything before the search
+  // load and check everything before the search, the output directory and its files included
   const sim::Scenario scenario = sim::load_scenario(o.scenario, parse_overrides(o.sets, o.set_files));
   const tune::TuneOptions options = tune_options(o, scenario);
   if (!o.controller.empty()) require_controller(scenario, o.controller);
+  namespace fs = std::filesystem;
+  const fs::path dir(o.out);
+  const std::vector<fs::path> results{dir / "tuned.yaml", dir / "tune.csv", dir / "tune.md", dir / "trace-scenario.csv",
+                                      dir / "trace-tuned.csv"};
+  std::vector<fs::path> outputs = results;
+  outputs.push_back(dir / io::kManifestName);
+  if (o.plot) {
+    for (const auto& f : report::figure_files(dir)) outputs.push_back(f);
+    outputs.push_back(dir / "convergence.png");
+    outputs.push_back(dir / "convergence.svg");
+  }
+  io::prepare_output_directory(dir, outputs);
 
-  // the search, with a progress line on a terminal
   // the search, with a progress line on a terminal: candidates, best cost, time left
   std::optional<ProgressBar> bar;
   std::mutex bar_mutex;
@@ -118,11 +153,33 @@ int run_tune(const TuneCommandOptions& o) {
                                        : std::string("candidates, none feasible yet"));
       });
   bar.reset();
+  const tune::Candidate& best = result.tuned();
+  const tune::Candidate& start = result.start();
+  fmt::print("{} / {}: {} candidates in {:.1f} s on {} thread(s){}\n", scenario.name, result.controller,
+             result.candidates.size(), result.elapsed_s, result.jobs,
+             result.stopped_by_budget ? " (stopped by the budget: the best so far)" : "");
+
+  // no feasible set: the search log alone, and no result (an earlier run's goes)
+  if (!best.feasible) {
+    {
+      io::OutputBatch batch;
+      batch.add(dir / "tune.csv", tune::tune_csv(result));
+      batch.commit();
+    }
+    io::replace_outputs(dir, {dir / "tune.csv"});
+    fmt::print("  scenario's parameters: {}\n  best candidate:        {}\n", describe(start), describe(best));
+    fmt::print(stderr,
+               "grindforce: no feasible set: none of the {} candidates passed the robust stability verdict and the "
+               "limits; the best was rejected: {}. No tuned.yaml was written; {}/tune.csv is the search log (every "
+               "candidate and its verdict)\n",
+               result.candidates.size(), best.rejection, o.out);
+    return 2;
+  }
 
   // both parameter sets on the nominal plant, for the figures
   const sim::ControllerSpec* controller = &require_controller(scenario, result.controller);
   std::string start_csv, tuned_csv;
-  for (auto [candidate, csv] : {std::pair{&result.start(), &start_csv}, std::pair{&result.tuned(), &tuned_csv}}) {
+  for (auto [candidate, csv] : {std::pair{&start, &start_csv}, std::pair{&best, &tuned_csv}}) {
     sim::ControllerSpec spec = *controller;
     spec.params = tune::apply(controller->params, result.space, candidate->values);
     sim::Simulation simulation(scenario, spec);
@@ -131,51 +188,33 @@ int run_tune(const TuneCommandOptions& o) {
     sim::append_trace_csv(trace, *csv);
   }
 
-  // everything together, or nothing
-  namespace fs = std::filesystem;
-  ensure_directory(o.out);
-  const fs::path dir(o.out);
-  io::OutputBatch batch;
-  batch.add(dir / "tuned.yaml", tune::tuned_yaml(scenario, result));
-  batch.add(dir / "tune.csv", tune::tune_csv(result));
-  batch.add(dir / "tune.md", tune::tune_report_markdown(scenario, options, result));
-  batch.add(dir / "trace-scenario.csv", start_csv);
-  batch.add(dir / "trace-tuned.csv", tuned_csv);
-  batch.commit();
+  // everything together, or nothing; an earlier run's other files go
+  {
+    io::OutputBatch batch;
+    batch.add(results[0], tune::tuned_yaml(scenario, result));
+    batch.add(results[1], tune::tune_csv(result));
+    batch.add(results[2], tune::tune_report_markdown(scenario, options, result));
+    batch.add(results[3], start_csv);
+    batch.add(results[4], tuned_csv);
+    batch.commit();
+  }
+  io::replace_outputs(dir, results);
 
   // a summary
-  const tune::Candidate& best = result.tuned();
-  const tune::Candidate& start = result.start();
-  fmt::print("{} / {}: {} candidates in {:.1f} s on {} thread(s){}\n", scenario.name, result.controller,
-             result.candidates.size(), result.elapsed_s, result.jobs,
-             result.stopped_by_budget ? " (stopped by the budget: the best so far)" : "");
-  const auto describe = [](const tune::Candidate& c) {
-    if (c.outcomes.empty()) return fmt::format("rejected: {}", c.rejection);
-    const tune::PlantOutcome& n = c.outcomes.front();
-    return fmt::format("cost {:.4g}; nominal: overshoot {:.2f} %, settling {}, max |error| {:.3f} N{}", c.cost,
-                       n.overshoot_pct,
-                       std::isnan(n.settling_time) ? std::string("never") : fmt::format("{:.3f} s", n.settling_time),
-                       n.max_error, c.feasible ? "" : fmt::format(" ({})", c.rejection));
-  };
   fmt::print("  scenario's parameters: {}\n  tuned:                 {}\n", describe(start), describe(best));
   std::string values;
   for (std::size_t i = 0; i < result.space.size(); ++i)
     values += fmt::format("{}{} {:.6g}", i == 0 ? "" : ", ", result.space[i].key, best.values[i]);
   fmt::print("  {}\n", values);
   fmt::print("wrote {0}/tuned.yaml, tune.csv, tune.md, trace-scenario.csv and trace-tuned.csv\n", o.out);
-  if (!best.feasible) {
-    fmt::print(stderr,
-               "grindforce: no candidate passed the robust verdict and the limits; tuned.yaml holds the "
-               "scenario's own parameters\n");
-    return 2;
-  }
   // the figures: convergence, and the force of both on the nominal plant
   if (o.plot) {
-    report::plot_tuning(dir / "tune.csv", dir, scenario.name + " / " + result.controller);
-    report::plot_runs({scenario.name + " / " + result.controller + ": scenario's against tuned",
-                       {{"scenario's", dir / "trace-scenario.csv"}, {"tuned", dir / "trace-tuned.csv"}},
-                       scenario.metrics.band,
-                       dir});
+    io::add_outputs(dir, report::plot_tuning(dir / "tune.csv", dir, scenario.name + " / " + result.controller));
+    io::add_outputs(dir,
+                    report::plot_runs({scenario.name + " / " + result.controller + ": scenario's against tuned",
+                                       {{"scenario's", dir / "trace-scenario.csv"}, {"tuned", dir / "trace-tuned.csv"}},
+                                       scenario.metrics.band,
+                                       dir}));
     fmt::print("drew convergence, force, force-transient, dx and gamma (.png, .svg) in {}\n", o.out);
   }
   return 0;
@@ -214,11 +253,13 @@ Command add_tune(CLI::App& app) {
   add_override_options(cmd, options->sets, options->set_files, "Override a scenario value, KEY=VALUE (repeatable)");
   cmd->add_flag("--plot", options->plot, "Draw the convergence and the force of both parameter sets (needs gnuplot)");
   cmd->footer(
-      "Writes DIR/tuned.yaml (overrides: grindforce simulate SCENARIO --set-file DIR/tuned.yaml), DIR/tune.csv (every\n"
-      "candidate), DIR/tune.md (the scenario's parameters against the tuned ones on every plant) and the two\n"
-      "nominal traces. Every candidate passes the exact stability verdict with the margin over the whole\n"
-      "stiffness and delay range before it is simulated; its cost is its worst over the nominal plant and the\n"
-      "ranges' corners. Deterministic for a seed and a number of evaluations, whatever --jobs.");
+      "Writes DIR/tuned.yaml (overrides: grindforce simulate SCENARIO --set-file DIR/tuned.yaml), DIR/tune.csv\n"
+      "(every candidate: the search log), DIR/tune.md (the scenario's parameters against the tuned ones on every\n"
+      "plant) and the two nominal traces. Every candidate passes the exact stability verdict with the margin over\n"
+      "the whole stiffness and delay range before it is simulated; its cost is its worst over the nominal plant\n"
+      "and the ranges' corners. Deterministic for a seed and a number of evaluations, whatever --jobs. When no\n"
+      "candidate is feasible it says \"no feasible set\" with the best one's verdict, writes only the search log\n"
+      "tune.csv (no tuned.yaml) and exits 2. DIR is checked (created, written to) before the search.");
   return [options] { return run_tune(*options); };
 }
 

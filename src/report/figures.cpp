@@ -1,15 +1,19 @@
 #include "grindforce/report/figures.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <stdexcept>
 
 #include "grindforce/io/json.hpp"
@@ -73,6 +77,8 @@ void run_gnuplot(const fs::path& script) {
   pid_t pid = 0;
   if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0)
     throw std::runtime_error("cannot start gnuplot");
+  // a signal while it draws ends it before the staged figures are removed
+  const io::SignalChild child(pid);
   int status = 0;
   if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error("gnuplot failed on " + path);
@@ -93,8 +99,7 @@ std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFi
   return files;
 }
 
-// renders figures through one gnuplot script: each to a staged PNG and SVG, moved into place only
-// when gnuplot succeeds, removed otherwise
+// throws, saying what to install, when gnuplot is missing
 void require_gnuplot() {
   if (!gnuplot_available())
     throw std::runtime_error(
@@ -102,9 +107,43 @@ void require_gnuplot() {
         "(or run scripts/install-deps.sh); no figure was drawn, the data files are as written");
 }
 
+// writes the gnuplot script afresh at `path`, following no symbolic link (a leftover of ours goes first)
+void write_script(const fs::path& path, const std::string& script) {
+  ::unlink(path.c_str());
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (fd < 0) throw std::runtime_error(path.string() + ": cannot write the gnuplot script: " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < script.size()) {
+    const ssize_t n = ::write(fd, script.data() + done, script.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<std::size_t>(n);
+  }
+  const bool closed = ::close(fd) == 0;
+  if (done != script.size() || !closed) {
+    ::unlink(path.c_str());
+    throw std::runtime_error(path.string() + ": cannot write the gnuplot script");
+  }
+}
+
+// renders figures through one gnuplot script: each to a staged PNG and SVG, moved into place only
+// when gnuplot succeeds, removed otherwise
 std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+  // gnuplot, and no figure there that is not a regular file (a link, a device): refused before drawing
   require_gnuplot();
+  const auto files = outputs_of(out_dir, figures);
+  for (const auto& target : files) io::refuse_non_regular(target);
+  // every staged file registered for removal on a signal, and none left over at its name (a link
+  // there would make gnuplot write through it)
   const std::string stage = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
+  const fs::path script_path = out_dir / ("figures.gp" + stage);
+  std::vector<std::unique_ptr<io::SignalCleanup>> cleanups;
+  cleanups.push_back(std::make_unique<io::SignalCleanup>(script_path));
+  for (const auto& target : files) {
+    cleanups.push_back(std::make_unique<io::SignalCleanup>(target.string() + stage));
+    ::unlink((target.string() + stage).c_str());
+  }
+  // the script: each figure to a staged PNG and SVG
   std::string script = "set encoding utf8\n";
   for (const auto& f : figures) {
     const fs::path png = out_dir / (f.stem + ".png" + stage), svg = out_dir / (f.stem + ".svg" + stage);
@@ -115,15 +154,11 @@ std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure
         "unset output\n",
         f.width, f.height, gp_quote(png), gp_quote(svg), f.commands);
   }
-  const fs::path script_path = out_dir / ("figures.gp" + stage);
-  {
-    std::ofstream out(script_path);
-    out << script;
-    if (!out) throw std::runtime_error(script_path.string() + ": cannot write the gnuplot script");
-  }
-  const auto files = outputs_of(out_dir, figures);
+  write_script(script_path, script);
+  // drawn, then moved into place when gnuplot succeeds (each target checked again), removed otherwise
   try {
     run_gnuplot(script_path);
+    for (const auto& target : files) io::refuse_non_regular(target);
     for (const auto& target : files) fs::rename(target.string() + stage, target);
   } catch (...) {
     std::error_code ec;

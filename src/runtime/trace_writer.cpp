@@ -1,6 +1,7 @@
 #include "grindforce/runtime/trace_writer.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -40,8 +41,25 @@ TraceWriter::TraceWriter(const std::string& path, std::size_t capacity, std::chr
     : ring_(capacity), path_(path), pending_(1 << 20), flush_interval_(flush_interval) {
   // the file and its header first, so an empty run still leaves a valid CSV; the writer's buffer
   // is sized here, so its thread allocates nothing either
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // never through a symbolic link, nor into a device, FIFO or directory: those are refused before
+  // anything is opened (lstat), and again on what was opened (fstat), which is truncated only then
+  const std::string refused = path + ": not a regular file; refusing to replace it";
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) throw std::runtime_error(refused);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  if (fd_ < 0 && (errno == ELOOP || errno == EISDIR)) throw std::runtime_error(refused);
   if (fd_ < 0) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(refused);
+  }
+  if (::ftruncate(fd_, 0) != 0) {
+    const int e = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(path + ": cannot truncate: " + std::strerror(e));
+  }
   if (const int e = write_all(fd_, kHeader.data(), kHeader.size()); e != 0) {
     ::close(fd_);
     fd_ = -1;

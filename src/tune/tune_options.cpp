@@ -24,6 +24,13 @@ void CostWeights::validate(std::string_view prefix) const {
 }
 
 void TuneOptions::validate() const {
+  // each searched parameter once: a second would write its key twice into tuned.yaml
+  for (std::size_t i = 0; i < parameters.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (parameters[i] == parameters[j])
+        throw std::invalid_argument(
+            fmt::format("parameters: '{}' is given twice (entries {} and {}); name each parameter once", parameters[i],
+                        j + 1, i + 1));
   // the robust ranges
   require_greater("stiffness_lo_factor", stiffness_lo_factor, 0.0);
   if (stiffness_lo_factor > 1.0)

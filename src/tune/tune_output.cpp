@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace grindforce::tune {
 namespace {
@@ -22,7 +23,12 @@ std::string outcome_row(const std::string& who, const std::string& plant, const 
 }  // namespace
 
 std::string tuned_yaml(const sim::Scenario& scenario, const TuneResult& result) {
+  // a result only: an infeasible candidate is no parameter set to run
   const Candidate& best = result.tuned();
+  if (!best.feasible)
+    throw std::invalid_argument(fmt::format(
+        "tuned_yaml: no feasible set among the {} candidates (the best was rejected: {}); there is nothing to write",
+        result.candidates.size(), best.rejection));
   std::string out = fmt::format(
       "# grindforce tune {} --controller {}: {} candidates in {:.1f} s{}\n"
       "# cost {:.6g} (start {:.6g}); worst spectral radius over the ranges {:.6f}\n"
@@ -30,7 +36,6 @@ std::string tuned_yaml(const sim::Scenario& scenario, const TuneResult& result) 
       scenario.name, result.controller, result.candidates.size(), result.elapsed_s,
       result.stopped_by_budget ? " (stopped by the budget)" : "", best.cost, result.start().cost, best.spectral_radius,
       scenario.source == "built-in" ? scenario.name : scenario.source, result.controller);
-  if (!best.feasible) out += "# no feasible candidate was found: these are the start's parameters\n";
   for (std::size_t i = 0; i < result.space.size(); ++i)
     out += fmt::format("controllers.{}.{}: {}\n", result.controller, result.space[i].key,
                        fmt::format("{:.17g}", best.values[i]));

@@ -1,8 +1,10 @@
 // grindforce tune: a known optimum, robust feasibility, determinism across jobs, the budget, the
-// override file it writes.
+// override file it writes, and what it refuses (a repeated parameter, a result with no feasible set).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "grindforce/core/stability.hpp"
@@ -189,6 +191,43 @@ TEST(OverrideFile, ReadsNestedAndDottedKeysAndRefusesDuplicates) {
   EXPECT_EQ(o[1].key, "seed");
   EXPECT_THROW(grindforce::sim::parse_override_file("seed: 3\nseed: 4\n", "f.yaml"), std::invalid_argument);
   EXPECT_THROW(grindforce::sim::parse_override_file("- 1\n- 2\n", "f.yaml"), std::invalid_argument);
+}
+
+// a parameter named twice is refused, naming it: its tuned.yaml would give the key twice
+TEST(Tuner, RefusesARepeatedParameter) {
+  const auto scenario = parse_scenario(kSpring, "spring");
+  TuneOptions o = ise_only_on_b();
+  o.parameters = {"b", "m", "b"};
+  try {
+    grindforce::tune::tune(scenario, o);
+    ADD_FAILURE() << "a repeated parameter was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters: 'b' is given twice (entries 1 and 3)"), std::string::npos)
+        << e.what();
+  }
+}
+
+// no feasible candidate (a margin of 0.5: every mode decaying within two samples, which no damping
+// of this spring gives): the result says so, and tuned_yaml refuses to write a set, naming the
+// best candidate's verdict, rather than pass off another candidate as the scenario's parameters
+TEST(Tuner, NoFeasibleSetGivesNoTunedYaml) {
+  const auto scenario = parse_scenario(kSpring, "spring");
+  TuneOptions o = ise_only_on_b();
+  o.stability_margin = 0.5;
+  o.evaluations = 20;
+  const TuneResult r = grindforce::tune::tune(scenario, o);
+  for (const auto& c : r.candidates) EXPECT_FALSE(c.feasible) << c.index;
+  ASSERT_FALSE(r.tuned().feasible);
+  try {
+    static_cast<void>(grindforce::tune::tuned_yaml(scenario, r));
+    ADD_FAILURE() << "tuned_yaml wrote an infeasible set";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no feasible set"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("spectral radius"), std::string::npos) << e.what();
+  }
+  // the search log still has every candidate, none marked feasible
+  const std::string csv = grindforce::tune::tune_csv(r);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')), r.candidates.size() + 1);
 }
 
 }  // namespace

@@ -12,7 +12,9 @@ namespace grindforce::io {
 class DirectoryLock {
  public:
   //! Creates and locks `dir / name`; throws std::runtime_error naming the file (and the holder's
-  //! pid, when it wrote one) when another process holds it, or when it cannot be created.
+  //! pid, when it wrote one) when another process holds it, or when it cannot be created; and
+  //! "PATH: not a regular file; refusing to replace it" when it exists as a symbolic link (never
+  //! followed), a device, a FIFO or a directory.
   explicit DirectoryLock(const std::filesystem::path& dir, const char* name = "run.lock");
   //! Releases the lock.
   ~DirectoryLock();

@@ -47,7 +47,9 @@ struct CycleRecord {
 class TraceWriter {
  public:
   //! Opens (truncates) `path`, writes the header and starts the thread; throws std::runtime_error
-  //! naming the file when it cannot be opened or the header cannot be written.
+  //! naming the file when it cannot be opened or the header cannot be written, and
+  //! "PATH: not a regular file; refusing to replace it" when it exists as a symbolic link (never
+  //! followed), a device, a FIFO or a directory.
   TraceWriter(const std::string& path, std::size_t capacity = 16384,
               std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
   //! Stops the thread after it has written everything pushed, then closes the file.

@@ -32,7 +32,7 @@ struct CostWeights {
 struct TuneOptions {
   std::string controller;  //!< the scenario's controller to tune (its law and its start values)
   //! the parameters searched, by their scenario keys (m, b, sigma, kp, kd, ki, r, h,
-  //! feedforward_compliance, contact_threshold); empty: every one the law reads
+  //! feedforward_compliance, contact_threshold), each at most once; empty: every one the law reads
   std::vector<std::string> parameters;
   double stiffness_lo_factor{1.0 / 3.0};  //!< the robust range's low end, times the scenario's k_e [-]; 0 < lo <= 1
   double stiffness_hi_factor{3.0};        //!< the robust range's high end, times the scenario's k_e [-]; >= 1
@@ -55,7 +55,8 @@ struct TuneOptions {
   int jobs{0};            //!< worker threads; 0: every core. The result does not depend on it
   std::uint64_t seed{1};  //!< seed of the initial sample and the starts of the local searches
 
-  //! Throws std::invalid_argument naming the field, the value and the allowed range.
+  //! Throws std::invalid_argument naming the field, the value and the allowed range (and a
+  //! parameter named twice).
   void validate() const;
 };
 

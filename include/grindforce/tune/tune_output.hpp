@@ -11,6 +11,7 @@ namespace grindforce::tune {
 
 //! tuned.yaml: one `controllers.<name>.<key>: value` line per tuned parameter (full precision), which
 //! `simulate --set-file` and `compare --set-file` read as overrides; comments say where it came from.
+//! Throws std::invalid_argument when the result has no feasible candidate (no set to write).
 std::string tuned_yaml(const sim::Scenario& scenario, const TuneResult& result);
 
 //! tune.csv: one row per candidate in order of evaluation: index, stage, the parameters, the
