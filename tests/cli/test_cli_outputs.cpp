@@ -68,10 +68,10 @@ std::string run_config() {
     if (std::find(ports.begin(), ports.end(), p) == ports.end()) ports.push_back(p);
   }
   const auto at = [&](std::size_t i) { return "127.0.0.1:" + std::to_string(ports[i]); };
-  return "scenario: paper-6.1-flat\ncontroller: dpavic\nduration: 1.0\noutput: out\nstartup_timeout: 0.3\n"
-         "sensor:\n  protocol: grindforce\n  local: " +
-         at(0) + "\n  remote: " + at(1) + "\nrobot:\n  protocol: grindforce\n  local: " + at(2) + "\n  remote: " + at(3) +
-         "\nrealtime:\n  enabled: false\n";
+  const std::string links = "sensor:\n  protocol: grindforce\n  local: " + at(0) + "\n  remote: " + at(1) +
+                            "\nrobot:\n  protocol: grindforce\n  local: " + at(2) + "\n  remote: " + at(3) + "\n";
+  return "scenario: paper-6.1-flat\ncontroller: dpavic\nduration: 1.0\noutput: out\nstartup_timeout: 0.3\n" + links +
+         "realtime:\n  enabled: false\n";
 }
 
 // starts `grindforce ARGS` in `cwd` with stdout and stderr to files there; its pid
@@ -163,6 +163,31 @@ TEST(Run, RefusesAFifoAsTrace) {
   EXPECT_TRUE(has_all(r.err, {"out/trace.csv: not a regular file; refusing to replace it"})) << r.err;
 }
 
+// `compare` into a directory where an earlier run's scenario folder is now a symbolic link to a
+// folder outside: the clean-up of that run's files leaves the outside files alone, and a run of
+// that scenario is refused rather than written through the link
+TEST(Compare, CleanupDoesNotFollowASymlinkedFolder) {
+  const TempDir dir("gf-cli-outputs-");
+  ASSERT_EQ(run_grindforce(dir.path(), dir.path(), "compare paper-2-ntd --out c").code, 0);
+  fs::rename(dir.path() / "c" / "paper-2-ntd", dir.path() / "outside");
+  fs::create_directory_symlink(dir.path() / "outside", dir.path() / "c" / "paper-2-ntd");
+  const std::string trace = read_text(dir.path() / "outside" / "cic" / "trace.csv");
+  ASSERT_FALSE(trace.empty());
+  write_bytes(dir.path() / "other.yaml",
+              test::replaced(test::builtin_text("paper-2-ntd"), "name: paper-2-ntd", "name: other"));
+  const auto other = run_grindforce(dir.path(), dir.path(), "compare other.yaml --out c");
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "c" / "other" / "cic" / "trace.csv"));
+  EXPECT_TRUE(fs::is_symlink(dir.path() / "c" / "paper-2-ntd"));
+  for (const char* run : {"cic", "cic_ntd"})
+    for (const char* file : {"trace.csv", "metrics.json"})
+      EXPECT_TRUE(fs::exists(dir.path() / "outside" / run / file)) << run << "/" << file;
+  const auto again = run_grindforce(dir.path(), dir.path(), "compare paper-2-ntd --out c");
+  EXPECT_EQ(again.code, 1);
+  EXPECT_TRUE(has_all(again.err, {"c/paper-2-ntd: a symbolic link; refusing to write through it"})) << again.err;
+  EXPECT_EQ(read_text(dir.path() / "outside" / "cic" / "trace.csv"), trace);
+}
+
 // `tune --out` where no directory can be made (under a regular file), or where tuned.yaml is a
 // FIFO: refused before the search, which here would take hours (10^7 candidates, no budget;
 // `timeout` ends a regression after a minute)
@@ -245,9 +270,8 @@ TEST(Tune, StiffnessRangeIsRefusedInTheFlagsTerms) {
   const TempDir dir("gf-cli-outputs-");
   const auto r = run_grindforce(dir.path(), dir.path(), "tune paper-6.1-flat --stiffness-range 100:1e300 --out t");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(
-      has_all(r.err, {"--stiffness-range 100:1e300", "HI = 1e+300 N/m is out of range", "k_e <= HI <= 1000 k_e", "N/m"}))
-      << r.err;
+  const std::string range = "HI = 1e+300 N/m is out of range: must satisfy k_e <= HI <= 1000 k_e";
+  EXPECT_TRUE(has_all(r.err, {"--stiffness-range 100:1e300", range, "N/m (the scenario's contact stiffness"})) << r.err;
   EXPECT_EQ(r.err.find("stiffness_hi_factor"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir.path() / "t"));
 }

@@ -657,7 +657,8 @@ TEST(OutputDirectory, SubfoldersAreNeverMadeThroughASymlink) {
   EXPECT_THROW(grindforce::io::make_directories_inside(dir.path() / "out", fs::path("scenario") / "cic"),
                std::runtime_error);
   EXPECT_TRUE(entries_of(dir.path() / "elsewhere").empty());
-  EXPECT_THROW(grindforce::io::make_directories_inside(dir.path() / "out", fs::path("..") / "x"), std::invalid_argument);
+  const fs::path outside = fs::path("..") / "x";
+  EXPECT_THROW(grindforce::io::make_directories_inside(dir.path() / "out", outside), std::invalid_argument);
   grindforce::io::make_directories_inside(dir.path() / "out", fs::path("other") / "cic");
   EXPECT_TRUE(fs::is_directory(dir.path() / "out" / "other" / "cic"));
 }
@@ -674,7 +675,8 @@ TEST(OutputManifest, CleanupDoesNotFollowASymlinkedFolder) {
   std::ofstream(out / "gone" / "trace.csv", std::ios::binary) << "old\n";
   fs::create_directory_symlink(dir.path() / "outside", out / "linked");
   fs::create_symlink(dir.path() / "outside" / "trace.csv", out / "link.csv");
-  std::ofstream(out / grindforce::io::kManifestName, std::ios::binary) << "gone/trace.csv\nlinked/trace.csv\nlink.csv\n";
+  const std::string listed = "gone/trace.csv\nlinked/trace.csv\nlink.csv\n";
+  std::ofstream(out / grindforce::io::kManifestName, std::ios::binary) << listed;
   grindforce::io::replace_outputs(out, {});
   EXPECT_EQ(read_bytes(dir.path() / "outside" / "trace.csv"), "keep\n");
   EXPECT_TRUE(fs::is_symlink(out / "linked"));
