@@ -11,8 +11,14 @@
 namespace grindforce::process {
 
 ProcessResult evaluate_process(const ProcessParams& params, const sim::Scenario& scenario, const sim::Trace& trace) {
+  // what the evaluation will hold and cost, refused before anything is allocated
+  const double feed = scenario.plant.environment.surface.feed_speed;
+  const ProcessPlan plan = process_plan(params, feed, scenario.sample_time, trace.f_contact.size(),
+                                        scenario.metrics.steady_after);
+  require_process_fits(params, plan);
+
   // the removal of the run's true contact force along the stroke
-  RemovalModel model(params, scenario.plant.environment.surface.feed_speed, scenario.sample_time);
+  RemovalModel model(params, feed, scenario.sample_time);
   model.set_force(trace.f_contact);
   ProcessResult r;
   r.relative_speed = model.relative_speed();
@@ -22,7 +28,7 @@ ProcessResult evaluate_process(const ProcessParams& params, const sim::Scenario&
   const double a = params.contact_radius();
   const double length = model.stroke_length();
   const double step = params.profile_step;
-  const auto n = static_cast<std::size_t>(std::floor((length + 2.0 * a) / step)) + 1;
+  const auto n = static_cast<std::size_t>(plan.profile_points);
   r.profile_x.resize(n);
   r.profile.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -35,6 +41,7 @@ ProcessResult evaluate_process(const ProcessParams& params, const sim::Scenario&
   r.eval_begin = std::max(0.0, scenario.plant.environment.surface.feed_speed * steady) + a;
   r.eval_end = length - a;
   std::vector<double> part;
+  part.reserve(plan.evaluated);
   for (std::size_t i = 0; i < n; ++i)
     if (r.profile_x[i] >= r.eval_begin && r.profile_x[i] <= r.eval_end) part.push_back(r.profile[i]);
   const double nan = std::numeric_limits<double>::quiet_NaN();

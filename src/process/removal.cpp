@@ -91,17 +91,41 @@ double RemovalModel::depth(double x, double y) const noexcept {
   return h;
 }
 
+namespace {
+
+// the map's columns left of x = 0, right of it, and rows each side of y = 0
+struct MapExtent {
+  double left;
+  double right;
+  double side;
+};
+
+// cells centred on multiples of the grid, over the stroke and every pass's footprint
+MapExtent map_extent(const ProcessParams& p, double stroke_length) noexcept {
+  const double a = p.contact_radius();
+  const double g = p.grid;
+  const double half_width = 0.5 * (p.passes - 1) * p.step_over + a;
+  return {std::ceil(a / g), std::ceil((stroke_length + a) / g), std::ceil(half_width / g)};
+}
+
+}  // namespace
+
+double removal_map_cells(const ProcessParams& params, double stroke_length) noexcept {
+  const MapExtent e = map_extent(params, stroke_length);
+  return (e.left + e.right + 1.0) * (2.0 * e.side + 1.0);
+}
+
 RemovalMap RemovalModel::map() const {
-  // cells centred on multiples of the grid, over the stroke and every pass's footprint
-  const double a = params_.contact_radius();
+  // the map's extent, refused before it is allocated when too large
   const double g = params_.grid;
+  const double a = params_.contact_radius();
   RemovalMap m;
   m.dx = g;
-  const double half_width = -pass_y(0) + a;
-  const auto left = static_cast<long long>(std::ceil(a / g));
-  const auto right = static_cast<long long>(std::ceil((stroke_length() + a) / g));
-  const auto side = static_cast<long long>(std::ceil(half_width / g));
-  const double cells = static_cast<double>(left + right + 1) * static_cast<double>(2 * side + 1);
+  const MapExtent e = map_extent(params_, stroke_length());
+  const auto left = static_cast<long long>(e.left);
+  const auto right = static_cast<long long>(e.right);
+  const auto side = static_cast<long long>(e.side);
+  const double cells = removal_map_cells(params_, stroke_length());
   if (cells > kMaxRemovalCells)
     throw std::invalid_argument("process.grid = " + std::to_string(g) + " gives a removal map of " +
                                 std::to_string(static_cast<long long>(cells)) + " cells, more than " +

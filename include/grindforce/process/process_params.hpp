@@ -7,6 +7,7 @@
 //! estimated in docs/process.md (no measured value for 7050-T6 under grit 100 is published that we
 //! could find); every result is also given relative to the mean removal, which does not depend on it.
 
+#include <cstddef>
 #include <optional>
 #include <string_view>
 
@@ -39,10 +40,48 @@ struct ProcessParams {
 //! Most cells a removal map may have (2.5e7 doubles, 200 MB).
 inline constexpr double kMaxRemovalCells = 2.5e7;
 
+//! Most points the centre-line profile may have: 10^7 (its half-dozen arrays of doubles about 0.5 GB).
+inline constexpr double kMaxProfilePoints = 1e7;
+
+//! Most multiply-adds the two Gaussian mean lines of the waviness may cost: 10^10 (seconds, not hours).
+inline constexpr double kMaxFilterOperations = 1e10;
+
+//! What a run's process evaluation will allocate and compute, from the parameters alone: known
+//! before anything is allocated (process_plan()), checked by require_process_fits().
+struct ProcessPlan {
+  double stroke_length{0.0};      //!< L = feed_speed * samples * sample_time [m]
+  double eval_begin{0.0};         //!< first x of the evaluated part [m]
+  double eval_end{0.0};           //!< last x of the evaluated part [m]
+  double profile_points{0.0};     //!< points of the centre-line profile, -a to L + a every profile_step
+  std::size_t first{0};           //!< first profile point of the evaluated part (when it fits)
+  std::size_t evaluated{0};       //!< profile points of the evaluated part (when it fits)
+  double cutoff_half{0.0};        //!< the roughness kernel's half-width floor(cutoff / profile_step) [points]
+  double form_half{0.0};          //!< the form kernel's half-width floor(form_cutoff / profile_step) [points]
+  double filter_operations{0.0};  //!< multiply-adds of both mean lines over the evaluated part
+  double map_cells{0.0};          //!< cells of the removal map
+  //! The longest form_cutoff the evaluated part allows [m] (the filter needs form_cutoff of it
+  //! at each end and a point between): form_cutoff must be below it; 0 when nothing is evaluated.
+  double form_cutoff_limit(double profile_step) const noexcept;
+};
+
+//! The plan of a run of `samples` samples of `sample_time` [s] at `feed_speed` [m/s], evaluated
+//! from `steady_after` [s] (NaN: from t = 0); the evaluated part is counted only when the profile
+//! is within kMaxProfilePoints. Allocates nothing that grows with the parameters.
+ProcessPlan process_plan(const ProcessParams& params, double feed_speed, double sample_time, std::size_t samples,
+                         double steady_after) noexcept;
+
+//! Throws std::invalid_argument naming the fields, their values and the bound when the plan's
+//! removal map is above kMaxRemovalCells, its profile above kMaxProfilePoints, its evaluated part
+//! empty, form_cutoff too long for the evaluated part (naming the longest it allows), or the
+//! filter above kMaxFilterOperations.
+void require_process_fits(const ProcessParams& params, const ProcessPlan& plan);
+
 //! The scenario's `process:` section, read and checked, or std::nullopt when it has none. Throws
 //! std::invalid_argument naming the file's line (or the `--set`), the key, the value and the range,
-//! for an unknown key, a value of the wrong type or out of range, and when the scenario has no
-//! feed (plant.environment.surface.feed_speed must be > 0: the stroke is the feed).
+//! for an unknown key, a value of the wrong type or out of range, when the scenario has no feed
+//! (plant.environment.surface.feed_speed must be > 0: the stroke is the feed), and when the run's
+//! process evaluation would not fit (require_process_fits(): too many cells or points, no
+//! evaluated part, a form_cutoff too long for the stroke, a filter too costly).
 std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario);
 
 }  // namespace grindforce::process

@@ -23,12 +23,17 @@ double gaussian_weight(double x, double cutoff) noexcept;
 //! The mean line's amplitude transmission of a sinusoid of wavelength lambda [m] [-].
 double gaussian_transmission(double wavelength, double cutoff) noexcept;
 
+//! Most weights a kernel may have: 10^7 (80 MB), checked before it is allocated.
+inline constexpr double kMaxFilterWeights = 1e7;
+
 //! The filter's discrete weights at spacing dx [m]: s(i dx) dx for |i dx| <= lambda_c (the weight
-//! there is below 1e-6 of the peak), normalised to sum to 1; index 0 is x = -n dx.
+//! there is below 1e-6 of the peak), normalised to sum to 1; index 0 is x = -n dx. Throws
+//! std::invalid_argument when there would be more than kMaxFilterWeights (2 floor(lambda_c / dx) + 1).
 std::vector<double> gaussian_weights(double dx, double cutoff);
 
 //! The mean line of a profile z sampled at dx [m]: z convolved with gaussian_weights. Only the
-//! points a full kernel away from both ends are computed; the others are NaN.
+//! points a full kernel away from both ends are computed; the others are NaN (all of them, and no
+//! kernel is built, when z is not longer than the kernel).
 std::vector<double> gaussian_mean_line(std::span<const double> z, double dx, double cutoff);
 
 //! The waviness parameters of a profile.
@@ -42,8 +47,9 @@ struct Waviness {
 };
 
 //! The waviness of z sampled at dx [m]: the mean line at `cutoff` less the mean line at
-//! `form_cutoff`, evaluated where both filters see the whole kernel (lambda_f in from each end).
-//! Throws std::invalid_argument when dx, the cut-offs or their order are not positive and finite.
+//! `form_cutoff`, evaluated where both filters see the whole kernel (lambda_f in from each end);
+//! count 0, and no filter run, when z is too short for that. Throws std::invalid_argument when dx,
+//! the cut-offs or their order are not positive and finite.
 Waviness waviness(std::span<const double> z, double dx, double cutoff, double form_cutoff);
 
 }  // namespace grindforce::process

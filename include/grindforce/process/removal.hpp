@@ -76,6 +76,10 @@ class RemovalModel {
   std::vector<double> p_;  // pressure per sample [Pa]
 };
 
+//! The cells of the removal map of a stroke of `stroke_length` [m] on the params' grid (what
+//! RemovalModel::map() allocates), computed without allocating.
+double removal_map_cells(const ProcessParams& params, double stroke_length) noexcept;
+
 //! The mean of |v_f e_x + omega e_z x rho| over a disc of radius a [m] (omega from rpm), by a
 //! 256 x 256 polar midpoint rule [m/s].
 double mean_relative_speed(double radius, double rpm, double feed_speed);
