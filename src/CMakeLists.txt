@@ -138,6 +138,9 @@ add_library(grindforce::simserver ALIAS grindforce_simserver)
 set_target_properties(grindforce_simserver PROPERTIES EXPORT_NAME simserver OUTPUT_NAME grindforce_simserver)
 target_link_libraries(grindforce_simserver PUBLIC grindforce_runtime grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_simserver)
+# the seeded UDP fault proxy between `run` and the hardware (issue 22)
+target_sources(grindforce_simserver PRIVATE simserver/fault_proxy.cpp)
+target_link_libraries(grindforce_simserver PRIVATE yaml-cpp)
 grindforce_install(grindforce_simserver simserver)
 
 # grindforce::grindforce: everything a user links against

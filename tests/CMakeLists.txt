@@ -124,5 +124,8 @@ if(TARGET grindforce_cli)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
 
+# network faults through the seeded UDP fault proxy, on ephemeral loopback ports (issue 22)
+grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserver)
+
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)

@@ -35,6 +35,8 @@ Command add_tune(CLI::App& app);
 Command add_run(CLI::App& app);
 //! Adds `sim-server` (the simulated sensor and robot over UDP) and returns its body.
 Command add_sim_server(CLI::App& app);
+//! Adds `fault-proxy` (seeded UDP faults between `run` and the hardware) and returns its body.
+Command add_fault_proxy(CLI::App& app);
 
 //! The controller named `name` of the scenario; throws std::invalid_argument listing the ones it has.
 const sim::ControllerSpec& require_controller(const sim::Scenario& scenario, const std::string& name);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   const auto tune = grindforce::cli::add_tune(app);
   const auto run = grindforce::cli::add_run(app);
   const auto sim_server = grindforce::cli::add_sim_server(app);
+  const auto fault_proxy = grindforce::cli::add_fault_proxy(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("tune")) return tune();
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("sim-server")) return sim_server();
+    if (app.got_subcommand("fault-proxy")) return fault_proxy();
   } catch (const std::exception& e) {
     fmt::print(stderr, "grindforce: error: {}\n", e.what());
     return 1;
