@@ -87,6 +87,11 @@ if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_calibrate cli/test_cli_calibrate.cpp CLI)
   add_dependencies(test_cli_calibrate grindforce_cli)
 endif()
+# every input a user names: bounded reads, devices and directories refused (issue 22)
+if(TARGET grindforce_cli)
+  grindforce_add_test(test_cli_inputs cli/test_cli_inputs.cpp CLI)
+  add_dependencies(test_cli_inputs grindforce_cli)
+endif()
 # what the commands write, and only there: no non-regular output replaced, no link followed, the
 # output directory checked first, no temporary left by a signal (issue 22); `run` takes free ports
 if(TARGET grindforce_cli)

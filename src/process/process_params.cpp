@@ -212,7 +212,7 @@ std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario) 
     const std::string key = message.substr(0, message.find(' '));
     for (const sim::SectionValue& v : *scenario.process)
       if (v.key == key) throw std::invalid_argument(v.where + ": " + message);
-    throw std::invalid_argument(scenario.source + ": " + message);
+    throw std::invalid_argument((scenario.source == "built-in" ? scenario.name : scenario.source) + ": " + message);
   }
   return out;
 }
