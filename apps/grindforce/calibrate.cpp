@@ -13,6 +13,7 @@
 #include "grindforce/io/calibration_io.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/report/figures.hpp"
 #include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/trace_csv.hpp"
@@ -34,17 +35,6 @@ struct CalibrateOptions {
   std::string truth;
   bool plot{false};
 };
-
-// a whole file's bytes; throws naming it
-std::string read_file(const std::string& path) {
-  if (std::filesystem::is_directory(path)) throw std::invalid_argument(path + ": is a directory, not a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot read the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::invalid_argument(path + ": read error");
-  return text.str();
-}
 
 // one file written whole or not at all, its directory made if needed
 void write_whole(const std::string& path, const std::string& content) {
@@ -79,7 +69,7 @@ void print_summary(const GravityIdentification& c, const std::string& source) {
 
 // calibrate POSES.csv: identify, print, write the YAML
 int run_identify(const CalibrateOptions& o) {
-  const auto poses = io::parse_poses_csv(read_file(o.poses), o.poses);
+  const auto poses = io::parse_poses_csv(io::read_text_file(o.poses, io::kMaxPoseCsvBytes, "pose CSV"), o.poses);
   const GravityIdentification c = identify_gravity(poses);
   const std::string out = o.out.empty() ? "calib.yaml" : o.out;
   write_whole(out, io::calibration_yaml(c));
@@ -98,8 +88,11 @@ int run_identify(const CalibrateOptions& o) {
 
 // calibrate --synthesize N: noisy poses of a known tool at suggested orientations
 int run_synthesize(const CalibrateOptions& o) {
-  const GravityParams truth = o.truth.empty() ? GravityParams::paper()
-                                              : io::parse_calibration_yaml(read_file(o.truth), o.truth);
+  const GravityParams truth = o.truth.empty()
+                                  ? GravityParams::paper()
+                                  : io::parse_calibration_yaml(io::read_text_file(o.truth, io::kMaxCalibrationBytes,
+                                                                                  "calibration file"),
+                                                               o.truth);
   const auto orientations = suggest_poses(o.synthesize, o.max_tilt);
   RandomEngine rng(o.seed);
   const auto poses = synthesize_poses(truth, orientations, o.force_noise, o.torque_noise, rng);

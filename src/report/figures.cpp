@@ -18,6 +18,7 @@
 
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
@@ -294,11 +295,17 @@ std::vector<fs::path> plot_calibration(const fs::path& csv, const fs::path& out_
 }
 
 std::vector<fs::path> plot_tuning(const fs::path& tune_csv, const fs::path& out_dir, const std::string& title) {
-  // the cost and best-so-far columns: the last two of the header, counted from the file
+  // the cost and best-so-far columns: the last two of the header (a regular file's first line, at
+  // most kMaxHeaderBytes), counted from the file
+  constexpr std::size_t kMaxHeaderBytes = 4096;
+  std::error_code ec;
+  if (!fs::is_regular_file(tune_csv, ec))
+    throw std::runtime_error(tune_csv.string() + ": cannot read the tuning candidates (not a regular file)");
   std::ifstream in(tune_csv);
-  std::string header;
-  std::getline(in, header);
-  if (!in) throw std::runtime_error(tune_csv.string() + ": cannot read the tuning candidates");
+  std::string header(kMaxHeaderBytes, '\0');
+  in.getline(header.data(), static_cast<std::streamsize>(header.size()));
+  if (!in) throw std::runtime_error(tune_csv.string() + ": cannot read the tuning candidates' header line");
+  header.resize(std::char_traits<char>::length(header.c_str()));
   const auto columns = static_cast<int>(std::count(header.begin(), header.end(), ',')) + 1;
   const int cost = columns - 6, best = columns, feasible = columns - 7;
   const std::string data = gp_quote(tune_csv);
@@ -313,8 +320,13 @@ std::vector<fs::path> plot_tuning(const fs::path& tune_csv, const fs::path& out_
 std::vector<fs::path> plot_saved(const fs::path& dir) {
   // the band and the names from a run's metrics.json (0.2 N and the directory's name when absent)
   auto metrics_text = [](const fs::path& metrics) {
-    std::ifstream in(metrics);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::error_code ec;
+    if (!fs::exists(metrics, ec)) return std::string();
+    try {
+      return io::read_text_file(metrics, io::kMaxSmallOutputBytes, "metrics file");
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
   };
   auto band_of = [&](const fs::path& metrics) {
     const std::string text = metrics_text(metrics);

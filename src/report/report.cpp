@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/report/figures.hpp"
 
 namespace grindforce::report {
@@ -296,10 +297,13 @@ std::string html_escape(std::string_view s) {
   return out;
 }
 
+// a figure's bytes: a regular file of at most io::kMaxFigureBytes
 std::string read_bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p.string() + ": cannot read the figure for the report");
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    return io::read_text_file(p, io::kMaxFigureBytes, "figure for the report");
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(e.what());
+  }
 }
 
 }  // namespace

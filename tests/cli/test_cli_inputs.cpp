@@ -53,6 +53,17 @@ TEST_F(Inputs, SimulateDevZeroIsRefusedUnread) {
   EXPECT_TRUE(wrote_nothing());
 }
 
+// issue 22, item 10: calibrate's pose CSV and --truth are bounded reads of regular files too
+TEST_F(Inputs, CalibrateDevZeroIsRefusedUnread) {
+  const Outcome poses = grindforce("calibrate /dev/zero --out out/calib.yaml");
+  EXPECT_EQ(poses.code, 1) << poses.err;
+  EXPECT_EQ(poses.err, "grindforce: error: /dev/zero: the pose CSV is a character device, not a regular file\n");
+  const Outcome truth = grindforce("calibrate --synthesize 10 --truth /dev/zero --out out/poses.csv");
+  EXPECT_EQ(truth.code, 1) << truth.err;
+  EXPECT_EQ(truth.err, "grindforce: error: /dev/zero: the calibration file is a character device, not a regular file\n");
+  EXPECT_TRUE(wrote_nothing());
+}
+
 // issue 22, item 10: a FIFO is refused, not waited on
 TEST_F(Inputs, SetFileFifoIsRefusedWithoutBlocking) {
   ASSERT_EQ(::mkfifo((cwd() / "pipe.yaml").c_str(), 0600), 0);
