@@ -235,7 +235,8 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
     const ImpedanceState& c = controller_.state();
     writer_->push({cycle_, t, f_desired, c.f_reference, f_measured,
                    feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(), x_reference_,
-                   x_command, c.dx, c.gamma, period, latency, supervisor_.state(), supervisor_.cause()});
+                   x_command, feedback_.x_measured, c.dx, c.gamma, period, latency, supervisor_.state(),
+                   supervisor_.cause()});
   }
   ++cycle_;
 }

@@ -33,7 +33,8 @@ int write_all(int fd, const char* text, std::size_t size) noexcept {
 
 // the header line
 constexpr std::string_view kHeader =
-    "cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,period_ns,latency_ns,state,fault\n";
+    "cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,x_measured,dx,gamma,period_ns,latency_ns,"
+    "state,fault\n";
 
 }  // namespace
 
@@ -123,9 +124,9 @@ void TraceWriter::drain() {
       contact[0] = '\0';
       if (std::isfinite(r.f_contact)) std::snprintf(contact.data(), contact.size(), "%.9g", r.f_contact);
       const int n = std::snprintf(line.data(), line.size(),
-                                  "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
+                                  "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
                                   static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference, r.f_measured,
-                                  contact.data(), r.x_reference, r.x_command, r.dx, r.gamma,
+                                  contact.data(), r.x_reference, r.x_command, r.x_measured, r.dx, r.gamma,
                                   static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
                                   static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
                                   static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());

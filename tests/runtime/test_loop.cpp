@@ -410,5 +410,33 @@ TEST(RuntimeLoop, ScenarioPeriodBelowWhatTheLoopHoldsIsRefused) {
   }
 }
 
+// the trace records where the robot said it was (x_measured, after x_command), so a run can be
+// fitted afterwards: each cycle's value is the newest report's
+TEST(RuntimeLoop, TraceRecordsTheMeasuredPosition) {
+  test::TempDir dir("gf-loop-");
+  const auto path = (dir.path() / "trace.csv").string();
+  {
+    Bench b(test::cycle_config());
+    TraceWriter writer(path);
+    b.loop->set_writer(&writer);
+    for (std::uint32_t k = 0; k < 20; ++k) {
+      b.send_position(k, -0.003 + 1e-5 * k);
+      healthy(b, k);
+    }
+    writer.close();
+  }
+  const auto lines = test::lines_of(test::read_text(path));
+  ASSERT_EQ(lines.size(), 21u);
+  EXPECT_EQ(lines[0].rfind("cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,x_measured,dx,", 0),
+            0u);
+  for (std::size_t k = 0; k < 20; ++k) {
+    // the ninth field
+    std::size_t at = 0;
+    for (int comma = 0; comma < 8; ++comma) at = lines[k + 1].find(',', at) + 1;
+    EXPECT_NEAR(std::strtod(lines[k + 1].c_str() + at, nullptr), -0.003 + 1e-5 * static_cast<double>(k), 1e-12)
+        << lines[k + 1];
+  }
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

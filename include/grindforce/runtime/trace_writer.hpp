@@ -2,9 +2,10 @@
 //! \file trace_writer.hpp
 //! \brief The runtime's log: cycle records go through an SPSC ring to a thread that appends CSV.
 //!
-//! Columns: `cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,dx,gamma,
-//! period_ns,latency_ns,state,fault` — the trace.csv columns (f_contact, the true contact force, is
-//! known only to simulated hardware, which reports it in its state; empty otherwise), the cycle's
+//! Columns: `cycle,t,f_desired,f_reference,f_measured,f_contact,x_reference,x_command,x_measured,dx,
+//! gamma,period_ns,latency_ns,state,fault` — the trace.csv columns (f_contact, the true contact force, is
+//! known only to simulated hardware, which reports it in its state; empty otherwise), the robot's
+//! reported position along the force axis (x_measured, so a run can be fitted afterwards), the cycle's
 //! period and the robot link's latency this cycle (-1 when the robot did not report), the
 //! supervisor's state and latched cause. The lines gathered since the last flush are written in
 //! one write(2) at least every `flush_interval`, so a killed process leaves whole lines up to its
@@ -35,6 +36,7 @@ struct CycleRecord {
   double f_contact{0.0};                   //!< true contact force reported by simulated hardware [N]; NaN when unknown
   double x_reference{0.0};                 //!< reference position [m]
   double x_command{0.0};                   //!< command sent [m]
+  double x_measured{0.0};                  //!< the robot's last reported position along the force axis [m]
   double dx{0.0};                          //!< compensation displacement [m]
   double gamma{0.0};                       //!< adaptation state [m/s]
   std::int64_t period_ns{0};               //!< time since the previous cycle's start [ns]
