@@ -71,8 +71,8 @@ std::string read_text_file(const std::filesystem::path& path, std::size_t max_by
   if (!S_ISREG(opened.st_mode))
     throw std::invalid_argument(head + "the " + name + " is " + kind_of(opened.st_mode) + ", not a regular file");
   // at most one byte past the limit, whatever size the file claims
-  std::string text(
-      static_cast<std::size_t>(opened.st_size) < max_bytes ? static_cast<std::size_t>(opened.st_size) : max_bytes, '\0');
+  const auto claimed = static_cast<std::size_t>(opened.st_size);
+  std::string text(std::min(claimed, max_bytes), '\0');
   std::size_t got = 0;
   char probe = 0;
   for (;;) {

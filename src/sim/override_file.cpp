@@ -229,9 +229,11 @@ class OverrideEvents final : public YAML::EventHandler {
 std::vector<Override> parse_override_file(std::string_view yaml, std::string_view source) {
   const std::string src(source);
   // bounded before anything is parsed
-  if (yaml.size() > io::kMaxOverrideFileBytes)
+  if (yaml.size() > io::kMaxOverrideFileBytes) {
+    const std::string limit = std::to_string(io::kMaxOverrideFileBytes);
     throw std::invalid_argument(src + ": the override file is " + std::to_string(yaml.size()) +
-                                " bytes, more than the limit of " + std::to_string(io::kMaxOverrideFileBytes) + " bytes");
+                                " bytes, more than the limit of " + limit + " bytes");
+  }
   // one document, read event by event
   std::istringstream in{std::string(yaml)};
   OverrideEvents events(src);

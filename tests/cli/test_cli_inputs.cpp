@@ -60,7 +60,8 @@ TEST_F(Inputs, CalibrateDevZeroIsRefusedUnread) {
   EXPECT_EQ(poses.err, "grindforce: error: /dev/zero: the pose CSV is a character device, not a regular file\n");
   const Outcome truth = grindforce("calibrate --synthesize 10 --truth /dev/zero --out out/poses.csv");
   EXPECT_EQ(truth.code, 1) << truth.err;
-  EXPECT_EQ(truth.err, "grindforce: error: /dev/zero: the calibration file is a character device, not a regular file\n");
+  const std::string refused = "/dev/zero: the calibration file is a character device, not a regular file\n";
+  EXPECT_EQ(truth.err, "grindforce: error: " + refused);
   EXPECT_TRUE(wrote_nothing());
 }
 
