@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
@@ -27,7 +28,7 @@ struct Run {
   std::vector<StepMetrics> steps;
   std::string scenario;
   std::string controller;
-  std::mutex mutex;
+  std::timed_mutex mutex;
 };
 
 // a configured simulation with what it runs, for evaluate() and the trace's names; its plant,
@@ -37,27 +38,51 @@ struct Simulation {
   sim::Scenario scenario;
   std::string controller;
   sim::Simulation simulation;
-  std::mutex mutex;
+  std::timed_mutex mutex;
 };
 
-// `work()` without the GIL, its simulations stoppable by Ctrl-C: a run a signal handler stopped
-// raises that handler's exception (KeyboardInterrupt) once the GIL is back
+// `work(signals)` without the GIL, its simulations stoppable by Ctrl-C: a run a signal handler
+// stopped raises that handler's exception (KeyboardInterrupt) once the GIL is back
 template <typename Work>
-auto interruptible(Work&& work) -> decltype(work()) {
+auto interruptible(Work&& work) -> decltype(work(std::declval<SignalCheck&>())) {
   SignalCheck signals;
   try {
     py::gil_scoped_release release;
     const sim::CancelScope scope(signals.hook());
-    return work();
+    return work(signals);
   } catch (const sim::Cancelled&) {
     signals.raise_if_interrupted();
     throw;
   }
 }
 
+// `mutex` locked (without the GIL), Ctrl-C still heard while another thread's run holds it
+std::unique_lock<std::timed_mutex> lock_interruptible(std::timed_mutex& mutex, SignalCheck& signals) {
+  std::unique_lock<std::timed_mutex> lock(mutex, std::defer_lock);
+  while (!lock.try_lock_for(SignalCheck::kInterval))
+    if (signals.interrupted()) throw sim::Cancelled("Simulation.run: interrupted waiting for another thread's run");
+  return lock;
+}
+
+// a str as UTF-8; one holding a surrogate (os.fsdecode leaves them for bytes that are not UTF-8)
+// has no UTF-8 form and raises naming `what`, the text and the character
+std::string utf8_of(const py::str& text, const std::string& what) {
+  py::ssize_t size = 0;
+  if (const char* utf8 = PyUnicode_AsUTF8AndSize(text.ptr(), &size)) return {utf8, static_cast<std::size_t>(size)};
+  // the UnicodeEncodeError's start is the first character that has no UTF-8 form
+  const py::error_already_set error;
+  const auto index = py::cast<py::ssize_t>(error.value().attr("start"));
+  const auto code = py::cast<long>(py::module_::import("builtins").attr("ord")(text[py::int_(index)]));
+  throw py::value_error(
+      fmt::format("{}: {} is not UTF-8 text: the character U+{:04X} at index {} is a surrogate "
+                  "(os.fsdecode leaves them for bytes that are not UTF-8); grindforce takes text "
+                  "as UTF-8",
+                  what, py::cast<std::string>(py::repr(text)), code, index));
+}
+
 // a scenario's name or path as UTF-8 text: a str, bytes or os.PathLike; anything else, or bytes
 // (or a str from os.fsdecode) that are not UTF-8, raise naming the argument
-std::string utf8_argument(const py::handle& value, const char* what) {
+std::string utf8_argument(const py::handle& value, const std::string& what) {
   // a path-like object as its str or bytes
   py::object text = py::reinterpret_borrow<py::object>(value);
   if (!py::isinstance<py::str>(text) && !py::isinstance<py::bytes>(text)) {
@@ -66,15 +91,13 @@ std::string utf8_argument(const py::handle& value, const char* what) {
                                        py::cast<std::string>(py::str(py::type::of(text).attr("__name__")))));
     text = py::module_::import("os").attr("fspath")(text);
   }
-  // bytes as they are; a str with the surrogate escapes of undecodable bytes has no UTF-8 form
-  std::string bytes;
-  if (py::isinstance<py::bytes>(text)) bytes = py::cast<std::string>(text);
-  else
-    bytes = py::cast<std::string>(py::bytes(text.attr("encode")("utf-8", "surrogateescape")));
+  if (py::isinstance<py::str>(text)) return utf8_of(text, what);
+  // bytes as they are, if they are UTF-8
+  std::string bytes = py::cast<std::string>(text);
   if (const auto at = utf8_error(bytes))
     throw py::value_error(
-        fmt::format("{}: {} is not UTF-8 (byte 0x{:02x} at offset {}); grindforce takes scenario "
-                    "names and paths as UTF-8 text",
+        fmt::format("{}: {} is not UTF-8 text (byte 0x{:02x} at offset {}); grindforce takes "
+                    "scenario names and paths as UTF-8",
                     what, py::cast<std::string>(py::repr(text)), static_cast<unsigned char>(bytes[*at]), *at));
   return bytes;
 }
@@ -82,6 +105,9 @@ std::string utf8_argument(const py::handle& value, const char* what) {
 // why a scenario file is not UTF-8 text: its first bad byte by line and column, or std::nullopt
 // (read no further than the loader reads, kMaxScenarioBytes)
 std::optional<std::string> file_not_utf8(const std::string& path) {
+  // a regular file only: a pipe or a device read twice would block or give other bytes
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
   std::ifstream file(path, std::ios::binary);
   if (!file) return std::nullopt;
   std::string text(sim::kMaxScenarioBytes, '\0');
@@ -134,13 +160,13 @@ sim::Scenario load_utf8_scenario(const std::string& name_or_path, const std::vec
 std::vector<sim::Override> overrides_from(const py::dict& overrides) {
   std::vector<sim::Override> out;
   for (const auto& [key, value] : overrides) {
-    sim::Override o{py::cast<std::string>(py::str(key)), {}};
+    sim::Override o{utf8_of(py::str(key), "load_scenario: an override's key"), {}};
     // bool before int (a Python bool is an int); a float by its shortest round-trip repr
     if (py::isinstance<py::bool_>(value)) o.value = py::cast<bool>(value) ? "true" : "false";
     else if (py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value))
       o.value = py::cast<std::string>(py::repr(value));
     else if (py::isinstance<py::str>(value))
-      o.value = py::cast<std::string>(value);
+      o.value = utf8_of(py::reinterpret_borrow<py::str>(value), fmt::format("load_scenario: override '{}'", o.key));
     else
       throw py::type_error(
           fmt::format("load_scenario: override '{}' must be a bool, int, float or str (YAML text)", o.key));
@@ -329,8 +355,10 @@ void bind_trace(py::module_& m) {
             if (trace.is_none()) trace = py::cast(std::make_unique<Run>());
             Run& run = py::cast<Run&>(trace);
             // one run at a time of this simulation and into this trace, the locks taken without the GIL
-            auto steps = interruptible([&self, &run] {
-              const std::scoped_lock lock(self.mutex, run.mutex);
+            // (the simulation's lock always before the trace's, so no two threads wait on each other in a cycle)
+            auto steps = interruptible([&self, &run](SignalCheck& signals) {
+              const auto simulation_lock = lock_interruptible(self.mutex, signals);
+              const auto trace_lock = lock_interruptible(run.mutex, signals);
               const std::size_t n = self.scenario.samples();
               const bool fresh = run.trace.t.empty();
               const bool panda = self.scenario.plant.model == sim::PlantKind::panda;
@@ -362,7 +390,7 @@ void bind_trace(py::module_& m) {
         auto run = std::make_unique<Run>();
         run->scenario = s.name, run->controller = spec.name;
         // the run, without the GIL: a thread pool runs many at once
-        run->steps = interruptible([&] {
+        run->steps = interruptible([&](SignalCheck&) {
           check_stable(s, spec, allow_unstable);
           sim::Simulation simulation(s, spec);
           simulation.run(run->trace);
@@ -407,7 +435,7 @@ void bind_compare(py::module_& m) {
         if (py::isinstance<sim::Scenario>(scenarios)) list.push_back(py::cast<sim::Scenario>(scenarios));
         else
           list = py::cast<std::vector<sim::Scenario>>(scenarios);
-        return interruptible([&list, allow_unstable] {
+        return interruptible([&list, allow_unstable](SignalCheck&) {
           std::vector<sim::ComparisonRow> rows;
           for (const auto& s : list) {
             for (const auto& c : s.controllers) check_stable(s, c, allow_unstable);

@@ -1,6 +1,8 @@
 """Bad values raise ValueError with the C++ message; a fault in the loop is a returned Status."""
 
 import math
+import os
+import pathlib
 
 import numpy as np
 import pytest
@@ -106,3 +108,39 @@ def test_a_fault_in_the_loop_is_a_status_and_the_command_is_held():
     comp = g.GravityCompensator(g.GravityParams.paper())
     status, contact = comp.compensate(np.zeros(6), [0.5, 0.5, 0.5, 0.5 * 1.01])
     assert status == g.Status.input_out_of_range and contact is None
+
+
+def test_a_non_utf8_path_says_the_argument_is_not_utf8():
+    # issue 22: load_scenario(b"\xff\xfe") raised ValueError('')
+    with pytest.raises(ValueError) as e:
+        g.load_scenario(b"\xff\xfe")
+    assert str(e.value) == ("load_scenario: name_or_path: b'\\xff\\xfe' is not UTF-8 text (byte 0xff at offset 0); "
+                            "grindforce takes scenario names and paths as UTF-8")
+    # the same bytes through os.fsdecode: a str with surrogates
+    with pytest.raises(ValueError, match=r"name_or_path: '/tmp/\\udcff\.yaml' is not UTF-8 text: the character "
+                                         r"U\+DCFF at index 5 is a surrogate"):
+        g.load_scenario(os.fsdecode(b"/tmp/\xff.yaml"))
+    with pytest.raises(ValueError, match=r"override 'duration': '\\udcfe' is not UTF-8 text"):
+        g.load_scenario("paper-6.1-flat", {"duration": "\udcfe"})
+    with pytest.raises(TypeError, match="name_or_path: expected a str, bytes or os.PathLike, got int"):
+        g.load_scenario(3)
+    # a path-like and UTF-8 bytes are paths as any other
+    path = pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "paper-6.1-flat.yaml"
+    assert g.load_scenario(path).name == g.load_scenario(os.fsencode(path)).name == "paper-6.1-flat"
+
+
+def test_a_non_utf8_scenario_file_says_where_it_is_not_utf8(tmp_path):
+    # issue 22: a key or a name that is not UTF-8 raised ValueError('')
+    text = (pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "paper-6.1-flat.yaml").read_bytes()
+    # an unknown key the loader quotes, and a name it would load: both in Latin-1
+    named = text.replace(b"\nname: ", b"\nname: caf\xe9", 1)
+    for content, at in [(text + b"extra\xff: 1\n", len(text) + 5), (named, named.index(b"caf\xe9") + 3)]:
+        path = tmp_path / "latin1.yaml"
+        path.write_bytes(content)
+        line = content[:at].count(b"\n") + 1
+        column = at - content.rfind(b"\n", 0, at)
+        with pytest.raises(ValueError) as e:
+            g.load_scenario(str(path))
+        assert str(e.value) == (f"{path}: the file is not UTF-8 text: byte 0x{content[at]:02x} at line {line}, "
+                                f"column {column} (a scenario is YAML, which is UTF-8; save the file as UTF-8)")
+

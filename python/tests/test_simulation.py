@@ -3,6 +3,7 @@
 import concurrent.futures
 import csv
 import json
+import threading
 
 import numpy as np
 import pytest
@@ -169,3 +170,60 @@ def test_a_simulation_reruns_into_its_trace_without_reallocating():
     short = g.Simulation(g.load_scenario("paper-6.1-flat", {"duration": 1.0, "metrics.steady_after": 0.5}), "cic")
     with pytest.raises(ValueError, match="trace has 10000 samples, this scenario's run 1000"):
         short.run(trace)
+
+
+def test_one_simulation_run_from_eight_threads_gives_each_trace_as_a_lone_run():
+    # issue 22: 8 threads x 3 runs of one Simulation corrupted 21-23 of 24 traces (no lock)
+    scenario = g.load_scenario("paper-6.1-flat")
+    simulation = g.Simulation(scenario, "dpavic")
+    lone = simulation.run()
+    expected = {name: getattr(lone, name).copy() for name in COLUMNS + ["delta_b"]}
+    start = threading.Barrier(8)
+    traces = []
+
+    def runs():
+        start.wait()
+        traces.extend(simulation.run() for _ in range(3))
+
+    threads = [threading.Thread(target=runs) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(traces) == 24
+    for trace in traces:
+        for name, column in expected.items():
+            assert_bits_equal(getattr(trace, name), column, name)
+        assert trace.metrics.overshoot_pct == lone.metrics.overshoot_pct and trace.faults == lone.faults
+
+
+def test_one_controller_run_from_eight_threads_gives_each_series_as_a_whole_run():
+    # the laws' run() released the GIL on the shared controller too; each call now runs on its own
+    # copy and commits at its end, so every result is some whole run's: the j-th of a serial chain
+    p = g.ImpedanceParams(law=g.ImpedanceLaw.dpavic, m=1.0, b=5.0, k=0.0, sigma=0.003)
+    f_d = np.full(200_000, 10.0)
+    f_m = np.random.default_rng(3).normal(4.0, 0.5, f_d.size)
+    serial, serial_ntd = g.ImpedanceController(p), g.TrackingDifferentiator()
+    chain = [serial.run(f_d, f_m, outputs=["dx"])["dx"].tobytes() for _ in range(24)]
+    chain_ntd = [serial_ntd.run(f_d)[0].tobytes() for _ in range(24)]
+    assert len(set(chain)) > 1
+    shared, ntd = g.ImpedanceController(p), g.TrackingDifferentiator()
+    start = threading.Barrier(8)
+    results = []
+
+    def runs():
+        start.wait()
+        for _ in range(3):
+            results.append((shared.run(f_d, f_m, outputs=["dx"])["dx"].tobytes(), ntd.run(f_d)[0].tobytes()))
+
+    threads = [threading.Thread(target=runs) for _ in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(results) == 24
+    for dx, x1 in results:
+        assert dx in chain and x1 in chain_ntd
+    # the controller ends as one whole run left it, not a mixture of several
+    ends = [np.frombuffer(dx)[-1] for dx in chain]
+    assert shared.command_offset in ends and shared.state.samples % f_d.size == 0
