@@ -10,24 +10,18 @@
 #include "commands.hpp"
 #include "grindforce/io/directory_lock.hpp"
 #include "grindforce/io/output_batch.hpp"
-#include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/realtime.hpp"
+#include "grindforce/runtime/runner.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
 
 namespace grindforce::cli {
 namespace {
 
-// set by SIGINT / SIGTERM: `run` retracts and ends, the sim-server ends at its next cycle
+// set by SIGINT / SIGTERM: the sim-server ends at its next cycle (`run` stops through its runner)
 std::atomic<bool> g_stop{false};
-// the signal that set it
-volatile std::sig_atomic_t g_signal = 0;
-
-// the handler only sets the flag and the signal
-extern "C" void on_signal(int signal) {
-  g_signal = signal;
-  g_stop.store(true);
-}
+// the handler only sets the flag
+extern "C" void on_signal(int) { g_stop.store(true); }
 
 // installs the handler for SIGINT and SIGTERM
 void catch_signals() {
@@ -35,27 +29,17 @@ void catch_signals() {
   std::signal(SIGTERM, on_signal);
 }
 
-// asks for real-time scheduling on the calling thread; throws when required and refused
-void realtime_or_warn(const runtime::RuntimeConfig& c, runtime::RunStats* stats) {
+// asks for real-time scheduling on the calling thread (the sim-server's); throws when required and refused
+void realtime_or_warn(const runtime::RuntimeConfig& c) {
   if (!c.realtime) return;
   const runtime::RealtimeResult r = runtime::enable_realtime(c.priority);
-  if (stats != nullptr) {
-    stats->realtime_scheduling = r.scheduling;
-    stats->memory_locked = r.memory_locked;
-  }
   if (r.warning.empty()) return;
   if (c.require_realtime) throw std::runtime_error("real-time required but " + r.warning);
   fmt::print(stderr, "grindforce: warning: {}continuing without\n", r.warning);
 }
 
-// pins the calling thread (or `thread`) to `cpu`, warning when it cannot
-void pin_or_warn(int cpu, const char* what, pthread_t thread = pthread_self()) {
-  if (const std::string failed = runtime::pin_to_cpu(cpu, thread); !failed.empty())
-    fmt::print(stderr, "grindforce: warning: {}: {}; continuing unpinned\n", what, failed);
-}
-
 // the exit code of an interrupted run: 128 + the signal, as a shell reports it
-int interrupted_code() { return 128 + (g_signal != 0 ? static_cast<int>(g_signal) : SIGINT); }
+int interrupted_code(int signal) { return 128 + (signal != 0 ? signal : SIGINT); }
 
 int run_run(const std::string& path) {
   // config, scenario, socket and log, all before the loop
@@ -73,46 +57,23 @@ int run_run(const std::string& path) {
   std::error_code removed;
   std::filesystem::remove(json_path, removed);
   if (removed) throw std::runtime_error(json_path.string() + ": cannot remove the previous run's: " + removed.message());
-  std::unique_ptr<runtime::PoseReference> pose;
-  if (c.robot.command == runtime::CommandMode::pose) pose = simserver::make_pose_reference(*scenario);
-  runtime::RuntimeLoop loop(c, params, runtime::make_sensor_link(c.sensor),
-                            runtime::make_robot_link(c.robot, params.x_start), std::move(pose));
-  runtime::TraceWriter writer(trace_path.string());
-  pin_or_warn(c.writer_cpu, "realtime.writer_cpu", writer.native_handle());
-  loop.set_writer(&writer);
-  catch_signals();
-  // the loop in a thread of its own, real-time when permitted
-  runtime::RunStats stats;
-  std::exception_ptr error;
-  bool interrupted_at_start = false;
-  std::thread rt([&] {
-    try {
-      pin_or_warn(c.cpu, "realtime.cpu");
-      runtime::RunStats granted;
-      realtime_or_warn(c, &granted);
-      const std::string missing = loop.wait_for_hardware(&g_stop);
-      if (g_stop.load()) {
-        interrupted_at_start = true;
-        return;
-      }
-      if (!missing.empty()) throw std::runtime_error(missing);
-      stats = loop.run(&g_stop);
-      stats.realtime_scheduling = granted.realtime_scheduling;
-      stats.memory_locked = granted.memory_locked;
-    } catch (...) {
-      error = std::current_exception();
-    }
-  });
-  rt.join();
-  writer.close();
-  if (error) std::rethrow_exception(error);
-  if (interrupted_at_start) {
+  // the runner: the loop on its own thread, stopped (and retracted) by SIGINT or SIGTERM, which stay
+  // caught until the statistics are written
+  runtime::CellLinks links;
+  if (c.robot.command == runtime::CommandMode::pose) links.pose = simserver::make_pose_reference(*scenario);
+  runtime::RunOptions options;
+  options.stop_on = runtime::StopOn::signals;
+  options.trace_path = trace_path.string();
+  options.on_warning = [](const std::string& w) { fmt::print(stderr, "grindforce: warning: {}\n", w); };
+  runtime::CellRunner runner(c, params, std::move(options), std::move(links));
+  const runtime::RunResult result = runner.run();
+  if (result.outcome == runtime::RunOutcome::startup_failed) throw std::runtime_error(result.failure);
+  if (result.outcome == runtime::RunOutcome::stopped_at_startup) {
     fmt::print(stderr, "grindforce: interrupted while waiting for the hardware; nothing was commanded but the start\n");
-    return interrupted_code();
+    return interrupted_code(result.signal);
   }
   // the statistics, printed and saved whole or not at all
-  stats.log_overflows = writer.overflows();
-  stats.log_error = writer.error();
+  const runtime::RunStats& stats = result.stats;
   std::string stats_error;
   try {
     io::OutputBatch batch;
@@ -129,9 +90,9 @@ int run_run(const std::string& path) {
   if (!stats_error.empty()) fmt::print(stderr, "grindforce: {}\n", stats_error);
   if (stats.log_error.empty()) fmt::print("wrote {}\n", trace_path.string());
   if (stats_error.empty()) fmt::print("wrote {}\n", json_path.string());
-  if (stats.interrupted) {
-    fmt::print(stderr, "grindforce: interrupted by signal {}: retracted, then stopped\n", static_cast<int>(g_signal));
-    return interrupted_code();
+  if (result.outcome == runtime::RunOutcome::interrupted) {
+    fmt::print(stderr, "grindforce: interrupted by signal {}: retracted, then stopped\n", result.signal);
+    return interrupted_code(result.signal);
   }
   if (!stats.log_error.empty() || !stats_error.empty()) return 1;
   return stats.fault == FaultCause::none ? 0 : 2;
@@ -146,7 +107,7 @@ int run_sim_server(const std::string& path) {
   std::exception_ptr error;
   std::thread rt([&] {
     try {
-      realtime_or_warn(c, nullptr);
+      realtime_or_warn(c);
       server.run(&g_stop);
     } catch (...) {
       error = std::current_exception();
