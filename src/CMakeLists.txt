@@ -117,7 +117,7 @@ grindforce_install(grindforce_tune tune)
 add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
   runtime/clock.cpp runtime/trace_writer.cpp runtime/config.cpp runtime/runtime_params.cpp runtime/sensor_link.cpp
   runtime/robot_link.cpp runtime/protocols.cpp runtime/hardware_peer.cpp runtime/realtime.cpp runtime/run_stats.cpp
-  runtime/loop.cpp)
+  runtime/loop.cpp runtime/runner.cpp)
 add_library(grindforce::runtime ALIAS grindforce_runtime)
 set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)
 target_link_libraries(grindforce_runtime PUBLIC grindforce_core grindforce_io Threads::Threads PRIVATE yaml-cpp fmt::fmt)
