@@ -122,6 +122,7 @@ grindforce_add_test(test_runtime
   runtime/test_system.cpp
   runtime/test_config.cpp
   runtime/test_interop.cpp
+  runtime/test_runner.cpp
   LIBS grindforce::simserver)
 if(TARGET grindforce_cli)
   # its configs take "free" ports by binding and releasing them: one such test at a time
