@@ -56,7 +56,9 @@ int run_run(const std::string& path) {
   const io::DirectoryLock lock(c.output);
   std::error_code removed;
   std::filesystem::remove(json_path, removed);
-  if (removed) throw std::runtime_error(json_path.string() + ": cannot remove the previous run's: " + removed.message());
+  if (removed) {
+    throw std::runtime_error(json_path.string() + ": cannot remove the previous run's: " + removed.message());
+  }
   // the runner: the loop on its own thread, stopped (and retracted) by SIGINT or SIGTERM, which stay
   // caught until the statistics are written
   runtime::CellLinks links;
