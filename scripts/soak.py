@@ -235,12 +235,23 @@ def classify(seg, args):
     window = args.window_ms * 1e6
     t_fault = anchor + cycle_ns[min(k, len(cycle_ns) - 1)] if anchor is not None and cycle_ns else None
     loop_near = any(k - args.window_ms <= i <= k + 2 for i, _ in loop_stalls)
-    near = (lambda t: t_fault is not None and t_fault - window <= t <= t_fault + window / 2)
-    server_near = any(near(t) for t, _ in server_stalls)
-    proxy_near = any(near(t) for t, _ in proxy_stalls)
-    drops = [t for t, d, kind, _ in events if kind in ("lost", "burst", "truncated", "corrupted") and near(t)]
+    # a silence or stall is logged at its end and lasted its value: it explains the fault when it
+    # overlaps the window before it
+    def near(end, length):
+        return t_fault is not None and end - length <= t_fault + 5e6 and end >= t_fault - window
+
+    server_near = any(near(t, v) for t, v in server_stalls)
+    proxy_near = any(near(t, v) for t, v in proxy_stalls)
+    # injected: enough of the proxy's gaps on the faulted link's records just before it (at 0.5 % loss,
+    # 10 in 50 ms do not happen by chance)
+    direction = {"sensor_timeout": "sensor.to_controller", "sequence_gap": "sensor.to_controller",
+                 "robot_timeout": "robot.to_controller"}.get(stats["fault"])
+    gaps = ("lost", "burst", "truncated", "corrupted", "delayed", "reordered")
+    drops = [t for t, d, kind, _ in events if kind in gaps and (direction is None or d == direction) and
+             t_fault is not None and t_fault - args.drop_window_ms * 1e6 <= t <= t_fault + 5e6]
     if len(drops) >= args.burst_drops:
-        result["explanation"] = f"injected ({len(drops)} drops within {args.window_ms} ms)"
+        where = direction or "any link"
+        result["explanation"] = f"injected ({len(drops)} gaps on {where} within {args.drop_window_ms} ms)"
     elif loop_near or server_near or proxy_near:
         what = [n for n, b in (("loop", loop_near), ("sim-server", server_near), ("proxy", proxy_near)) if b]
         result["explanation"] = "vm_stall (" + ", ".join(what) + ")"
@@ -267,7 +278,8 @@ def main():
     ap.add_argument("--settle", type=float, default=1.0, help="force error counted after this long in a segment [s]")
     ap.add_argument("--stall-ms", type=float, default=10.0, help="a gap this long is a stall [ms]")
     ap.add_argument("--window-ms", type=float, default=150.0, help="what lies this long before a fault explains it")
-    ap.add_argument("--burst-drops", type=int, default=5, help="injected drops in the window that explain a fault")
+    ap.add_argument("--burst-drops", type=int, default=10, help="injected gaps that explain a fault")
+    ap.add_argument("--drop-window-ms", type=float, default=50.0, help="... when within this long before it")
     ap.add_argument("--no-stress", action="store_true", help="no stress-ng neighbour")
     args = ap.parse_args()
     if not os.access(args.exe, os.X_OK):
@@ -361,7 +373,8 @@ def report(args, segments, elapsed):
         "command": " ".join(sys.argv), "elapsed_s": round(elapsed, 1), "segments": len(segments), "cycles": cycles,
         "every_cycle_in_each_trace": contiguous, "faults": faults, "fault_explanations": explained,
         "stalls_ge_ms": args.stall_ms, "stalls": stalls,
-        "force_error_max_N": round(max_err, 4), "force_error_rms_N": round(math.sqrt(sum_sq / n_err), 4) if n_err else None,
+        "force_error_max_N": round(max_err, 4),
+        "force_error_rms_N": round(math.sqrt(sum_sq / n_err), 4) if n_err else None,
         "rss_kb_first_start": segments[0]["rss_start_kb"] if segments else None,
         "rss_kb_last_end": segments[-1]["rss_end_kb"] if segments else None,
         "rss_growth_kb_max_per_segment": max(rss_growth) if rss_growth else None,

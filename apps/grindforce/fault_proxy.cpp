@@ -1,8 +1,7 @@
 #include <fmt/format.h>
-
 #include <unistd.h>
-#include <atomic>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -58,10 +57,11 @@ int run_fault_proxy(const ProxyOptions& o) {
   std::signal(SIGINT, on_proxy_signal);
   std::signal(SIGTERM, on_proxy_signal);
   fmt::print(
-      "fault-proxy: seed {}; sensor: controller side 127.0.0.1:{} <-> hardware side :{}; robot: controller side :{} "
-      "<-> hardware side :{}\n",
-      c.seed, proxy.controller_port(false), proxy.hardware_port(false), proxy.controller_port(true),
-      proxy.hardware_port(true));
+      "fault-proxy: seed {}; sensor: {}:{} (controller side) <-> {}:{} (hardware side); "
+      "robot: {}:{} <-> {}:{}\n",
+      c.seed, c.sensor.controller_side.address, proxy.controller_port(false), c.sensor.hardware_side.address,
+      proxy.hardware_port(false), c.robot.controller_side.address, proxy.controller_port(true),
+      c.robot.hardware_side.address, proxy.hardware_port(true));
   std::fflush(stdout);
   // the forwarding loop in a thread of its own (real-time when `priority` is set)
   std::string warning;

@@ -149,7 +149,8 @@ class Keys {
     std::set<std::string> seen;
     for (const auto& kv : node_) {
       const auto key = kv.first.as<std::string>();
-      if (!seen.insert(key).second) fail(key, fmt::format("given twice (line {} repeats it)", kv.first.Mark().line + 1));
+      const int line = kv.first.Mark().line + 1;
+      if (!seen.insert(key).second) fail(key, fmt::format("given twice (line {} repeats it)", line));
     }
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {

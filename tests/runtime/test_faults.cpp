@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
+#include <new>
 #include <thread>
 
 #include "grindforce/runtime/loop.hpp"
@@ -14,6 +16,32 @@
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
 #include "support/test_support.hpp"
+
+// every allocation of the program, counted (this test program replaces operator new for it)
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+
+// counts one allocation and makes it
+void* counted_alloc(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return counted_alloc(size); }
+void* operator new[](std::size_t size) { return counted_alloc(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  try {
+    return counted_alloc(size);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace grindforce::simserver {
 namespace {
@@ -287,6 +315,54 @@ TEST(FaultProxyConfig, ReadsStrictlyNamingTheKey) {
   EXPECT_EQ(refusal(links.substr(0, links.find("robot"))), "p.yaml: key 'robot.': missing (the link's four endpoints)");
 }
 
+// the forwarding loop allocates nothing per datagram: 2000 datagrams through the sensor link with
+// every fault kind on (delays and holds in the ring), counted around each poll
+TEST(FaultProxy, ForwardsWithoutAllocating) {
+  UdpSocket controller(Endpoint{"127.0.0.1", 0}), hardware(Endpoint{"127.0.0.1", 0});
+  FaultProxyConfig f;
+  f.sensor.controller = {"127.0.0.1", controller.local_port()};
+  f.sensor.hardware = {"127.0.0.1", hardware.local_port()};
+  f.sensor.to_controller.loss = 0.05;
+  f.sensor.to_controller.burst_probability = 0.01;
+  f.sensor.to_controller.burst_length = 3;
+  f.sensor.to_controller.delay = 0.1;
+  f.sensor.to_controller.jitter_ms = 1.0;
+  f.sensor.to_controller.duplicate = 0.05;
+  f.sensor.to_controller.reorder = 0.05;
+  f.sensor.to_controller.truncate = 0.05;
+  f.sensor.to_controller.corrupt = 0.05;
+  f.event_capacity = 16;  // a full log counts, and allocates nothing either
+  FaultProxy proxy(f);
+  const sockaddr_in to = Endpoint{"127.0.0.1", proxy.hardware_port(false)}.to_sockaddr();
+  std::array<std::uint8_t, 72> record{};
+  std::array<std::uint8_t, 256> in{};
+  sockaddr_in from{};
+  std::uint64_t allocations = 0, received = 0;
+  for (int i = 0; i < 2000; ++i) {
+    record[0] = static_cast<std::uint8_t>(i);
+    ASSERT_TRUE(hardware.send_to(record, to));
+    const std::uint64_t before = g_allocations.load();
+    proxy.poll(0);
+    allocations += g_allocations.load() - before;
+    while (controller.receive(in, from) >= 0) ++received;
+  }
+  // what is still held comes out within its delay
+  for (int i = 0; i < 50; ++i) {
+    const std::uint64_t before = g_allocations.load();
+    proxy.poll(1'000'000);
+    allocations += g_allocations.load() - before;
+    while (controller.receive(in, from) >= 0) ++received;
+  }
+  EXPECT_EQ(allocations, 0u);
+  const FaultCounts c = proxy.counts(Direction::sensor_to_controller);
+  EXPECT_EQ(c.received, 2000u);
+  EXPECT_GT(c.delayed, 100u);
+  EXPECT_GT(c.reordered + c.reorder_expired, 50u);
+  EXPECT_EQ(received, c.forwarded);
+  EXPECT_EQ(c.forwarded, c.received - c.lost - c.burst_lost + c.duplicated);
+  EXPECT_GT(proxy.events_dropped(), 0u);
+}
+
 // no fault configured: every datagram forwarded as it came, the run clean
 TEST(Faults, TransparentProxyChangesNothing) {
   ProxiedSystem sys(run_of(2.0), FaultProxyConfig{});
@@ -451,7 +527,8 @@ TEST(Faults, CorruptedHeaderBytesAreMalformed) {
 
 // a corrupted byte anywhere in the wrench record: the v1 record has no checksum, so a byte of the
 // sequence, status or a float is taken as sent; the run may fault (force_limit, sensor_status, a
-// displacement limit, sequence_gap, a timeout after a sequence pushed far ahead), but no NaN or infinity reaches a command
+// displacement limit, sequence_gap, a timeout after a sequence pushed far ahead), but no NaN or infinity
+// reaches a command
 TEST(Faults, CorruptedPayloadNeverSendsANonFiniteCommand) {
   FaultRates r;
   r.corrupt = 0.02;

@@ -130,7 +130,7 @@ struct ProxyLinkConfig {
   runtime::Endpoint controller{"127.0.0.1", 0};       //!< `run`'s `local`; port 0: the source of its datagrams
   runtime::Endpoint controller_side{"127.0.0.1", 0};  //!< the proxy binds it: `run`'s `remote`
   runtime::Endpoint hardware_side{"127.0.0.1", 0};    //!< the proxy binds it: the sim-server's `local`
-  runtime::Endpoint hardware{"127.0.0.1", 0};         //!< the sim-server's `remote`; port 0: the source of its datagrams
+  runtime::Endpoint hardware{"127.0.0.1", 0};         //!< the sim-server's `remote`; port 0: learned from its datagrams
   FaultRates to_controller{};                         //!< faults on what the hardware sends
   FaultRates to_hardware{};                           //!< faults on what the controller sends
 };
