@@ -253,7 +253,8 @@ void bind_scenario(py::module_& m) {
   m.def(
       "load_scenario",
       [](const py::object& name_or_path, const py::dict& overrides) {
-        return load_utf8_scenario(utf8_argument(name_or_path, "load_scenario: name_or_path"), overrides_from(overrides));
+        const std::string text = utf8_argument(name_or_path, "load_scenario: name_or_path");
+        return load_utf8_scenario(text, overrides_from(overrides));
       },
       py::arg("name_or_path"), py::arg("overrides") = py::dict(),
       "A built-in scenario by name, or a YAML file by path (str, bytes or os.PathLike; UTF-8), with\n"
