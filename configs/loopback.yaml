@@ -15,6 +15,7 @@ sensor:
   counts_per_force: 1000000     # ati-rdt: the sensor's counts per N
   counts_per_torque: 1000000    # ati-rdt: counts per N*m
   pressing_sign: -1             # pressing force = pressing_sign * Fz in the sensor's frame
+  tare_ms: 0                    # the mean force at x_start over this long: the bias removed [ms]; 0 off
 robot:
   protocol: grindforce          # grindforce (position commands, state back) | kuka-rsi (RSI XML, the robot sends first)
   command: axis                 # axis (position along the force axis) | pose (the full TCP pose; arm scenarios)

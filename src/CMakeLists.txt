@@ -94,7 +94,7 @@ grindforce_set_warnings(grindforce_process)
 grindforce_install(grindforce_process process)
 
 # report: figures (gnuplot) and the comparison report; I/O, never in a control loop
-add_library(grindforce_report report/figures.cpp report/report.cpp)
+add_library(grindforce_report report/figures.cpp report/report.cpp report/run_report.cpp)
 add_library(grindforce::report ALIAS grindforce_report)
 set_target_properties(grindforce_report PROPERTIES EXPORT_NAME report OUTPUT_NAME grindforce_report)
 target_link_libraries(grindforce_report PUBLIC grindforce_sim PRIVATE fmt::fmt)

@@ -78,7 +78,7 @@ grindforce_add_test(test_gravity
 # figures and the report: decodes the PNGs with libpng
 find_package(PNG REQUIRED)
 if(TARGET grindforce_cli)
-  grindforce_add_test(test_report report/test_report.cpp CLI)
+  grindforce_add_test(test_report report/test_report.cpp report/test_run_report.cpp CLI)
   target_link_libraries(test_report PRIVATE PNG::PNG)
   add_dependencies(test_report grindforce_cli)
 endif()

@@ -16,6 +16,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "gnuplot.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/io/text_file.hpp"
@@ -31,19 +32,31 @@ namespace {
 // the figures, by file stem
 constexpr const char* kFigures[] = {"force", "force-transient", "dx", "gamma"};
 
-// a path as a gnuplot single-quoted string ('' is a quote inside one)
+}  // namespace
+
+namespace detail {
+
 std::string gp_quote(const fs::path& p) {
   std::string out = "'";
   for (const char c : fs::absolute(p).string()) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
 }
 
-// text as a gnuplot single-quoted string: quotes doubled, line breaks as spaces
 std::string gp_string(std::string_view text) {
   std::string out = "'";
   for (const char c : text) out += c == '\'' ? std::string("''") : std::string(1, c == '\n' ? ' ' : c);
   return out + "'";
 }
+
+}  // namespace detail
+
+namespace {
+
+using detail::gp_quote;
+using detail::gp_string;
+using detail::GpFigure;
+using detail::render;
+using detail::require_gnuplot;
 
 // the colour of a controller's curve: the three laws fixed, others from a palette
 std::string colour(const std::string& label, std::size_t index) {
@@ -68,6 +81,11 @@ std::pair<double, double> contact_and_end(const std::vector<sim::Trace>& traces)
   return {first > end ? 0.0 : first, end};
 }
 
+}  // namespace
+
+namespace detail {
+namespace {
+
 // runs gnuplot on a script; throws with its exit status on failure
 void run_gnuplot(const fs::path& script) {
   const std::string path = script.string();
@@ -85,13 +103,6 @@ void run_gnuplot(const fs::path& script) {
     throw std::runtime_error("gnuplot failed on " + path);
 }
 
-// one figure: its file stem, size and the gnuplot commands that draw it (run once per terminal)
-struct GpFigure {
-  std::string stem;
-  int width{1400}, height{800};
-  std::string commands;
-};
-
 // the files a list of figures produces: each as .png and .svg
 std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
   std::vector<fs::path> files;
@@ -100,13 +111,16 @@ std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFi
   return files;
 }
 
-// throws, saying what to install, when gnuplot is missing
+}  // namespace
+
 void require_gnuplot() {
   if (!gnuplot_available())
     throw std::runtime_error(
         "drawing figures needs gnuplot, which is not on PATH: install it with `apt-get install gnuplot-nox` "
         "(or run scripts/install-deps.sh); no figure was drawn, the data files are as written");
 }
+
+namespace {
 
 // writes the gnuplot script afresh at `path`, following no symbolic link (a leftover of ours goes first)
 void write_script(const fs::path& path, const std::string& script) {
@@ -127,8 +141,8 @@ void write_script(const fs::path& path, const std::string& script) {
   }
 }
 
-// renders figures through one gnuplot script: each to a staged PNG and SVG, moved into place only
-// when gnuplot succeeds, removed otherwise
+}  // namespace
+
 std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
   // gnuplot, and no figure there that is not a regular file (a link, a device): refused before drawing
   require_gnuplot();
@@ -171,7 +185,7 @@ std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure
   return files;
 }
 
-}  // namespace
+}  // namespace detail
 
 std::vector<fs::path> figure_files(const fs::path& out_dir) {
   std::vector<fs::path> files;

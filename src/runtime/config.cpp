@@ -185,6 +185,7 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   sensor.read("pressing_sign", c.sensor.pressing_sign);
   if (c.sensor.pressing_sign != 1.0 && c.sensor.pressing_sign != -1.0)
     sensor.fail("pressing_sign", fmt::format("{} is not -1 or 1", c.sensor.pressing_sign));
+  sensor.number("tare_ms", c.sensor.tare_ms, 0.0, 5000.0);
   sensor.finish();
   // the robot
   MapReader robot(source, top.child("robot"), "robot.");

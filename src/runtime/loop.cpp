@@ -102,6 +102,13 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
     }
     if (located) command(0.0, x_move);
     if (wrench && report && x_move == x_reference_) {
+      // at the start, in free space: the tare, when asked for
+      std::uint64_t tared = 0;
+      double bias = 0.0;
+      if (config_.sensor.tare_ms > 0.0) {
+        const std::string failed = tare(stop, tared, bias);
+        if (!failed.empty()) return failed;
+      }
       // records the kernel dropped while nobody read count as the start's, not the run's
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       sensor_->poll(wrench_, gap);
@@ -109,6 +116,9 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
       sensor_->clear_counters();
       robot_->clear_counters();
       stats_ = RunStats{};
+      stats_.tare_samples = tared;
+      stats_.tare_bias = bias;
+      bias_ = bias;
       return {};
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -132,11 +142,45 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
                      config_.startup_timeout, seen(*robot_));
 }
 
+std::string RuntimeLoop::tare(const std::atomic<bool>* stop, std::uint64_t& samples, double& bias) {
+  // every fresh, error-free sample of `tare_ms` at the start, the robot held there
+  const auto until = monotonic_ns() + static_cast<std::int64_t>(config_.sensor.tare_ms * 1e6);
+  double sum = 0.0, lowest = INFINITY, highest = -INFINITY;
+  samples = 0;
+  while (monotonic_ns() < until) {
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) return "interrupted while waiting for the hardware";
+    std::uint32_t gap = 0;
+    sensor_->poll(wrench_, gap);
+    robot_->poll(feedback_);
+    for (const WrenchSample& sample : sensor_->polled()) {
+      double f = 0.0;
+      if (sample.error || pressing_force(sample, f) != Status::ok || !std::isfinite(f)) continue;
+      sum += f;
+      lowest = std::min(lowest, f);
+      highest = std::max(highest, f);
+      ++samples;
+    }
+    command(0.0, x_reference_);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // a tare in contact, or of a sensor that moved while it was taken, would bias the whole run
+  if (samples == 0)
+    return fmt::format("no valid wrench during the tare at the start (sensor.tare_ms = {} ms)", config_.sensor.tare_ms);
+  bias = sum / static_cast<double>(samples);
+  if (std::abs(bias) > config_.safety.contact_force || highest - lowest > 2.0 * config_.safety.contact_force)
+    return fmt::format(
+        "the tare at x_start = {} m read {:.3f} N on average ({:.3f} to {:.3f} N over {} samples): more than "
+        "safety.contact_force = {} N off zero or apart, so the tool is not in free space or the sensor is not at "
+        "rest; nothing was tared",
+        x_reference_, bias, lowest, highest, samples, config_.safety.contact_force);
+  return {};
+}
+
 Status RuntimeLoop::pressing_force(const WrenchSample& sample, double& f) const noexcept {
   // the raw reading, or the contact wrench at the orientation the robot last reported
   const double sign = config_.sensor.pressing_sign;
   if (!compensator_) {
-    f = sign * sample.wrench[2];
+    f = sign * sample.wrench[2] - bias_;
     return Status::ok;
   }
   if (!have_pose_) return Status::not_configured;
@@ -145,7 +189,7 @@ Status RuntimeLoop::pressing_force(const WrenchSample& sample, double& f) const 
   raw.torque = Eigen::Vector3d(sample.wrench[3], sample.wrench[4], sample.wrench[5]);
   Wrench contact;
   const Status status = compensator_->compensate(feedback_.sensor_orientation, raw, contact);
-  if (status == Status::ok) f = sign * contact.force.z();
+  if (status == Status::ok) f = sign * contact.force.z() - bias_;
   return status;
 }
 

@@ -78,14 +78,16 @@ std::string stats_json(const RunStats& s) {
       "  \"stale_cycles\": {},\n  \"log_overflows\": {},\n  \"log_error\": {},\n  \"realtime_scheduling\": {},\n"
       "  \"memory_locked\": {},\n  \"contact_losses\": {},\n  \"interrupted\": {},\n  \"final_state\": \"{}\",\n"
       "  \"fault\": \"{}\",\n  \"fault_cycle\": {},\n  \"last_valid_sample_age_ms\": {},\n"
-      "  \"f_measured_final_samples\": {},\n  \"f_measured_final_mean_N\": {}\n}}\n",
+      "  \"f_measured_final_samples\": {},\n  \"f_measured_final_mean_N\": {},\n  \"tare_samples\": {},\n"
+      "  \"tare_bias_N\": {:.6f}\n}}\n",
       s.cycles, timing_json(s.period), static_cast<double>(s.period_jitter_p99_ns) / 1e3, timing_json(s.wakeup),
       timing_json(s.latency), s.deadline_misses, counters_json(s.sensor_packets), counters_json(s.robot_packets),
       s.robot_late_answers, s.stale_cycles, s.log_overflows, s.log_error.empty() ? "null" : io::json_string(s.log_error),
       s.realtime_scheduling, s.memory_locked, s.contact_losses, s.interrupted, to_string(s.final_state),
       to_string(s.fault), s.fault_cycle,
       number_or_null(s.sensor_sample_age_ns >= 0, static_cast<double>(s.sensor_sample_age_ns) / 1e6),
-      s.f_measured_final_samples, number_or_null(std::isfinite(s.f_measured_final_mean), s.f_measured_final_mean));
+      s.f_measured_final_samples, number_or_null(std::isfinite(s.f_measured_final_mean), s.f_measured_final_mean),
+      s.tare_samples, s.tare_bias);
 }
 
 std::string stats_text(const RunStats& s) {
@@ -98,7 +100,8 @@ std::string stats_text(const RunStats& s) {
       "robot packets: {}; late answers the robot counted {}; log overflows {}\n"
       "wake-up us: p50 {:.1f}, p99 {:.1f}, max {:.1f}; period jitter p99 {:.1f} us\n"
       "realtime: SCHED_FIFO {}, mlockall {}; supervisor {} (fault {}{}){}; contact losses {}\n"
-      "mean measured force over the last 0.5 s: {:.3f} N ({} valid samples); last valid sample {} before the end\n",
+      "mean measured force over the last 0.5 s: {:.3f} N ({} valid samples); last valid sample {} before the end\n"
+      "{}",
       s.cycles, s.deadline_misses, us(s.period.p50), us(s.period.p99), us(s.period.p999), us(s.period.max),
       us(s.latency.p50), us(s.latency.p99), us(s.latency.p999), us(s.latency.max), s.latency.count,
       counters_text(s.sensor_packets), s.stale_cycles, counters_text(s.robot_packets), s.robot_late_answers,
@@ -107,7 +110,10 @@ std::string stats_text(const RunStats& s) {
       s.fault == FaultCause::none ? "" : fmt::format(" at cycle {}", s.fault_cycle), s.interrupted ? ", interrupted" : "",
       s.contact_losses, s.f_measured_final_mean, s.f_measured_final_samples,
       s.sensor_sample_age_ns < 0 ? std::string("none")
-                                 : fmt::format("{:.1f} ms", static_cast<double>(s.sensor_sample_age_ns) / 1e6));
+                                 : fmt::format("{:.1f} ms", static_cast<double>(s.sensor_sample_age_ns) / 1e6),
+      s.tare_samples == 0
+          ? std::string()
+          : fmt::format("tare at the start: bias {:.4f} N removed ({} samples)\n", s.tare_bias, s.tare_samples));
 }
 
 }  // namespace grindforce::runtime

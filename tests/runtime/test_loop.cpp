@@ -438,5 +438,30 @@ TEST(RuntimeLoop, TraceRecordsTheMeasuredPosition) {
   }
 }
 
+// yesterday's zero drifts: with sensor.tare_ms the start measures the sensor's bias in free space
+// (0.3 N here) and every reading after has it removed, so the run starts from 0 N; a tare reading
+// more than contact_force (the tool on the part) is refused, nothing tared
+TEST(RuntimeLoop, TareAtTheStartRemovesTheBias) {
+  RuntimeConfig c = test::cycle_config();
+  c.startup_timeout = 5.0;
+  c.sensor.tare_ms = 100.0;
+  Bench b(c);
+  StartupRobot robot(b, b.loop->x_reference(), 0.3);
+  const std::string missing = b.loop->wait_for_hardware();
+  ASSERT_EQ(missing, "");
+  EXPECT_NEAR(b.loop->stats().tare_bias, 0.3, 1e-12);
+  EXPECT_GT(b.loop->stats().tare_samples, 50u);
+  b.loop->cycle(monotonic_ns());
+  robot.stop();
+  EXPECT_NEAR(b.loop->f_measured(), 0.0, 1e-12);
+  Bench touching(c);
+  StartupRobot pressed(touching, touching.loop->x_reference(), 2.0);
+  const std::string refused = touching.loop->wait_for_hardware();
+  pressed.stop();
+  EXPECT_TRUE(test::has_all(refused, {"the tare at x_start", "2.000 N on average", "safety.contact_force = 0.5 N",
+                                      "nothing was tared"}))
+      << refused;
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

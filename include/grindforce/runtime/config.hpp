@@ -52,6 +52,10 @@ struct SensorLinkConfig {
   double counts_per_force{1e6};                         //!< ati-rdt: counts per N (the sensor's configuration); > 0
   double counts_per_torque{1e6};                        //!< ati-rdt: counts per N*m; > 0
   double pressing_sign{-1.0};  //!< the pressing force is pressing_sign * Fz of the sensor's frame; -1 or +1
+  //! `sensor.tare_ms`: at the start of each run, in free space at x_start, the pressing force's
+  //! mean over this long is taken as the sensor's bias and removed from every reading [ms],
+  //! 0..5000; 0: no tare (yesterday's zero stands)
+  double tare_ms{0.0};
 };
 
 //! The robot's link (`robot.*`).

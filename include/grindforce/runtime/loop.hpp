@@ -56,6 +56,9 @@ class RuntimeLoop {
   //! the start and the robot has reported (with a pose, when the compensation needs one); ends
   //! early on the startup timeout or `stop` (at once). Returns what is missing or went wrong, with
   //! how many datagrams came from where, empty when ready; the counts start afresh after it.
+  //! With `sensor.tare_ms`, the robot held at the start that long, the mean pressing force is
+  //! taken as the sensor's bias and removed from every reading after (RunStats::tare_bias);
+  //! refused when it is more than `safety.contact_force` off zero, or its samples that far apart.
   std::string wait_for_hardware(const std::atomic<bool>* stop = nullptr);
   //! One cycle started at `now_ns`; real-time safe.
   void cycle(std::int64_t now_ns) noexcept;
@@ -76,7 +79,10 @@ class RuntimeLoop {
   double x_command() const noexcept { return x_command_; }
 
  private:
-  // the pressing force of `sample`; a status other than ok when it cannot be had
+  // the start's tare (sensor.tare_ms): the mean pressing force held at x_start, into `bias` [N]
+  // over `samples`; empty when taken, else why not
+  std::string tare(const std::atomic<bool>* stop, std::uint64_t& samples, double& bias);
+  // the pressing force of `sample`, less the tare's bias; a status other than ok when it cannot be had
   Status pressing_force(const WrenchSample& sample, double& f) const noexcept;
   // sends the command for x_command at path time t; returns the robot link's send latency or -1
   std::int64_t command(double t, double x_command) noexcept;
@@ -85,6 +91,7 @@ class RuntimeLoop {
   ForceProfile force_{};
   double ts_{0.001};
   double x_reference_{0.0};
+  double bias_{0.0};
   ImpedanceController controller_{};
   SafetySupervisor supervisor_{};
   std::optional<GravityCompensator> compensator_{};

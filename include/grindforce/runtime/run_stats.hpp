@@ -34,6 +34,8 @@ struct RunStats {
   std::uint64_t f_measured_final_samples{0};  //!< the valid samples that mean is over (fresh, no error, finite)
   std::int64_t sensor_sample_age_ns{-1};      //!< age of the last valid sensor sample when the run ended [ns]; -1 none
   bool interrupted{false};                    //!< the run was stopped by a signal (and retracted)
+  std::uint64_t tare_samples{0};              //!< wrench samples the start's tare averaged (0: no tare)
+  double tare_bias{0.0};                      //!< the pressing-force bias the tare removed from every reading [N]
   std::string log_error;                      //!< why trace.csv is incomplete (a write error); empty when whole
 };
 
