@@ -112,6 +112,16 @@ target_link_libraries(grindforce_tune PUBLIC grindforce_sim Threads::Threads PRI
 grindforce_set_warnings(grindforce_tune)
 grindforce_install(grindforce_tune tune)
 
+# identify: the 1-D plant's own model fitted to recorded data (least squares, delays searched), the
+# identification experiment's commands, the identified cell as a scenario (issue 24)
+add_library(grindforce_identify identify/identification_data.cpp identify/experiment.cpp identify/fit.cpp
+  identify/cell_plant.cpp identify/cell_output.cpp)
+add_library(grindforce::identify ALIAS grindforce_identify)
+set_target_properties(grindforce_identify PROPERTIES EXPORT_NAME identify OUTPUT_NAME grindforce_identify)
+target_link_libraries(grindforce_identify PUBLIC grindforce_sim PRIVATE fmt::fmt)
+grindforce_set_warnings(grindforce_identify)
+grindforce_install(grindforce_identify identify)
+
 # runtime: the 1 kHz loop over UDP, the protocols, the safety-checked command, the ring-buffer log;
 # core and io only: a real cell links no simulator and no physics engine
 add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
@@ -148,5 +158,5 @@ add_library(grindforce INTERFACE)
 add_library(grindforce::grindforce ALIAS grindforce)
 target_link_libraries(grindforce INTERFACE grindforce_core grindforce_io grindforce_sim grindforce_process
   grindforce_report
-  grindforce_tune grindforce_runtime grindforce_simserver)
+  grindforce_tune grindforce_identify grindforce_runtime grindforce_simserver)
 grindforce_install(grindforce all)

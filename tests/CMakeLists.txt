@@ -65,6 +65,9 @@ grindforce_add_test(test_io io/test_text_file.cpp LIBS grindforce::sim)
 # grindforce tune: the search, its robustness, determinism and budget (issue 13)
 grindforce_add_test(test_tune tune/test_tuner.cpp)
 
+# grindforce identify: the fit of the 1-D plant's model, its intervals and refusals (issue 24)
+grindforce_add_test(test_identify identify/test_identify.cpp)
+
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli cli/test_cli.cpp CLI)
   add_dependencies(test_cli grindforce_cli)

@@ -306,6 +306,29 @@ class Reader {
   std::set<std::string> asked_;
 };
 
+// the `identified:` section (identify/cell_output.hpp): tune's default ranges from the intervals
+std::optional<IdentifiedRanges> read_identified(Reader& in) {
+  if (!in.has("identified.stiffness") && !in.has("identified.delay_samples") && !in.has("identified.source"))
+    return std::nullopt;
+  IdentifiedRanges r;
+  r.source = in.text("identified.source", "");
+  // the stiffness interval: two numbers, 0 < lo <= hi
+  const auto k = in.numbers("identified.stiffness");
+  if (k.size() != 2 || !(k[0] > 0.0) || !(k[0] <= k[1]) || !std::isfinite(k[1]))
+    in.fail("identified.stiffness", "expected [LO, HI] in N/m with 0 < LO <= HI (the 95 % interval)");
+  r.stiffness_lo = k[0];
+  r.stiffness_hi = k[1];
+  // the delays: two whole samples, 0 <= lo <= hi <= 64
+  const auto d = in.numbers("identified.delay_samples");
+  const double max_delay = PositionLoopParams::kMaxDelay;
+  if (d.size() != 2 || !(d[0] >= 0.0) || !(d[0] <= d[1]) || !(d[1] <= max_delay) || d[0] != std::floor(d[0]) ||
+      d[1] != std::floor(d[1]))
+    in.fail("identified.delay_samples", "expected [LO, HI] in whole samples with 0 <= LO <= HI <= 64");
+  r.delay_lo = static_cast<int>(d[0]);
+  r.delay_hi = static_cast<int>(d[1]);
+  return r;
+}
+
 ControllerSpec read_controller(Reader& in, const std::string& name, double ts) {
   const std::string p = "controllers." + name + ".";
   ControllerSpec c;
@@ -554,6 +577,8 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
 
   // the process section, read by the process part (process/process_params.hpp)
   s.process = in.section("process");
+  // what identify found, for tune's default ranges
+  s.identified = read_identified(in);
 
   // the controllers, in file order
   for (const auto& name : in.children("controllers")) s.controllers.push_back(read_controller(in, name, s.sample_time));

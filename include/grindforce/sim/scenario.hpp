@@ -84,6 +84,15 @@ struct SectionValue {
   std::string where;
 };
 
+//! What `grindforce identify` found for the cell (`identified:`): the ranges `tune` takes by default.
+struct IdentifiedRanges {
+  std::string source;        //!< the data it was identified from (`identified.source`)
+  double stiffness_lo{0.0};  //!< the contact stiffness's 95 % interval, low end [N/m]; > 0
+  double stiffness_hi{0.0};  //!< its high end [N/m]; >= stiffness_lo
+  int delay_lo{0};           //!< the smallest command delay the data cannot reject [samples]; 0..64
+  int delay_hi{0};           //!< the largest [samples]; delay_lo..64
+};
+
 //! A complete scenario.
 struct Scenario {
   std::string name;                         //!< scenario name, e.g. "paper-6.1-flat"
@@ -100,6 +109,8 @@ struct Scenario {
   //! the `process:` section's values, uninterpreted (process::read_process_params reads and checks
   //! them); std::nullopt when the scenario has none
   std::optional<std::vector<SectionValue>> process;
+  //! the `identified:` section of a cell `grindforce identify` wrote; std::nullopt when there is none
+  std::optional<IdentifiedRanges> identified;
 
   //! Number of samples of a run.
   std::size_t samples() const noexcept;

@@ -1,0 +1,154 @@
+#include "grindforce/identify/identification_data.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+namespace grindforce::identify {
+namespace {
+
+constexpr std::array<std::string_view, 5> kPhaseNames{"rest", "free", "approach", "contact", "retract"};
+
+// the fields of one CSV line (no quoting: the trace has none)
+std::vector<std::string_view> split(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  for (;;) {
+    const auto comma = line.find(',', start);
+    out.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+// a finite number, or throws naming the line and the column
+double number(std::string_view text, const std::string& source, std::size_t line, std::string_view column) {
+  double value = 0.0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(value))
+    throw std::invalid_argument(
+        fmt::format("{}:{}: column '{}': '{}' is not a finite number", source, line, column, text));
+  return value;
+}
+
+}  // namespace
+
+std::string_view phase_name(Phase phase) noexcept { return kPhaseNames[static_cast<std::size_t>(phase)]; }
+
+std::optional<Phase> phase_from_name(std::string_view name) noexcept {
+  for (std::size_t i = 0; i < kPhaseNames.size(); ++i)
+    if (kPhaseNames[i] == name) return static_cast<Phase>(i);
+  return std::nullopt;
+}
+
+IdentificationData parse_identification_trace(std::string_view csv, const std::string& source) {
+  IdentificationData data;
+  data.source = source;
+  // the header: the columns by name
+  const auto first_end = csv.find('\n');
+  std::string_view header = csv.substr(0, first_end);
+  if (!header.empty() && header.back() == '\r') header.remove_suffix(1);
+  const auto names = split(header);
+  const auto column = [&](std::string_view name, bool required) -> std::optional<std::size_t> {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it != names.end()) return static_cast<std::size_t>(it - names.begin());
+    if (required)
+      throw std::invalid_argument(fmt::format(
+          "{}:1: no column '{}' (a trace needs t, x_command, x_measured and f_measured; a run's trace.csv has them)",
+          source, name));
+    return std::nullopt;
+  };
+  const std::size_t ct = *column("t", true), cc = *column("x_command", true), cm = *column("x_measured", true),
+                    cf = *column("f_measured", true);
+  const std::optional<std::size_t> cp = column("phase", false);
+  data.phases_labelled = cp.has_value();
+  // the rows, each with every column
+  std::size_t line_no = 1;
+  for (std::size_t at = first_end == std::string_view::npos ? csv.size() : first_end + 1; at < csv.size();) {
+    const auto end = csv.find('\n', at);
+    std::string_view line = csv.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
+    at = end == std::string_view::npos ? csv.size() : end + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) continue;
+    const auto fields = split(line);
+    if (fields.size() != names.size())
+      throw std::invalid_argument(
+          fmt::format("{}:{}: {} fields, the header has {}", source, line_no, fields.size(), names.size()));
+    data.t.push_back(number(fields[ct], source, line_no, "t"));
+    data.x_command.push_back(number(fields[cc], source, line_no, "x_command"));
+    data.x_measured.push_back(number(fields[cm], source, line_no, "x_measured"));
+    data.f_measured.push_back(number(fields[cf], source, line_no, "f_measured"));
+    if (cp) {
+      const auto phase = phase_from_name(fields[*cp]);
+      if (!phase)
+        throw std::invalid_argument(
+            fmt::format("{}:{}: column 'phase': '{}' is not one of rest, free, approach, contact, retract", source,
+                        line_no, fields[*cp]));
+      data.phase.push_back(*phase);
+    }
+  }
+  if (data.t.size() < 2)
+    throw std::invalid_argument(
+        fmt::format("{}: {} samples: too few to identify anything (a trace of the "
+                    "identification experiment has thousands)",
+                    source, data.t.size()));
+  // a uniform time axis: the fit's model steps sample by sample
+  data.sample_time = (data.t.back() - data.t.front()) / static_cast<double>(data.t.size() - 1);
+  if (!(data.sample_time > 0.0)) throw std::invalid_argument(fmt::format("{}: column 't' does not increase", source));
+  for (std::size_t k = 1; k < data.t.size(); ++k) {
+    const double dt = data.t[k] - data.t[k - 1];
+    if (std::abs(dt - data.sample_time) > 0.01 * data.sample_time)
+      throw std::invalid_argument(fmt::format(
+          "{}:{}: column 't' steps by {} s from {} s, not by the period {} s: the trace misses samples or is not "
+          "uniformly sampled (the fit needs every sample)",
+          source, k + 2, dt, data.t[k - 1], data.sample_time));
+  }
+  if (!cp) label_phases(data);
+  return data;
+}
+
+void label_phases(IdentificationData& data, double threshold) {
+  const std::size_t n = data.size();
+  data.phase.assign(n, Phase::free);
+  data.phases_labelled = false;
+  if (n == 0) return;
+  // rest: until the command first moves
+  std::size_t rest_end = 0;
+  while (rest_end < n && std::abs(data.x_command[rest_end] - data.x_command[0]) <= 1e-9) ++rest_end;
+  const std::size_t rest_n = std::max<std::size_t>(1, std::min(rest_end, n));
+  double mean = 0.0, m2 = 0.0;
+  for (std::size_t k = 0; k < rest_n; ++k) mean += data.f_measured[k];
+  mean /= static_cast<double>(rest_n);
+  for (std::size_t k = 0; k < rest_n; ++k) m2 += (data.f_measured[k] - mean) * (data.f_measured[k] - mean);
+  const double sigma = std::sqrt(m2 / static_cast<double>(rest_n));
+  const double thr = threshold > 0.0 ? threshold : std::max(8.0 * sigma, 0.05);
+  // contact: the first to the last sample above the threshold
+  std::size_t first = n, last = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (data.f_measured[k] - mean > thr) {
+      first = std::min(first, k);
+      last = k;
+    }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (k < rest_end) data.phase[k] = Phase::rest;
+    if (first < n && k >= first && k <= last) data.phase[k] = Phase::contact;
+    if (first < n && k > last) data.phase[k] = Phase::retract;
+  }
+}
+
+std::string identification_csv(const IdentificationData& data) {
+  std::string out = "t,x_command,x_measured,f_measured,phase\n";
+  out.reserve(out.size() + data.size() * 96);
+  for (std::size_t k = 0; k < data.size(); ++k)
+    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{}\n", data.t[k], data.x_command[k], data.x_measured[k],
+                       data.f_measured[k], k < data.phase.size() ? phase_name(data.phase[k]) : "free");
+  return out;
+}
+
+}  // namespace grindforce::identify
