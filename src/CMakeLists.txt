@@ -68,13 +68,16 @@ add_library(grindforce_sim
   sim/override_file.cpp
   sim/sensor_gravity.cpp
   sim/panda_description.cpp
+  sim/plant.cpp
+  sim/sensor_chain.cpp
+  sim/one_d_plant.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
 target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
-  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/panda_run.cpp)
+  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp)
   target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(grindforce_sim PUBLIC GRINDFORCE_WITH_MUJOCO=1)
 else()
@@ -143,7 +146,7 @@ endforeach()
 
 # simserver: the simulated sensor and robot behind the runtime's protocols, and the scenario as the
 # runtime's input
-add_library(grindforce_simserver simserver/sim_server.cpp simserver/sim_panda.cpp simserver/scenario_runtime.cpp)
+add_library(grindforce_simserver simserver/sim_server.cpp simserver/scenario_runtime.cpp)
 add_library(grindforce::simserver ALIAS grindforce_simserver)
 set_target_properties(grindforce_simserver PROPERTIES EXPORT_NAME simserver OUTPUT_NAME grindforce_simserver)
 target_link_libraries(grindforce_simserver PUBLIC grindforce_runtime grindforce_sim PRIVATE fmt::fmt)

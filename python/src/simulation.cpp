@@ -231,8 +231,9 @@ void bind_scenario(py::module_& m) {
       .def_readonly("controllers", &sim::Scenario::controllers, "the controllers compared, in file order")
       .def_property_readonly("samples", &sim::Scenario::samples, "number of samples of a run")
       .def_property_readonly(
-          "plant_model", [](const sim::Scenario& s) { return s.plant.model == sim::PlantKind::panda ? "panda" : "1d"; },
-          "'1d' (the 1-D plant) or 'panda' (the arm in MuJoCo)")
+          "plant_model", [](const sim::Scenario& s) { return std::string(sim::plant_traits(s.plant.model).name); },
+          "the plant's name in the plant table (`plant.model`): '1d' (the 1-D plant), 'panda' (the arm in\n"
+          "MuJoCo), ...")
       .def_property_readonly(
           "stiffness", [](const sim::Scenario& s) { return s.plant.environment.stiffness; },
           "nominal contact stiffness plant.environment.stiffness [N/m]")
@@ -362,8 +363,8 @@ void bind_trace(py::module_& m) {
               const auto trace_lock = lock_interruptible(run.mutex, signals);
               const std::size_t n = self.scenario.samples();
               const bool fresh = run.trace.t.empty();
-              const bool panda = self.scenario.plant.model == sim::PlantKind::panda;
-              if (!fresh && (run.trace.size() != n || (panda && run.trace.arm.size() != n)))
+              const bool with_arm = sim::plant_traits(self.scenario.plant.model).arm;
+              if (!fresh && (run.trace.size() != n || (with_arm && run.trace.arm.size() != n)))
                 throw py::value_error(
                     fmt::format("Simulation.run: trace has {} samples, this scenario's run {}: reuse a "
                                 "Trace of this Simulation, or pass none",

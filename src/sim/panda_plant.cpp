@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "grindforce/sim/simulation.hpp"
+
 namespace grindforce::sim {
 
 namespace {
@@ -184,5 +186,62 @@ GravityIdentification PandaPlant::calibrate(std::uint64_t seed) {
     throw;
   }
 }
+
+namespace {
+
+// the arm behind the plant interface: PandaPlant's samples as readings, its joints in the trace
+class PandaArmPlant final : public Plant {
+ public:
+  // builds the arm, the workpiece and the start pose
+  explicit PandaArmPlant(const Scenario& scenario)
+      : weight_(scenario.sensor.gravity.enabled),
+        calibration_seed_(scenario.sensor.gravity.calibration_seed),
+        plant_(scenario) {}
+  void reset(PlantReading& out) noexcept override {
+    plant_.reset();
+    read(plant_.rest_sample(), out);
+  }
+  void step(const PlantCommand& command, PlantReading& out) noexcept override {
+    if (command.pose) {
+      plant_.step_pose(command.position, command.orientation, last_);
+    } else {
+      plant_.step_axis(command.x_command, last_);
+    }
+    read(last_, out);
+  }
+  double tare() const noexcept override { return -plant_.rest_sample().wrench.force.z(); }
+  // with the weight simulated the chain reads the raw wrench, which carries the noise already
+  bool noisy_reading() const noexcept override { return weight_; }
+  GravityIdentification calibrate() override { return plant_.calibrate(calibration_seed_); }
+  bool command_pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& q) const noexcept override {
+    plant_.command_pose(t, x_command, p, q);
+    return true;
+  }
+  void begin_trace(Trace& trace, std::size_t n) const override {
+    if (trace.arm.size() != n) trace.arm.resize(n);
+  }
+  void record(Trace& trace, std::size_t k) const noexcept override { plant_.arm().sample(trace.arm[k]); }
+  void end_trace(Trace& trace) const noexcept override { trace.saturations = plant_.arm().saturations(); }
+
+ private:
+  // a sample as the sensor chain and the trace read it: the raw z force with the weight, else the contact
+  void read(const PandaPlantSample& s, PlantReading& out) const noexcept {
+    out.f_contact = s.f_contact;
+    out.f_sensed = weight_ ? -s.wrench.force.z() : s.f_contact;
+    out.wrench = s.wrench;
+    out.sensor_orientation = s.sensor_orientation;
+    out.position = s.tcp_position;
+    out.x_measured = s.x_measured;
+  }
+
+  bool weight_{false};
+  std::uint64_t calibration_seed_{1};
+  PandaPlant plant_;
+  PandaPlantSample last_{};
+};
+
+}  // namespace
+
+std::unique_ptr<Plant> make_panda_plant(const Scenario& scenario) { return std::make_unique<PandaArmPlant>(scenario); }
 
 }  // namespace grindforce::sim

@@ -2,7 +2,6 @@
 #include <stdexcept>
 
 #include "grindforce/sim/panda_plant.hpp"
-#include "grindforce/sim/panda_run.hpp"
 
 namespace grindforce::sim {
 
@@ -22,14 +21,9 @@ void PandaPlant::step_pose(const Eigen::Vector3d&, const Eigen::Quaterniond&, Pa
 void PandaPlant::command_pose(double, double, Eigen::Vector3d&, Eigen::Quaterniond&) const noexcept {}
 GravityIdentification PandaPlant::calibrate(std::uint64_t) { return {}; }
 
-PandaRun::PandaRun(const Scenario& scenario, const ImpedanceParams& params) : scenario_(scenario), params_(params) {
-  throw std::invalid_argument("plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
+std::unique_ptr<Plant> make_panda_plant(const Scenario& scenario) {
+  throw std::invalid_argument(scenario.name +
+                              ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
 }
-PandaRun::~PandaRun() = default;
-const Workpiece& PandaRun::workpiece() const noexcept {
-  static const Workpiece none{};
-  return none;
-}
-void PandaRun::run(Trace&) {}
 
 }  // namespace grindforce::sim

@@ -385,7 +385,7 @@ std::size_t Scenario::samples() const noexcept { return static_cast<std::size_t>
 std::size_t Scenario::run_memory_bytes() const noexcept {
   // the trace's ten columns and a CSV row each; the arm's samples and their rows too
   std::size_t per_sample = 10 * sizeof(double) + kTraceCsvRowBytes;
-  if (plant.model == PlantKind::panda) per_sample += sizeof(ArmSample) + kJointsCsvRowBytes;
+  if (plant_traits(plant.model).arm) per_sample += sizeof(ArmSample) + kJointsCsvRowBytes;
   return samples() * per_sample;
 }
 
@@ -494,8 +494,10 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   s.force.step_time = in.number("force.step_time", s.force.step_time);
   s.force.step_value = in.number("force.step_value", s.force.desired);
 
-  // the plant model: the 1-D plant, or the Panda arm and its parameters
-  s.plant.model = static_cast<PlantKind>(in.choice("plant.model", {"1d", "panda"}, 0));
+  // the plant model, by the plant table's names, then the arm's parameters
+  std::vector<std::string> plant_names;
+  for (const PlantTraits& t : kPlants) plant_names.emplace_back(t.name);
+  s.plant.model = kPlants[in.choice("plant.model", plant_names, 0)].kind;
   PandaPlantParams& panda = s.plant.panda;
   if (in.has("plant.panda.path_start")) {
     const auto start = in.numbers("plant.panda.path_start");

@@ -30,57 +30,44 @@ Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controlle
   ImpedanceParams params = controller.params;
   params.ts = scenario.sample_time;
   controller_.configure(params);
-  robot_.configure(scenario.plant.robot, scenario.sample_time);
-  environment_.configure(scenario.plant.environment, scenario.sample_time);
-  sensor_.configure(scenario.sensor, scenario.sample_time);
-  gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
-  // the arm replaces the 1-D robot, contact and sensor gravity
-  if (scenario.plant.model == PlantKind::panda) {
-    if (!panda_available())
-      throw std::invalid_argument(scenario.name +
-                                  ": plant.model: panda needs grindforce built with MuJoCo (GRINDFORCE_WITH_MUJOCO)");
-    panda_ = std::make_unique<PandaRun>(scenario, params);
-  }
+  // the plant by its row, and the sensor chain with its correction (calibrated on the plant)
+  hardware_ = std::make_unique<SensedPlant>(scenario_, true);
 }
 
 Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 
-void Simulation::run(Trace& trace) {
-  if (panda_) {
-    panda_->run(trace);
-    return;
-  }
-  const Scenario& s = scenario_;
+void Simulation::run(Trace& trace) { run_samples(scenario_, controller_, *hardware_, trace); }
+
+void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant& hardware, Trace& trace) {
   const std::size_t n = s.samples();
   if (trace.size() != n) trace.resize(n);
+  Plant& plant = hardware.plant();
+  plant.begin_trace(trace, n);
   trace.faults = 0;
-  trace.arm.clear();
   trace.saturations = 0;
 
   // start at rest, the path at the tool, the surface `gap` beyond it
   const double x_reference = s.x_start();
-  robot_.reset(x_reference);
-  environment_.reset(x_reference);
-  sensor_.reset(s.seed, gravity_.disturbance(0.0));
-  controller_.reset(0.0);
-  double x = x_reference;
+  hardware.reset();
+  controller.reset(0.0);
+  PlantCommand command;
 
   for (std::size_t k = 0; k < n; ++k) {
     // 0. a caller that asked to stop ends the run here
     if (k % kCancelPollSamples == 0 && cancel_requested())
       throw Cancelled(s.name + ": run cancelled at sample " + std::to_string(k) + " of " + std::to_string(n));
     const double t = static_cast<double>(k) * s.sample_time;
-    // 1. contact force from the tool's position and the surface
-    const double f_contact = environment_.contact_force(x, t);
-    // 2. the sensor's measurement, with the tool's weight and drift corrected when they are simulated
-    double f_measured = sensor_.measure(gravity_.enabled() ? f_contact + gravity_.disturbance(t) : f_contact);
-    const Status corrected = gravity_.correct(t, f_measured, f_measured);
-    // 3. the control step (a fault holds the last command)
+    // 1. the plant's reading through the sensor chain, the weight and drift corrected when simulated
+    const PlantReading& reading = hardware.reading();
+    const double f_contact = reading.f_contact;
+    double f_measured = 0.0;
+    const Status corrected = hardware.corrected(f_measured);
+    // 2. the control step (a fault holds the last command)
     const double f_desired = s.force.at(t);
-    if ((controller_.step(f_desired, f_measured) != Status::ok) | (corrected != Status::ok)) ++trace.faults;
-    const ImpedanceState& c = controller_.state();
-    const double x_command = x_reference + c.dx;
+    if ((controller.step(f_desired, f_measured) != Status::ok) | (corrected != Status::ok)) ++trace.faults;
+    const ImpedanceState& c = controller.state();
+    command.x_command = x_reference + c.dx;
     // record the sample
     trace.t[k] = t;
     trace.f_desired[k] = f_desired;
@@ -88,13 +75,15 @@ void Simulation::run(Trace& trace) {
     trace.f_measured[k] = f_measured;
     trace.f_contact[k] = f_contact;
     trace.x_reference[k] = x_reference;
-    trace.x_command[k] = x_command;
+    trace.x_command[k] = command.x_command;
     trace.dx[k] = c.dx;
     trace.gamma[k] = c.gamma;
     trace.delta_b[k] = c.delta_b;
-    // 4. the robot moves
-    x = robot_.step(x_command);
+    // 3. the plant moves to the next sample, and records its own columns
+    hardware.step(command);
+    plant.record(trace, k);
   }
+  plant.end_trace(trace);
 }
 
 std::vector<StepMetrics> evaluate(const Scenario& scenario, const Trace& trace) {

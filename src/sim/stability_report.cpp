@@ -27,9 +27,11 @@ std::string nearest_change(const StabilityReport& r) {
 
 }  // namespace
 
-LoopPlant loop_plant(const Scenario& s) {
+LoopPlant loop_plant(const Scenario& s) { return loop_plant_at(s, s.plant.environment.stiffness); }
+
+LoopPlant loop_plant_at(const Scenario& s, double stiffness) {
   LoopPlant m;
-  m.stiffness = s.plant.environment.stiffness;
+  m.stiffness = stiffness;
   m.damping = s.plant.environment.damping;
   m.robot_second_order = s.plant.robot.model == PositionLoopKind::second_order;
   m.robot_natural_frequency_hz = s.plant.robot.natural_frequency_hz;
@@ -38,6 +40,8 @@ LoopPlant loop_plant(const Scenario& s) {
   const bool realistic = s.sensor.model == SensorModelKind::realistic;
   m.sensor_cutoff_hz = realistic ? s.sensor.cutoff_hz : 0.0;
   m.sensor_delay_samples = realistic ? s.sensor.delay_samples : 0;
+  // the plant's own reading of that loop (its row)
+  if (const auto loop = plant_traits(s.plant.model).loop) loop(s.plant, m);
   return m;
 }
 
@@ -84,7 +88,7 @@ std::pair<double, double> stiffness_extremes(const Scenario& s) {
 }
 
 std::optional<std::string> stability_refusal(const Scenario& scenario, const ControllerSpec& controller) {
-  LoopPlant loop = loop_plant(scenario);
+  const LoopPlant loop = loop_plant(scenario);
   // a loop too large for the fixed-size analysis cannot be judged: say so rather than guess
   try {
     loop.validate();
@@ -100,9 +104,8 @@ std::optional<std::string> stability_refusal(const Scenario& scenario, const Con
   p.ts = scenario.sample_time;
   // the nominal stiffness, and the extremes a stiffness disturbance reaches
   const auto [k_min, k_max] = stiffness_extremes(scenario);
-  for (const double k : {loop.stiffness, k_min, k_max}) {
-    loop.stiffness = k;
-    if (analyze_stability(p, loop).stable) continue;
+  for (const double k : {scenario.plant.environment.stiffness, k_min, k_max}) {
+    if (analyze_stability(p, loop_plant_at(scenario, k)).stable) continue;
     Scenario at = scenario;
     at.plant.environment.stiffness = k;
     at.plant.environment.disturbance = StiffnessDisturbance{};

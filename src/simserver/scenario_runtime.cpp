@@ -5,22 +5,23 @@
 #include <stdexcept>
 #include <string>
 
-#include "grindforce/sim/panda_plant.hpp"
+#include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/plant.hpp"
 
 namespace grindforce::simserver {
 namespace {
 
-// the arm's path: PandaPlant::command_pose, on a plant built for it alone
-class PandaPathReference final : public runtime::PoseReference {
+// the arm's path: its plant's command_pose, on a plant built for it alone
+class PlantPathReference final : public runtime::PoseReference {
  public:
-  // builds the arm (MuJoCo) only to know the path and the start orientation
-  explicit PandaPathReference(const sim::Scenario& scenario) : plant_(scenario) {}
+  // builds the plant (for the arm, MuJoCo) only to know the path and the start orientation
+  explicit PlantPathReference(const sim::Scenario& scenario) : plant_(sim::make_plant(scenario)) {}
   void pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& q) const noexcept override {
-    plant_.command_pose(t, x_command, p, q);
+    plant_->command_pose(t, x_command, p, q);
   }
 
  private:
-  sim::PandaPlant plant_;
+  std::unique_ptr<sim::Plant> plant_;
 };
 
 }  // namespace
@@ -41,13 +42,14 @@ runtime::RuntimeParams runtime_params(const sim::Scenario& scenario, std::string
 }
 
 std::unique_ptr<runtime::PoseReference> make_pose_reference(const sim::Scenario& scenario) {
-  if (scenario.plant.model != sim::PlantKind::panda)
-    throw std::invalid_argument(scenario.name +
-                                ": robot.command: pose needs an arm scenario (plant.model: panda); "
-                                "the 1-D plant has no pose");
+  const sim::PlantTraits& traits = sim::plant_traits(scenario.plant.model);
+  if (!traits.arm)
+    throw std::invalid_argument(
+        fmt::format("{}: robot.command: pose needs an arm scenario (plant.model: panda); the {} has no pose",
+                    scenario.name, traits.title));
   if (!sim::panda_available())
     throw std::invalid_argument(scenario.name + ": robot.command: pose needs grindforce built with MuJoCo");
-  return std::make_unique<PandaPathReference>(scenario);
+  return std::make_unique<PlantPathReference>(scenario);
 }
 
 }  // namespace grindforce::simserver

@@ -3,88 +3,60 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <numbers>
+#include <filesystem>
 #include <stdexcept>
 
+#include "grindforce/io/calibration_io.hpp"
+#include "grindforce/io/output_batch.hpp"
 #include "grindforce/runtime/clock.hpp"
 #include "grindforce/runtime/protocols.hpp"
-#include "grindforce/sim/environment.hpp"
-#include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/position_loop.hpp"
-#include "grindforce/sim/sensor_gravity.hpp"
 
 namespace grindforce::simserver {
 
 using namespace runtime;
 
-namespace {
+SimPlant::SimPlant(const sim::Scenario& scenario, const std::string& calibration_out)
+    : hardware_(scenario, false), x_start_(scenario.x_start()) {
+  // the calibration, when asked for, run on the simulated arm and written, then the plant at rest again
+  if (calibration_out.empty()) return;
+  const sim::PlantTraits& traits = sim::plant_traits(scenario.plant.model);
+  if (!traits.arm)
+    throw std::invalid_argument(
+        fmt::format("sim_server.calibration_out: the {} has no arm to calibrate on (use `grindforce calibrate "
+                    "--synthesize`)",
+                    traits.title));
+  const GravityIdentification calibration = hardware_.plant().calibrate();
+  const std::filesystem::path parent = std::filesystem::path(calibration_out).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  io::OutputBatch batch;
+  batch.add(calibration_out, io::calibration_yaml(calibration));
+  batch.commit();
+  hardware_.reset();
+}
 
-// the 1-D plant: robot lag and delay, contact, sensor chain, and the tool's weight when simulated
-class OneDimensionalPlant final : public SimPlant {
- public:
-  // configures every part from the scenario, at rest at -gap
-  explicit OneDimensionalPlant(const sim::Scenario& scenario) : ts_(scenario.sample_time) {
-    robot_.configure(scenario.plant.robot, ts_);
-    environment_.configure(scenario.plant.environment, ts_);
-    sensor_.configure(scenario.sensor, ts_);
-    gravity_.configure(scenario.sensor.gravity, scenario.plant.environment.surface);
-    truth_ = scenario.sensor.gravity.truth;
-    x_start_ = scenario.x_start();
-    x_ = x_start_;
-    robot_.reset(x_);
-    environment_.reset(x_);
-    sensor_.reset(scenario.seed, gravity_.disturbance(0.0));
-  }
-  void initial(PlantSample& out) noexcept override { measure(out); }
-  void step(const PlantCommand& command, PlantSample& out) noexcept override {
-    x_ = robot_.step(command.x_command);
-    ++k_;
-    measure(out);
-  }
-  double x_start() const noexcept override { return x_start_; }
+void SimPlant::initial(PlantSample& out) const noexcept { read(out); }
 
- private:
-  // contact, the sensor's reading and the nominal pose at the current sample
-  void measure(PlantSample& out) noexcept {
-    const double t = static_cast<double>(k_) * ts_;
-    out.f_contact = environment_.contact_force(x_, t);
-    out.x_measured = x_;
-    out.position = Eigen::Vector3d(0.4, 0.0, 0.2 - (x_ - x_start_));
-    // without weight the wrench is the pressing force alone, pushing the tool back along -z of {S}
-    if (!gravity_.enabled()) {
-      out.sensor_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
-      out.wrench = {0.0, 0.0, -sensor_.measure(out.f_contact), 0.0, 0.0, 0.0};
-      return;
-    }
-    // with it: the weight and drift on every axis, z the 1-D chain's reading of both
-    out.sensor_orientation = gravity_.orientation(t);
-    const Wrench g = gravity_wrench(truth_, out.sensor_orientation);
-    const double reading = sensor_.measure(out.f_contact + gravity_.disturbance(t));
-    out.wrench = {g.force.x(), g.force.y(), -reading, g.torque.x(), g.torque.y(), g.torque.z()};
-  }
+void SimPlant::step(const PlantCommand& command, PlantSample& out) noexcept {
+  command_.x_command = command.x_command;
+  command_.pose = command.pose;
+  command_.position = command.position;
+  command_.orientation = command.orientation;
+  hardware_.step(command_);
+  read(out);
+}
 
-  double ts_{0.001};
-  sim::PositionLoop robot_{};
-  sim::Environment environment_{};
-  sim::ForceSensor sensor_{};
-  sim::SensorGravity gravity_{};
-  GravityParams truth_{};
-  double x_start_{0.0};
-  double x_{0.0};
-  std::uint64_t k_{0};
-};
-
-}  // namespace
-
-std::unique_ptr<SimPlant> make_panda_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out);
+void SimPlant::read(PlantSample& out) const noexcept {
+  // what the sensor streams and the robot reports
+  const sim::PlantReading& r = hardware_.reading();
+  out.wrench = hardware_.wrench();
+  out.position = r.position;
+  out.sensor_orientation = r.sensor_orientation;
+  out.x_measured = r.x_measured;
+  out.f_contact = r.f_contact;
+}
 
 std::unique_ptr<SimPlant> make_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out) {
-  if (scenario.plant.model == sim::PlantKind::panda) return make_panda_sim_plant(scenario, calibration_out);
-  if (!calibration_out.empty())
-    throw std::invalid_argument(
-        "sim_server.calibration_out: the 1-D plant has no arm to calibrate on "
-        "(use `grindforce calibrate --synthesize`)");
-  return std::make_unique<OneDimensionalPlant>(scenario);
+  return std::make_unique<SimPlant>(scenario, calibration_out);
 }
 
 SimServer::SimServer(const RuntimeConfig& config, const sim::Scenario& scenario)

@@ -153,10 +153,9 @@ struct Problem {
       return c;
     }
     // the exact verdict with the margin at every stiffness and delay of the ranges
-    LoopPlant loop = sim::loop_plant(*scenario);
     for (const double k : verdict_stiffness) {
       for (const int d : verdict_delays) {
-        loop.stiffness = k;
+        LoopPlant loop = sim::loop_plant_at(*scenario, k);
         loop.robot_delay_samples = d;
         c.spectral_radius = std::max(c.spectral_radius, analyze_stability(p, loop).spectral_radius);
       }
@@ -321,7 +320,7 @@ sim::Scenario scenario_on(const sim::Scenario& scenario, const RobustPlant& plan
   env.disturbance.delta *= factor;
   env.disturbance.amplitude *= factor;
   env.patch.stiffness *= factor;
-  if (s.plant.model == sim::PlantKind::one_d) s.plant.robot.delay_samples = plant.delay;
+  if (sim::plant_traits(s.plant.model).position_loop) s.plant.robot.delay_samples = plant.delay;
   return s;
 }
 
@@ -331,7 +330,9 @@ TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const
   problem.scenario = &scenario;
   problem.options = options;
   problem.progress = &progress;
-  const bool arm = scenario.plant.model == sim::PlantKind::panda;
+  // a plant without plant.robot's position loop keeps its own delay
+  const sim::PlantTraits& traits = sim::plant_traits(scenario.plant.model);
+  const bool fixed_delay = !traits.position_loop;
   const sim::ControllerSpec* found = options.controller.empty() ? &scenario.controllers.back()
                                                                 : scenario.find_controller(options.controller);
   if (found == nullptr)
@@ -364,8 +365,8 @@ TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const
   // the simulated plants: nominal and the corners of the ranges (the arm keeps its own delay)
   const auto add_plant = [&](const std::string& label, double stiffness, int delay) {
     for (const auto& p : problem.plants)
-      if (p.stiffness == stiffness && (arm || p.delay == delay)) return;
-    problem.plants.push_back({label, stiffness, arm ? d : delay});
+      if (p.stiffness == stiffness && (fixed_delay || p.delay == delay)) return;
+    problem.plants.push_back({label, stiffness, fixed_delay ? d : delay});
   };
   add_plant("nominal", k, d);
   for (const int delay : {d_hi, d_lo}) {
@@ -374,7 +375,7 @@ TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const
   }
   for (const auto& p : problem.plants) problem.plant_scenarios.push_back(scenario_on(scenario, p));
   // the budget
-  const int evaluations = options.evaluations > 0 ? options.evaluations : (arm ? 200 : 1500);
+  const int evaluations = options.evaluations > 0 ? options.evaluations : traits.tune_evaluations;
   problem.planned = static_cast<std::size_t>(evaluations);
   const int jobs = options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (options.budget_s > 0.0)

@@ -19,6 +19,7 @@
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
 
 namespace grindforce::sim {
@@ -36,12 +37,6 @@ inline constexpr std::size_t kMaxRunMemoryBytes = std::size_t{2} << 30;
 //! need them, the estimate and the limit.
 void require_memory_fits(std::size_t bytes, const std::string& what);
 
-//! Which plant a scenario runs on.
-enum class PlantKind : std::uint8_t {
-  one_d,  //!< the 1-D plant: position-loop model, spring contact (`plant.model: 1d`, the default)
-  panda,  //!< the Panda arm in MuJoCo (`plant.model: panda`), see panda_arm.hpp
-};
-
 //! Parameters of the Panda plant (`plant.panda.*`).
 struct PandaPlantParams {
   std::array<double, 3> path_start{0.4, 0.0, 0.2};  //!< where the path starts on the surface, base frame [m]
@@ -53,9 +48,9 @@ struct PandaPlantParams {
   void validate(std::string_view prefix = "plant.panda") const;
 };
 
-//! The plant: robot position loop, contact environment and the initial gap.
+//! The plant: its model, robot position loop, contact environment and the initial gap.
 struct PlantParams {
-  PlantKind model{PlantKind::one_d};  //!< the 1-D plant or the Panda arm
+  PlantKind model{PlantKind::one_d};  //!< the plant's row of the plant table (plant.hpp)
   PandaPlantParams panda{};           //!< the arm's parameters (`plant.model: panda`)
   PositionLoopParams robot{};         //!< the robot's position loop (`plant.robot.*`)
   EnvironmentParams environment{};    //!< the contact (`plant.environment.*`)

@@ -1,16 +1,9 @@
 #pragma once
 //! \file simulation.hpp
-//! \brief Runs one controller of a scenario on the 1-D plant, sample by sample, into a trace.
-//!
-//! One sample k at t = k*ts, in the spec's order: (1) the plant gives f_e(k) from x(k) and the
-//! surface; (2) the sensor turns it into f_m(k); (3) the controller takes f_d(k), f_m(k) and gives
-//! dx(k), x_c(k) = x_r + dx(k); (4) the robot moves to x(k+1) driven by x_c(k).
-//! The reference path x_r is constant along the pressing axis at the tool's start, `plant.gap`
-//! short of the surface (on the surface when there is no gap). The same scenario and seed give
-//! bit-identical traces. With `sensor.gravity.enabled` the sensor also sees the tool's weight and
-//! drift as the pressing axis tilts, and the controller runs on the corrected reading (see
-//! sensor_gravity.hpp); the trace's f_measured is then that corrected force.
-//! A caller may stop a long run from outside (Ctrl-C in the Python module) with a CancelScope.
+//! \brief One controller of a scenario on its plant (any row of the plant table, plant.hpp), run
+//! sample by sample into a trace by the one sample loop (docs/control-law.md, "One simulation sample").
+//! The same scenario and seed give bit-identical traces; a caller may stop a long run from outside
+//! (Ctrl-C in the Python module) with a CancelScope.
 
 #include <cstddef>
 #include <memory>
@@ -19,12 +12,9 @@
 
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/metrics.hpp"
-#include "grindforce/sim/environment.hpp"
-#include "grindforce/sim/force_sensor.hpp"
 #include "grindforce/sim/panda_arm.hpp"
-#include "grindforce/sim/panda_run.hpp"
-#include "grindforce/sim/position_loop.hpp"
 #include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/sensor_chain.hpp"
 
 namespace grindforce::sim {
 
@@ -41,8 +31,8 @@ struct Trace {
   std::vector<double> gamma;        //!< adaptation state Gamma [m/s]
   std::vector<double> delta_b;      //!< logged damping change Delta b [N*s/m] (not in trace.csv)
   std::size_t faults{0};            //!< samples whose control step reported a fault
-  std::vector<ArmSample> arm;       //!< the arm's joints and tool pose per sample (`plant.model: panda` only)
-  std::size_t saturations{0};       //!< physics steps whose joint torque saturated (`plant.model: panda` only)
+  std::vector<ArmSample> arm;       //!< the arm's joints and tool pose per sample (an arm plant only, else empty)
+  std::size_t saturations{0};       //!< physics steps whose joint torque saturated (an arm plant only, else 0)
 
   //! Sizes every column to n samples (allocates only when growing).
   void resize(std::size_t n);
@@ -91,10 +81,9 @@ class Cancelled : public std::runtime_error {
 //! One controller of a scenario on the plant: configured once, then run any number of times.
 class Simulation {
  public:
-  //! Copies the scenario and configures plant, sensor and controller; throws std::invalid_argument
-  //! on bad parameters.
-  //! With `plant.model: panda` it runs the arm in MuJoCo (panda_arm.hpp); without MuJoCo in the
-  //! build that throws std::invalid_argument.
+  //! Copies the scenario and configures plant (by its row of the plant table), sensor chain and
+  //! controller; throws std::invalid_argument on bad parameters (an arm plant in a build without
+  //! MuJoCo too) or std::runtime_error (MuJoCo).
   Simulation(const Scenario& scenario, const ControllerSpec& controller);
   ~Simulation();
   //! Moves the simulation.
@@ -103,18 +92,21 @@ class Simulation {
   //! allocates nothing when `trace` already has the run's length. Throws Cancelled when the
   //! thread's CancelHook asks to stop.
   void run(Trace& trace);
-  //! The tool's weight and drift in the sensor, and its calibration (`sensor.gravity`).
-  const SensorGravity& gravity() const noexcept { return gravity_; }
+  //! The sensor's calibration on the plant (`sensor.gravity.compensation: identified`), else empty.
+  const std::optional<GravityIdentification>& calibration() const noexcept { return hardware_->chain().calibration(); }
 
  private:
   Scenario scenario_;  // a copy, so a Simulation never outlives what it runs
   ImpedanceController controller_{};
-  PositionLoop robot_{};
-  Environment environment_{};
-  ForceSensor sensor_{};
-  SensorGravity gravity_{};
-  std::unique_ptr<PandaRun> panda_;  // the arm, for plant.model: panda
+  std::unique_ptr<SensedPlant> hardware_;  // the plant and its sensor chain
 };
+
+//! The one sample loop: runs `controller` on `hardware` for the scenario's samples into `trace`.
+//! Sample k at t = k*ts: (1) the plant's reading of x(k) through the sensor chain, corrected;
+//! (2) the control step on f_d(k) and that force gives dx(k), x_c(k) = x_r + dx(k); (3) the plant
+//! steps to sample k+1 driven by x_c(k). x_r is the scenario's start (`plant.gap` short of the
+//! surface). Real-time safe once `trace` has the run's length; throws Cancelled when asked to stop.
+void run_samples(const Scenario& scenario, ImpedanceController& controller, SensedPlant& hardware, Trace& trace);
 
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
 //! true contact force f_e. A disturbance of the contact (EnvironmentParams::disturbance_onset) ends

@@ -14,6 +14,9 @@ namespace grindforce::sim {
 
 //! The loop a scenario's plant and sensor make around a controller, at the nominal stiffness.
 LoopPlant loop_plant(const Scenario& scenario);
+//! The same loop with the workpiece's stiffness `stiffness` [N/m], as the plant's row reads it (the
+//! tool-pad plant: the pad in series with it).
+LoopPlant loop_plant_at(const Scenario& scenario, double stiffness);
 
 //! Everything `grindforce stability` reports for one controller.
 struct StabilityReport {

@@ -10,14 +10,11 @@
 //! with it, and publish what the sensor reads (grindforce: push a wrench record; ati-rdt: a record in
 //! counts while streaming was requested) and, with kuka-rsi, the robot's message every RSI cycle.
 //!
-//! The plants (SimPlant): the scenario's 1-D robot, contact and sensor (with the tool's weight and
-//! drift when `sensor.gravity` is enabled: the wrench in {S} is then Table 1's weight and Table 2's
-//! drift at the orientation the surface gives, its z the 1-D chain's reading), or the Panda arm in
-//! MuJoCo (`plant.model: panda`). The plant rests (its clock stopped, the sensor repeating its
-//! first reading) until the first command arrives; from then on the sample order is the offline
-//! simulation's: the wrench of sample k is measured at the position the commands up to sample k-1
-//! produced, so a run reproduces the offline trace up to the delays the network adds.
-//!
+//! The plant (SimPlant) is the scenario's row of the plant table with the one sensor chain
+//! (sim/sensor_chain.hpp), as the offline simulation runs it. It rests (its clock stopped, the
+//! sensor repeating its first reading) until the first command arrives; from then on the wrench of
+//! sample k is measured at the position the commands up to sample k-1 produced, so a run reproduces
+//! the offline trace up to the delays the network adds.
 //! The protocols are the peers of runtime/protocols.hpp's list (hardware_peer.hpp); the server
 //! itself knows none of them. KUKA RSI as simulated: the robot sends `<Rob>` every `sim_server.rsi_cycle_ms` with IPOC (ms)
 //! and `RIst` (the plant's TCP position in mm and the sensor's orientation as A B C; the 1-D plant's
@@ -37,6 +34,7 @@
 #include "grindforce/runtime/hardware_peer.hpp"
 #include "grindforce/runtime/udp.hpp"
 #include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/sensor_chain.hpp"
 
 namespace grindforce::simserver {
 
@@ -46,23 +44,30 @@ using runtime::UdpSocket;
 using runtime::PlantCommand;
 using runtime::PlantSample;
 
-//! A simulated plant stepped one control sample at a time; step() is real-time safe.
+//! The scenario's plant and sensor chain as the hardware reports them; step() is real-time safe.
 class SimPlant {
  public:
-  //! Releases the plant.
-  virtual ~SimPlant() = default;
+  //! Builds the plant by its row (throws std::invalid_argument, e.g. an arm in a build without
+  //! MuJoCo). When `calibration_out` is set, the sensor calibration run on the simulated arm
+  //! (Table 1's tool, Table 2's drift, noisy poses) is written there as `grindforce calibrate` YAML.
+  explicit SimPlant(const sim::Scenario& scenario, const std::string& calibration_out = {});
   //! The measurement at rest at the start, before any command (taken once).
-  virtual void initial(PlantSample& out) noexcept = 0;
+  void initial(PlantSample& out) const noexcept;
   //! One sample with `command`, then the measurement; a pose command to a plant without poses
   //! moves it along the force axis (`command.x_command`).
-  virtual void step(const PlantCommand& command, PlantSample& out) noexcept = 0;
+  void step(const PlantCommand& command, PlantSample& out) noexcept;
   //! The start position along the force axis [m].
-  virtual double x_start() const noexcept = 0;
+  double x_start() const noexcept { return x_start_; }
+
+ private:
+  void read(PlantSample& out) const noexcept;
+
+  sim::SensedPlant hardware_;
+  sim::PlantCommand command_{};
+  double x_start_{0.0};
 };
 
-//! The scenario's plant: 1-D, or the Panda (throws when the library was built without MuJoCo).
-//! When `calibration_out` is set, the sensor calibration run on the simulated hardware (Table 1's
-//! tool, Table 2's drift, noisy poses) is written there as `grindforce calibrate` YAML.
+//! The scenario's plant (see SimPlant).
 std::unique_ptr<SimPlant> make_sim_plant(const sim::Scenario& scenario, const std::string& calibration_out = {});
 
 //! The simulated hardware.

@@ -1,0 +1,98 @@
+// the 1-D plant: the robot's position loop, the spring-damper contact and the axis sensor's pose
+#include "grindforce/sim/one_d_plant.hpp"
+
+#include <numbers>
+
+#include "grindforce/sim/environment.hpp"
+#include "grindforce/sim/position_loop.hpp"
+#include "grindforce/sim/scenario.hpp"
+
+namespace grindforce::sim {
+
+void AxisSensor::configure(const Scenario& scenario) {
+  params_ = scenario.sensor.gravity;
+  surface_ = scenario.plant.environment.surface;
+  gravity_.configure(params_, surface_);
+  truth_ = params_.truth;
+  down_ = Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
+  x_start_ = scenario.x_start();
+}
+
+void AxisSensor::observe(double t, double x, double f_sensor, PlantReading& out) const noexcept {
+  out.x_measured = x;
+  out.position = Eigen::Vector3d(0.4, 0.0, 0.2 - (x - x_start_));
+  // without weight the sensor hangs straight down and feels the pressing force alone
+  if (!gravity_.enabled()) {
+    out.sensor_orientation = down_;
+    out.wrench = Wrench{};
+    out.f_sensed = f_sensor;
+    return;
+  }
+  // with it: the weight and drift on every axis at the orientation the surface gives
+  out.sensor_orientation = gravity_.orientation(t);
+  out.wrench = gravity_wrench(truth_, out.sensor_orientation);
+  out.f_sensed = f_sensor + -out.wrench.force.z();
+}
+
+GravityIdentification AxisSensor::calibrate() const {
+  // the identification configure() ran, or one run now from the same synthetic poses
+  if (gravity_.calibration()) return *gravity_.calibration();
+  SensorGravityParams params = params_;
+  params.enabled = true;
+  params.compensation = GravityCorrection::identified;
+  SensorGravity identified;
+  identified.configure(params, surface_);
+  return *identified.calibration();
+}
+
+namespace {
+
+// robot lag and delay, contact, and the axis sensor
+class OneDimensionalPlant final : public Plant {
+ public:
+  // configures every part from the scenario, at rest at the start
+  explicit OneDimensionalPlant(const Scenario& scenario) : ts_(scenario.sample_time) {
+    robot_.configure(scenario.plant.robot, ts_);
+    environment_.configure(scenario.plant.environment, ts_);
+    axis_.configure(scenario);
+    PlantReading rest;
+    OneDimensionalPlant::reset(rest);
+  }
+  void reset(PlantReading& out) noexcept override {
+    x_ = axis_.x_start();
+    robot_.reset(x_);
+    environment_.reset(x_);
+    k_ = 0;
+    observe(out);
+  }
+  void step(const PlantCommand& command, PlantReading& out) noexcept override {
+    x_ = robot_.step(command.x_command);
+    ++k_;
+    observe(out);
+  }
+  double tare() const noexcept override { return axis_.tare(); }
+  GravityIdentification calibrate() override { return axis_.calibrate(); }
+
+ private:
+  // the contact force from the tool's position and the surface at the current sample
+  void observe(PlantReading& out) noexcept {
+    const double t = static_cast<double>(k_) * ts_;
+    out.f_contact = environment_.contact_force(x_, t);
+    axis_.observe(t, x_, out.f_contact, out);
+  }
+
+  double ts_{0.001};
+  PositionLoop robot_{};
+  Environment environment_{};
+  AxisSensor axis_{};
+  double x_{0.0};
+  std::uint64_t k_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<Plant> make_one_d_plant(const Scenario& scenario) {
+  return std::make_unique<OneDimensionalPlant>(scenario);
+}
+
+}  // namespace grindforce::sim
