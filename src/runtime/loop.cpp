@@ -16,6 +16,14 @@
 #include "grindforce/runtime/protocol.hpp"
 
 namespace grindforce::runtime {
+namespace {
+
+// polls that may drain the sensor's backlog at the end of start-up (a socket's buffer holds a few
+// hundred records)
+constexpr int kMaxDrainPolls = 64;
+
+}  // namespace
+
 RuntimeLoop::RuntimeLoop(const RuntimeConfig& config, const RuntimeParams& params, std::unique_ptr<SensorLink> sensor,
                          std::unique_ptr<RobotLink> robot, std::unique_ptr<PoseReference> pose)
     : config_(config), sensor_(std::move(sensor)), robot_(std::move(robot)), pose_(std::move(pose)) {
@@ -109,10 +117,16 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
         const std::string failed = tare(stop, tared, bias);
         if (!failed.empty()) return failed;
       }
-      // records the kernel dropped while nobody read count as the start's, not the run's
+      // every record that waits is taken now (a backlog left for the run's first cycles would end
+      // in a gap where the kernel dropped what overflowed its buffer), and what was dropped while
+      // nobody read counts as the start's, not the run's
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      sensor_->poll(wrench_, gap);
-      robot_->poll(feedback_);
+      for (int bite = 0; bite < kMaxDrainPolls; ++bite) {
+        sensor_->poll(wrench_, gap);
+        if (sensor_->polled().size() < kMaxRecordsPerPoll) break;
+      }
+      for (int bite = 0; bite < kMaxDrainPolls && robot_->poll(feedback_); ++bite) {
+      }
       sensor_->clear_counters();
       robot_->clear_counters();
       stats_ = RunStats{};

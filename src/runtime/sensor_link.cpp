@@ -14,6 +14,12 @@ bool Link::accept(std::uint32_t sequence, std::uint32_t& gap) noexcept {
     ++counters_.late;
     return false;
   }
+  // a jump no healthy peer makes (a corrupted sequence field) is malformed, so one bad byte cannot
+  // push the sequence far ahead and make every good record after it late
+  if (have_sequence_ && static_cast<std::uint32_t>(ahead) > kMaxSequenceJump) {
+    ++counters_.malformed;
+    return false;
+  }
   const std::uint32_t skipped = have_sequence_ ? static_cast<std::uint32_t>(ahead) - 1 : 0;
   counters_.lost += skipped;
   if (skipped > gap) gap = skipped;

@@ -237,12 +237,20 @@ TEST(CliRuntime, SignalRetractsThenStops) {
       for (int comma = 0; comma < index; ++comma) at = line.find(',', at) + 1;
       return line.substr(at, line.find(',', at) - at);
     };
+    // the columns by the header's names
+    const auto index_of = [&](const std::string& name) {
+      int i = 0;
+      while (i < 32 && column(lines[0], i) != name) ++i;
+      return i;
+    };
+    const int state = index_of("state"), x_command = index_of("x_command");
+    ASSERT_LT(state, 32) << lines[0];
     std::size_t first = 0;
-    while (first < lines.size() && column(lines[first], 12) != "retract") ++first;
+    while (first < lines.size() && column(lines[first], state) != "retract") ++first;
     ASSERT_LT(first, lines.size());
-    const double x_stop = std::stod(column(lines[first - 1], 7));
-    EXPECT_EQ(column(lines.back(), 12), "retract");
-    EXPECT_NEAR(std::stod(column(lines.back(), 7)), x_stop - 0.01, 1e-4) << lines.back();
+    const double x_stop = std::stod(column(lines[first - 1], x_command));
+    EXPECT_EQ(column(lines.back(), state), "retract");
+    EXPECT_NEAR(std::stod(column(lines.back(), x_command)), x_stop - 0.01, 1e-4) << lines.back();
   }
 }
 

@@ -463,5 +463,22 @@ TEST(RuntimeLoop, TareAtTheStartRemovesTheBias) {
       << refused;
 }
 
+// a corrupted sequence field once pushed the link's sequence millions ahead: every good record
+// after it was late, the run blind; a jump ahead of more than kMaxSequenceJump is malformed now
+// and the records after it are used
+TEST(RuntimeLoop, CorruptedSequenceJumpIsMalformedNotBlinding) {
+  Bench b(test::cycle_config());
+  for (std::uint32_t k = 0; k < 10; ++k) healthy(b, k);
+  b.send_force(10 + 5'000'000, 0.0);
+  b.cycle();
+  for (std::uint32_t k = 11; k < 20; ++k) healthy(b, k);
+  const LinkCounters& c = b.loop->stats().sensor_packets;
+  EXPECT_EQ(c.malformed, 1u);
+  EXPECT_EQ(c.received, 19u);
+  EXPECT_EQ(c.late, 0u);
+  EXPECT_EQ(c.lost, 1u);
+  EXPECT_EQ(b.loop->supervisor().state(), SafetyState::active);
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

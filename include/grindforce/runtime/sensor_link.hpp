@@ -42,6 +42,9 @@ struct LinkCounters {
 };
 
 //! Most records one poll keeps for the checks (as many as a poll takes).
+//! The largest jump ahead of a record's sequence that is taken as records lost (65536: a minute of a
+//! 1 kHz stream); a larger one is a corrupted sequence field, counted malformed.
+inline constexpr std::uint32_t kMaxSequenceJump = 65536;
 inline constexpr std::size_t kMaxRecordsPerPoll = static_cast<std::size_t>(kMaxDatagramsPerPoll);
 
 //! What every link shares: the packet counts and the sequence bookkeeping of the records it uses.
@@ -61,7 +64,8 @@ class Link {
 
  protected:
   //! Sequence bookkeeping: true when `sequence` is newer than the last one used (then it is); counts
-  //! late and lost records, and raises `gap` to the run skipped.
+  //! late and lost records, and raises `gap` to the run skipped. A jump ahead of more than
+  //! kMaxSequenceJump (no healthy peer's, a corrupted field's) is counted malformed and not used.
   bool accept(std::uint32_t sequence, std::uint32_t& gap) noexcept;
   //! Adds what the socket dropped to the counts (foreign, and too long as malformed).
   void count(const DropCounters& drops) noexcept;
