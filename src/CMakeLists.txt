@@ -42,7 +42,8 @@ grindforce_install(grindforce_io io)
 # the built-in scenarios, compiled in from scenarios/*.yaml (canonical order)
 set(GRINDFORCE_SCENARIOS
   paper-2-ntd paper-5-curved paper-5-stiffness paper-6.1-flat paper-6.2-slope paper-6.3-curvature paper-6.4-grinding
-  panda-5-curved panda-5-stiffness panda-5-patch panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding)
+  panda-5-curved panda-5-stiffness panda-5-patch panda-6.1-flat panda-6.2-slope panda-6.3-curvature panda-6.4-grinding
+  pad-6.1-flat)
 set(scenario_files "")
 foreach(name IN LISTS GRINDFORCE_SCENARIOS)
   list(APPEND scenario_files ${PROJECT_SOURCE_DIR}/scenarios/${name}.yaml)
@@ -71,6 +72,7 @@ add_library(grindforce_sim
   sim/plant.cpp
   sim/sensor_chain.cpp
   sim/one_d_plant.cpp
+  sim/pad_plant.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

@@ -123,6 +123,22 @@ def test_the_arm_equals_the_command_line(cli, tmp_path):
     np.testing.assert_array_equal(trace.arm_q, joints[:, 1:8])
 
 
+def test_the_tool_pad_plant_runs_as_itself_not_as_the_1d_plant(cli, tmp_path):
+    """pad-6.1-flat names the tool-pad plant, runs as the command line runs it (bit for bit), and
+    differs from the same file read as the 1-D plant (the plate alone)."""
+    scenario = g.load_scenario("pad-6.1-flat")
+    assert scenario.plant_model == "pad"
+    cli("simulate", "pad-6.1-flat", "--out", tmp_path)
+    trace = g.simulate(scenario)
+    expected = read_trace_csv(tmp_path / "trace.csv")
+    for name in COLUMNS:
+        assert_bits_equal(getattr(trace, name), expected[name], name)
+    assert trace.arm_q.shape == (0, 7)
+    plate = g.simulate(g.load_scenario("pad-6.1-flat", {"plant.model": "1d"}), allow_unstable=True)
+    assert g.load_scenario("pad-6.1-flat", {"plant.model": "1d"}).plant_model == "1d"
+    assert np.max(np.abs(plate.x_command - trace.x_command)) > 1e-3
+
+
 def test_columns_are_read_only_zero_copy_float64_of_the_runs_length():
     scenario = g.load_scenario("paper-6.1-flat")
     trace = g.simulate(scenario, "dpavic")

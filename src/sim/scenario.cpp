@@ -419,6 +419,7 @@ void Scenario::validate() const {
   v::require_in("plant.gap", plant.gap, ranges::kLength);
   plant.robot.validate("plant.robot");
   plant.panda.validate("plant.panda");
+  plant.pad.validate("plant.pad");
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
   sensor.gravity.validate("sensor.gravity");
@@ -507,6 +508,12 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   panda.friction_ratio = in.number("plant.panda.friction_ratio", panda.friction_ratio);
   panda.physics_substeps = static_cast<int>(in.integer("plant.panda.physics_substeps", panda.physics_substeps, 1, 20));
   panda.feed_heading_deg = in.number("plant.panda.feed_heading_deg", panda.feed_heading_deg);
+  // the tool pad (plant.model: pad)
+  PadPlantParams& pad = s.plant.pad;
+  pad.stiffness = in.number("plant.pad.stiffness", pad.stiffness);
+  pad.damping = in.number("plant.pad.damping", pad.damping);
+  pad.mass = in.number("plant.pad.mass", pad.mass);
+  pad.substeps = static_cast<int>(in.integer("plant.pad.substeps", pad.substeps, 1, 1000));
 
   // the robot
   PositionLoopParams& robot = s.plant.robot;

@@ -8,10 +8,19 @@
 #include <string>
 #include <vector>
 
+#include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/sensor_chain.hpp"
+#include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/stability_report.hpp"
 #include "grindforce/sim/thin_wall.hpp"
+#include "grindforce/simserver/sim_server.hpp"
+#include "grindforce/tune/tuner.hpp"
 
 namespace grindforce::sim {
 namespace {
@@ -305,6 +314,236 @@ TEST(ForceSensor, LowPassAndDelay) {
   for (int k = 2; k < 30; ++k) EXPECT_NEAR(m[k], 1.0 - std::pow(1.0 - alpha, k - 1), 1e-12) << k;
   p.cutoff_hz = 600.0;  // above Nyquist at 1 kHz
   EXPECT_THROW(s.configure(p, kTs), std::invalid_argument);
+}
+
+// ---- the plant table, the tool-pad plant, and every consumer running the row it names ----
+
+// one controller of `scenario` run offline
+Trace run_offline(const Scenario& scenario, const std::string& controller) {
+  Simulation simulation(scenario, *scenario.find_controller(controller));
+  Trace trace;
+  simulation.run(trace);
+  return trace;
+}
+
+// the largest |a - b| over two equally long columns
+double largest_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+  return worst;
+}
+
+// every row names its own kind, in enumerator order, under a unique name the reader accepts
+TEST(PlantTable, EveryRowIsItsOwnKindAndNameReadsBack) {
+  for (std::size_t i = 0; i < kPlants.size(); ++i) {
+    const PlantTraits& t = kPlants[i];
+    EXPECT_EQ(static_cast<std::size_t>(t.kind), i) << t.name;
+    EXPECT_EQ(&plant_traits(t.kind), &t) << t.name;
+    EXPECT_EQ(plant_from_name(t.name), t.kind) << t.name;
+    EXPECT_NE(t.make, nullptr) << t.name;
+  }
+  EXPECT_EQ(plant_from_name("pad"), PlantKind::pad);
+  EXPECT_FALSE(plant_from_name("2d").has_value());
+  // the reader names every row in its refusal
+  try {
+    load_scenario("paper-6.1-flat", {{"plant.model", "2d"}});
+    FAIL() << "plant.model: 2d was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'2d' is not one of 1d | panda | pad"), std::string::npos) << e.what();
+  }
+}
+
+// the pad's parameters are refused by name, value and range; the thin wall is refused on the pad plant
+TEST(PadPlant, RefusesParametersOutOfRangeAndTheThinWall) {
+  const auto refusal = [](const std::vector<Override>& sets) {
+    try {
+      const Scenario s = load_scenario("pad-6.1-flat", sets);
+      Simulation simulation(s, s.controllers.front());
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refusal({{"plant.pad.stiffness", "0"}}).find("plant.pad.stiffness"), std::string::npos);
+  EXPECT_NE(refusal({{"plant.pad.mass", "20"}}).find("plant.pad.mass"), std::string::npos);
+  EXPECT_NE(refusal({{"plant.pad.damping", "-1"}}).find("plant.pad.damping"), std::string::npos);
+  EXPECT_NE(refusal({{"plant.pad.substeps", "0"}}).find("plant.pad.substeps"), std::string::npos);
+  const std::string wall = refusal({{"plant.environment.thin_wall.enabled", "true"}});
+  EXPECT_NE(wall.find("plant.environment.thin_wall.enabled: true is not available with plant.model: pad"),
+            std::string::npos)
+      << wall;
+}
+
+// a held command settles on the series stiffness k_pad k_e / (k_pad + k_e), and the sensor (in the
+// pad) reads the force on the workpiece then
+TEST(PadPlant, HeldCommandSettlesOnTheSeriesStiffness) {
+  const double k_pad = 2000.0, k_e = 8000.0, x_hold = 0.004;
+  const Scenario s = load_scenario("pad-6.1-flat", {{"plant.gap", "0"},
+                                                    {"plant.robot.model", "ideal"},
+                                                    {"plant.robot.delay_samples", "0"},
+                                                    {"plant.pad.stiffness", std::to_string(k_pad)},
+                                                    {"plant.environment.stiffness", std::to_string(k_e)},
+                                                    {"sensor.model", "ideal"}});
+  SensedPlant hardware(s, false);
+  PlantCommand command;
+  command.x_command = x_hold;
+  for (int k = 0; k < 3000; ++k) hardware.step(command);
+  const double series = k_pad * k_e / (k_pad + k_e);  // 1600 N/m
+  std::printf("pad %g N/m on %g N/m held at %g m: f_contact %.9f N, the pad %.9f N, series law %.9f N\n", k_pad, k_e,
+              x_hold, hardware.reading().f_contact, hardware.f_read(), series * x_hold);
+  EXPECT_NEAR(hardware.reading().f_contact, series * x_hold, 1e-9);
+  EXPECT_NEAR(hardware.f_read(), hardware.reading().f_contact, 1e-9);
+  // not the workpiece alone (the 1-D plant's k_e x), nor the pad alone
+  EXPECT_GT(std::abs(hardware.reading().f_contact - k_e * x_hold), 10.0);
+}
+
+// with a pad far stiffer than the workpiece the plant is the 1-D plant: on paper-6.1-flat without
+// the contact's damper every controller's contact force within 1e-3 N (0.02 % of the 5 N) of the
+// 1-D trace and its measured force within one ADC step (400 N / 2^16), sample for sample. (With a
+// damper the two differ at first touch by design: the 1-D plant's damper sees the backward
+// difference of the clipped penetration, the pad's face its own velocity.)
+TEST(PadPlant, StiffPadGivesTheOneDimensionalTrace) {
+  const Scenario one_d = load_scenario("paper-6.1-flat", {{"plant.environment.damping", "0"}});
+  const Scenario pad = load_scenario("paper-6.1-flat", {{"plant.environment.damping", "0"},
+                                                        {"plant.model", "pad"},
+                                                        {"plant.pad.stiffness", "1e9"},
+                                                        {"plant.pad.damping", "0"},
+                                                        {"plant.pad.mass", "1e-6"}});
+  const double adc_step = 2.0 * one_d.sensor.range / 65536.0;
+  for (const ControllerSpec& c : one_d.controllers) {
+    const Trace a = run_offline(one_d, c.name), b = run_offline(pad, c.name);
+    const double contact = largest_difference(a.f_contact, b.f_contact);
+    const double measured = largest_difference(a.f_measured, b.f_measured);
+    std::printf("%s: pad of 1e9 N/m against the 1-D plant: |f_contact| within %.3g N, |f_measured| within %.3g N\n",
+                c.name.c_str(), contact, measured);
+    EXPECT_LT(contact, 1e-3) << c.name;
+    EXPECT_LE(measured, adc_step * (1.0 + 1e-9)) << c.name;
+    EXPECT_GT(contact, 0.0) << c.name << ": the pad plant ran as the 1-D plant";
+  }
+}
+
+// pad-6.1-flat really runs the pad: it differs from the same file read as the 1-D plant (the plate
+// alone, 1e5 N/m), and its overshoots come within 0.2 points of paper-6.1-flat's, whose contact is
+// the series
+TEST(PadPlant, SimulateAndCompareRunThePadNotTheOneDimensionalPlant) {
+  const Scenario pad = load_scenario("pad-6.1-flat");
+  ASSERT_EQ(pad.plant.model, PlantKind::pad);
+  const Scenario plate = load_scenario("pad-6.1-flat", {{"plant.model", "1d"}});
+  const Trace on_pad = run_offline(pad, "dpavic");
+  const Trace on_plate = run_offline(plate, "dpavic");
+  EXPECT_GT(largest_difference(on_pad.x_command, on_plate.x_command), 1e-3);
+  const Scenario paper_scenario = load_scenario("paper-6.1-flat");
+  for (const ControllerSpec& c : pad.controllers) {
+    const double ours = evaluate(pad, run_offline(pad, c.name)).front().overshoot_pct;
+    const double theirs = evaluate(paper_scenario, run_offline(paper_scenario, c.name)).front().overshoot_pct;
+    EXPECT_NEAR(ours, theirs, 0.2) << c.name;
+    EXPECT_NE(ours, theirs) << c.name;
+  }
+  // compare's runs are the same runs
+  const auto rows = compare_scenario(pad);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows.back().controller, "dpavic");
+  EXPECT_EQ(rows.back().metrics.overshoot_pct, evaluate(pad, on_pad).front().overshoot_pct);
+  EXPECT_NE(rows.back().metrics.overshoot_pct, evaluate(plate, on_plate).front().overshoot_pct);
+}
+
+// stability on the pad plant analyses the loop at the series stiffness and the first-order series
+// damping, not at the plate's stiffness
+TEST(PadPlant, StabilityAnalysesTheSeriesContact) {
+  const Scenario pad = load_scenario("pad-6.1-flat");
+  const LoopPlant loop = loop_plant(pad);
+  const double kp = pad.plant.pad.stiffness, ke = pad.plant.environment.stiffness;
+  EXPECT_NEAR(loop.stiffness, kp * ke / (kp + ke), 1e-9);
+  EXPECT_NEAR(loop.stiffness, 298.15, 0.01);
+  EXPECT_LT(loop.damping, pad.plant.pad.damping);
+  EXPECT_GT(loop.damping, 0.99 * pad.plant.pad.damping);
+  // the verdicts are paper-6.1-flat's contact's
+  const Scenario paper = load_scenario("paper-6.1-flat");
+  for (const ControllerSpec& c : pad.controllers) {
+    const StabilityReport r = stability_report(pad, c, 10.0, 1e6);
+    EXPECT_TRUE(r.verdict.stable) << c.name;
+    EXPECT_NEAR(r.verdict.spectral_radius,
+                stability_report(paper, *paper.find_controller(c.name), 10.0, 1e6).verdict.spectral_radius, 1e-4)
+        << c.name;
+    EXPECT_FALSE(stability_refusal(pad, c).has_value()) << c.name;
+  }
+}
+
+// tune on the pad plant: its robust plants vary the position loop's delay, and the start's nominal
+// outcome is the pad plant's run, not the plate's
+TEST(PadPlant, TuneRunsThePadPlant) {
+  const Scenario pad = load_scenario("pad-6.1-flat", {{"duration", "2.0"}, {"metrics.steady_after", "1.0"}});
+  tune::TuneOptions options;
+  options.controller = "dpavic";
+  options.evaluations = 10;
+  options.jobs = 1;
+  const tune::TuneResult result = tune::tune(pad, options);
+  bool delays_vary = false;
+  for (const auto& p : result.plants) delays_vary = delays_vary || p.delay != pad.plant.robot.delay_samples;
+  EXPECT_TRUE(delays_vary);
+  ASSERT_FALSE(result.candidates.front().outcomes.empty());
+  const double start = result.candidates.front().outcomes.front().overshoot_pct;
+  EXPECT_EQ(start, evaluate(pad, run_offline(pad, "dpavic")).front().overshoot_pct);
+  const Scenario plate = load_scenario("pad-6.1-flat",
+                                       {{"duration", "2.0"}, {"metrics.steady_after", "1.0"}, {"plant.model", "1d"}});
+  EXPECT_NE(start, evaluate(plate, run_offline(plate, "dpavic")).front().overshoot_pct);
+}
+
+// the sim-server's plant, fed the offline run's commands, streams the offline run's readings sample
+// for sample (the wrench's z is -f_measured, uncorrected without the weight) and reports its
+// contact: for every 1-D and pad built-in and one arm scenario, bit for bit
+TEST(SimServerPlant, StreamsTheOfflineTraceOfEveryPlant) {
+  std::size_t checked = 0;
+  for (const std::string& name : builtin_scenario_names()) {
+    std::vector<Override> sets;
+    const bool arm = plant_traits(load_scenario(name).plant.model).arm;
+    if (arm && name != "panda-6.1-flat") continue;
+    if (arm) sets = {{"duration", "1.0"}, {"metrics.steady_after", "0.5"}};
+    // with the weight simulated the offline trace holds the corrected force: read it uncorrected
+    if (load_scenario(name).sensor.gravity.enabled) sets.push_back({"sensor.gravity.compensation", "none"});
+    const Scenario s = load_scenario(name, sets);
+    const Trace trace = run_offline(s, s.controllers.back().name);
+    simserver::SimPlant plant(s);
+    runtime::PlantSample sample;
+    runtime::PlantCommand command;
+    plant.initial(sample);
+    double worst = 0.0;
+    for (std::size_t k = 0; k < trace.size(); ++k) {
+      worst = std::max(
+          {worst, std::abs(-sample.wrench[2] - trace.f_measured[k]), std::abs(sample.f_contact - trace.f_contact[k])});
+      command.x_command = trace.x_command[k];
+      plant.step(command, sample);
+    }
+    EXPECT_EQ(worst, 0.0) << name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, builtin_scenario_names().size() - 6);  // every arm scenario but one
+}
+
+// the sim-server serves the pad plant (its reading is the pad's force, not the plate's), refuses a
+// calibration on it by its name, and has no pose for it
+TEST(SimServerPlant, ServesThePadPlantAndRefusesWhatItHasNot) {
+  const Scenario pad = load_scenario("pad-6.1-flat", {{"plant.gap", "0"}, {"sensor.model", "ideal"}});
+  const Scenario plate = load_scenario("pad-6.1-flat",
+                                       {{"plant.gap", "0"}, {"sensor.model", "ideal"}, {"plant.model", "1d"}});
+  simserver::SimPlant on_pad(pad), on_plate(plate);
+  runtime::PlantCommand command;
+  command.x_command = 0.01;
+  runtime::PlantSample a, b;
+  for (int k = 0; k < 2000; ++k) on_pad.step(command, a), on_plate.step(command, b);
+  EXPECT_NEAR(-a.wrench[2], 0.01 * 299.04 * 1e5 / (299.04 + 1e5), 1e-3);
+  EXPECT_NEAR(-b.wrench[2], 0.01 * 1e5, 1e-3);
+  try {
+    simserver::SimPlant calibrated(pad, "/tmp/never-written.yaml");
+    FAIL() << "a calibration on the pad plant was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sim_server.calibration_out: the tool-pad plant has no arm to calibrate on"),
+              std::string::npos)
+        << e.what();
+  }
+  Eigen::Vector3d p;
+  Eigen::Quaterniond q;
+  EXPECT_FALSE(make_plant(pad)->command_pose(0.0, 0.0, p, q));
 }
 
 }  // namespace

@@ -91,13 +91,13 @@ std::vector<std::string> controller_names(const Scenario& s) {
   return names;
 }
 
-// the built-in scenarios are the paper's six, then the Panda arm's, in canonical order
-TEST(ScenarioBuiltins, NamesAreThePapersSixThenThePandasInOrder) {
-  const std::vector<std::string> expected{"paper-2-ntd",         "paper-5-curved",    "paper-5-stiffness",
-                                          "paper-6.1-flat",      "paper-6.2-slope",   "paper-6.3-curvature",
-                                          "paper-6.4-grinding",  "panda-5-curved",    "panda-5-stiffness",
-                                          "panda-5-patch",       "panda-6.1-flat",    "panda-6.2-slope",
-                                          "panda-6.3-curvature", "panda-6.4-grinding"};
+// the built-in scenarios are the paper's six, then the Panda arm's, then the tool pad's, in canonical order
+TEST(ScenarioBuiltins, NamesAreThePapersSixThenThePandasThenThePadInOrder) {
+  const std::vector<std::string> expected{"paper-2-ntd",         "paper-5-curved",     "paper-5-stiffness",
+                                          "paper-6.1-flat",      "paper-6.2-slope",    "paper-6.3-curvature",
+                                          "paper-6.4-grinding",  "panda-5-curved",     "panda-5-stiffness",
+                                          "panda-5-patch",       "panda-6.1-flat",     "panda-6.2-slope",
+                                          "panda-6.3-curvature", "panda-6.4-grinding", "pad-6.1-flat"};
   EXPECT_EQ(builtin_scenario_names(), expected);
   EXPECT_FALSE(builtin_scenario_text("paper-7-none").has_value());
   EXPECT_FALSE(builtin_scenario_text("").has_value());

@@ -30,6 +30,7 @@ struct Trace;
 enum class PlantKind : std::uint8_t {
   one_d,  //!< the 1-D plant: position-loop model, spring contact (`plant.model: 1d`, the default)
   panda,  //!< the Panda arm in MuJoCo (`plant.model: panda`), see panda_plant.hpp
+  pad,    //!< the 1-D robot pressing a compliant tool pad onto the workpiece (`plant.model: pad`), see pad_plant.hpp
 };
 
 //! What a controller last commanded the plant.
@@ -106,11 +107,16 @@ struct PlantTraits {
 std::unique_ptr<Plant> make_one_d_plant(const Scenario& scenario);
 //! Builds the Panda plant (panda_plant.cpp; without MuJoCo, throws std::invalid_argument).
 std::unique_ptr<Plant> make_panda_plant(const Scenario& scenario);
+//! Builds the tool-pad plant (pad_plant.cpp).
+std::unique_ptr<Plant> make_pad_plant(const Scenario& scenario);
+//! The tool-pad plant's loop for the stability analysis: the pad in series with the contact (pad_plant.cpp).
+void pad_loop(const PlantParams& plant, LoopPlant& loop);
 
 //! Every plant, in enumerator order.
-inline constexpr std::array<PlantTraits, 2> kPlants{{
+inline constexpr std::array<PlantTraits, 3> kPlants{{
     {PlantKind::one_d, "1d", "1-D plant", false, true, 1500, &make_one_d_plant, nullptr},
     {PlantKind::panda, "panda", "Panda arm", true, false, 200, &make_panda_plant, nullptr},
+    {PlantKind::pad, "pad", "tool-pad plant", false, true, 1500, &make_pad_plant, &pad_loop},
 }};
 
 //! The table's entry of `kind`.
@@ -118,6 +124,7 @@ constexpr const PlantTraits& plant_traits(PlantKind kind) noexcept {
   switch (kind) {
     case PlantKind::one_d: return kPlants[0];
     case PlantKind::panda: return kPlants[1];
+    case PlantKind::pad: return kPlants[2];
   }
   return kPlants[0];  // unreachable for a valid enumerator
 }

@@ -19,6 +19,7 @@
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/pad_plant.hpp"
 #include "grindforce/sim/plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
 
@@ -52,6 +53,7 @@ struct PandaPlantParams {
 struct PlantParams {
   PlantKind model{PlantKind::one_d};  //!< the plant's row of the plant table (plant.hpp)
   PandaPlantParams panda{};           //!< the arm's parameters (`plant.model: panda`)
+  PadPlantParams pad{};               //!< the tool pad's parameters (`plant.model: pad`)
   PositionLoopParams robot{};         //!< the robot's position loop (`plant.robot.*`)
   EnvironmentParams environment{};    //!< the contact (`plant.environment.*`)
   double gap{0.0};                    //!< free distance from the tool's start to the surface [m]; >= 0
