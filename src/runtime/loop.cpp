@@ -248,8 +248,21 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   double f_measured = 0.0;
   const Status compensated = pressing_force(wrench_, f_measured);
   if (compensated != Status::ok) f_measured = std::numeric_limits<double>::quiet_NaN();
-  const double f_desired = force_.at(t);
-  const Status status = controller_.step(f_desired, f_measured);
+  // the force law's step, or the motion source's command as an offset from the reference
+  double f_desired = force_.at(t);
+  Status status = Status::ok;
+  double dx = 0.0;
+  std::uint8_t phase = 0;
+  if (source_ != nullptr) {
+    const MotionCommand m = source_->step(t, f_measured, feedback_.x_measured);
+    f_desired = 0.0;
+    dx = m.x_command - x_reference_;
+    phase = m.phase;
+    source_done_ = source_done_ || m.done;
+  } else {
+    status = controller_.step(f_desired, f_measured);
+    dx = controller_.state().dx;
+  }
   // every record of this poll for the supervisor, not only the newest: the largest force, and
   // any error status
   double f_peak = 0.0;
@@ -274,7 +287,7 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   in.robot_error = feedback_.error;
   in.f_measured = compensated == Status::ok ? f_measured : 0.0;
   in.f_desired = f_desired;
-  in.dx = controller_.state().dx;
+  in.dx = dx;
   in.x_reference = x_reference_;
   in.controller_status = compensated != Status::ok ? compensated : status;
   in.deadlines_missed = missed_;
@@ -291,10 +304,10 @@ void RuntimeLoop::cycle(std::int64_t now_ns) noexcept {
   forces_[cycle_ % forces_.size()] = valid ? f_measured : std::numeric_limits<double>::quiet_NaN();
   if (writer_ != nullptr) {
     const ImpedanceState& c = controller_.state();
-    writer_->push({cycle_, t, f_desired, c.f_reference, f_measured,
+    writer_->push({cycle_, t, f_desired, source_ != nullptr ? 0.0 : c.f_reference, f_measured,
                    feedback_.contact_valid ? feedback_.f_contact : std::numeric_limits<double>::quiet_NaN(), x_reference_,
-                   x_command, feedback_.x_measured, c.dx, c.gamma, period, latency, supervisor_.state(),
-                   supervisor_.cause()});
+                   x_command, feedback_.x_measured, dx, source_ != nullptr ? 0.0 : c.gamma, period, latency,
+                   supervisor_.state(), supervisor_.cause(), phase});
   }
   ++cycle_;
 }
@@ -326,6 +339,8 @@ RunStats RuntimeLoop::run(const std::atomic<bool>* stop) {
     while (now < deadline) now = monotonic_ns();
     wakeups_->add(now - deadline);
     cycle(now);
+    // a motion source that has finished ends the run
+    if (source_done_) break;
     deadline += period;
     const std::int64_t finished = monotonic_ns();
     if (finished > deadline) {

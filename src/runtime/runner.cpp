@@ -55,8 +55,9 @@ CellRunner::CellRunner(const RuntimeConfig& config, const RuntimeParams& params,
   loop_ = std::make_unique<RuntimeLoop>(config_, params, std::move(links.sensor), std::move(links.robot),
                                         std::move(links.pose));
   // the trace and its writer thread, pinned when asked
+  loop_->set_motion_source(options_.motion);
   if (!options_.trace_path.empty()) {
-    writer_ = std::make_unique<TraceWriter>(options_.trace_path);
+    writer_ = std::make_unique<TraceWriter>(options_.trace_path, options_.phase_names);
     if (const std::string failed = pin_to_cpu(config_.writer_cpu, writer_->native_handle()); !failed.empty())
       warn(fmt::format("realtime.writer_cpu: {}; continuing unpinned", failed));
     loop_->set_writer(writer_.get());

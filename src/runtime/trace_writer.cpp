@@ -39,7 +39,15 @@ constexpr std::string_view kHeader =
 }  // namespace
 
 TraceWriter::TraceWriter(const std::string& path, std::size_t capacity, std::chrono::milliseconds flush_interval)
-    : ring_(capacity), path_(path), pending_(1 << 20), flush_interval_(flush_interval) {
+    : TraceWriter(path, {}, capacity, flush_interval) {}
+
+TraceWriter::TraceWriter(const std::string& path, std::vector<std::string> phase_names, std::size_t capacity,
+                         std::chrono::milliseconds flush_interval)
+    : ring_(capacity),
+      path_(path),
+      phase_names_(std::move(phase_names)),
+      pending_(1 << 20),
+      flush_interval_(flush_interval) {
   // the file and its header first, so an empty run still leaves a valid CSV; the writer's buffer
   // is sized here, so its thread allocates nothing either
   // never through a symbolic link, nor into a device, FIFO or directory: those are refused before
@@ -61,12 +69,15 @@ TraceWriter::TraceWriter(const std::string& path, std::size_t capacity, std::chr
     fd_ = -1;
     throw std::runtime_error(path + ": cannot truncate: " + std::strerror(e));
   }
-  if (const int e = write_all(fd_, kHeader.data(), kHeader.size()); e != 0) {
+  // the header, with the phase column when there are phases' names
+  std::string header(kHeader);
+  if (!phase_names_.empty()) header.insert(header.size() - 1, ",phase");
+  if (const int e = write_all(fd_, header.data(), header.size()); e != 0) {
     ::close(fd_);
     fd_ = -1;
     throw std::runtime_error(path + ": cannot write: " + std::strerror(e));
   }
-  bytes_ = kHeader.size();
+  bytes_ = header.size();
   thread_ = std::thread([this] { drain(); });
 }
 
@@ -123,13 +134,21 @@ void TraceWriter::drain() {
       // an unknown contact force is an empty field
       contact[0] = '\0';
       if (std::isfinite(r.f_contact)) std::snprintf(contact.data(), contact.size(), "%.9g", r.f_contact);
-      const int n = std::snprintf(line.data(), line.size(),
-                                  "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
-                                  static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference, r.f_measured,
-                                  contact.data(), r.x_reference, r.x_command, r.x_measured, r.dx, r.gamma,
-                                  static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
-                                  static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
-                                  static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());
+      int n = std::snprintf(line.data(), line.size(),
+                            "%llu,%.6f,%.9g,%.9g,%.9g,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%lld,%lld,%.*s,%.*s\n",
+                            static_cast<unsigned long long>(r.cycle), r.t, r.f_desired, r.f_reference, r.f_measured,
+                            contact.data(), r.x_reference, r.x_command, r.x_measured, r.dx, r.gamma,
+                            static_cast<long long>(r.period_ns), static_cast<long long>(r.latency_ns),
+                            static_cast<int>(to_string(r.state).size()), to_string(r.state).data(),
+                            static_cast<int>(to_string(r.fault).size()), to_string(r.fault).data());
+      // the phase's name in place of the line's end, when there are phases
+      if (!phase_names_.empty() && n > 0 && static_cast<std::size_t>(n) < line.size()) {
+        const std::string_view name = r.phase < phase_names_.size() ? std::string_view(phase_names_[r.phase]) : "?";
+        n += std::snprintf(line.data() + n - 1, line.size() - static_cast<std::size_t>(n) + 1, ",%.*s\n",
+                           static_cast<int>(name.size()), name.data()) -
+             1;
+        n = std::min(n, static_cast<int>(line.size()) - 1);
+      }
       // a full buffer is written first (whole lines still), then the line joins it
       const auto size = static_cast<std::size_t>(std::max(n, 0));
       if (used + size > pending_.size()) {

@@ -480,5 +480,53 @@ TEST(RuntimeLoop, CorruptedSequenceJumpIsMalformedNotBlinding) {
   EXPECT_EQ(b.loop->supervisor().state(), SafetyState::active);
 }
 
+// a scripted source: 1 mm behind the reference from cycle 5, phase 1 from then, done at cycle 20
+struct ScriptedMotion final : MotionSource {
+  double x_reference{0.0};
+  int k{0};
+  double last_force{0.0};
+  MotionCommand step(double, double f_measured, double) noexcept override {
+    last_force = f_measured;
+    const int now = k++;
+    return {now >= 5 ? x_reference - 0.001 : x_reference, static_cast<std::uint8_t>(now >= 5 ? 1 : 0), now >= 20};
+  }
+};
+
+// a motion source replaces the force law: its command goes through the supervisor's rate limit
+// (1 mm at 0.1 m/s takes 10 cycles; the step of its offset, 1 m/s, is allowed here), its phase is
+// logged by name, and it ends the run when done
+TEST(RuntimeLoop, MotionSourceReplacesTheLawThroughTheSupervisor) {
+  test::TempDir dir("gf-loop-");
+  const auto path = (dir.path() / "trace.csv").string();
+  RuntimeConfig c = test::cycle_config();
+  c.safety.displacement_rate_limit = 10.0;
+  Bench b(c);
+  ScriptedMotion motion;
+  motion.x_reference = b.loop->x_reference();
+  b.loop->set_motion_source(&motion);
+  std::vector<double> commands;
+  {
+    TraceWriter writer(path, {"still", "back"});
+    b.loop->set_writer(&writer);
+    for (std::uint32_t k = 0; k < 21; ++k) {
+      b.send_force(k, 0.25);
+      b.cycle();
+      commands.push_back(b.loop->x_command());
+    }
+    writer.close();
+  }
+  EXPECT_TRUE(b.loop->source_done());
+  EXPECT_EQ(motion.last_force, 0.25);
+  EXPECT_EQ(commands[4], motion.x_reference);
+  EXPECT_NEAR(commands[5], motion.x_reference - 1e-4, 1e-12);
+  EXPECT_NEAR(commands[14], motion.x_reference - 1e-3, 1e-12);
+  EXPECT_EQ(b.loop->supervisor().state(), SafetyState::active);
+  const auto lines = test::lines_of(test::read_text(path));
+  ASSERT_EQ(lines.size(), 22u);
+  EXPECT_NE(lines[0].find(",state,fault,phase"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find(",active,none,still"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[21].find(",active,none,back"), std::string::npos) << lines[21];
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

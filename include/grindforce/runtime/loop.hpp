@@ -28,6 +28,7 @@
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/runtime/clock.hpp"
 #include "grindforce/runtime/config.hpp"
+#include "grindforce/runtime/motion_source.hpp"
 #include "grindforce/runtime/pose_reference.hpp"
 #include "grindforce/runtime/robot_link.hpp"
 #include "grindforce/runtime/run_stats.hpp"
@@ -48,6 +49,13 @@ class RuntimeLoop {
               std::unique_ptr<RobotLink> robot, std::unique_ptr<PoseReference> pose = nullptr);
   //! Logs every cycle to `writer` (which must outlive the loop), or nothing when null.
   void set_writer(TraceWriter* writer) noexcept { writer_ = writer; }
+  //! Commands from `source` (which must outlive the loop) instead of the force law: each cycle its
+  //! command is the reference plus the offset the supervisor checks (f_desired is 0, so no contact
+  //! loss is counted), its phase is logged, and run() ends after the cycle it says it is done;
+  //! null: the force law (the default).
+  void set_motion_source(MotionSource* source) noexcept { source_ = source; }
+  //! True when the motion source said it is done.
+  bool source_done() const noexcept { return source_done_; }
   //! Start-up, not real-time: starts the sensor, then every millisecond polls both links. Nothing
   //! is commanded until the robot has reported where it is (refused when that is farther than
   //! `safety.start_move_limit` from the start) and a wrench has arrived; then the command moves
@@ -99,6 +107,8 @@ class RuntimeLoop {
   std::unique_ptr<RobotLink> robot_;
   std::unique_ptr<PoseReference> pose_;
   TraceWriter* writer_{nullptr};
+  MotionSource* source_{nullptr};
+  bool source_done_{false};
   RunStats stats_{};
   std::unique_ptr<TimingHistogram> periods_;
   std::unique_ptr<TimingHistogram> latencies_;

@@ -52,6 +52,11 @@ struct RunOptions {
   //! thread in the constructor or from the loop's thread before its first cycle, never during the
   //! loop; empty: the warnings are only returned (RunResult::warnings). The library prints nothing.
   std::function<void(const std::string&)> on_warning;
+  //! Commands from this source instead of the force law (RuntimeLoop::set_motion_source; it must
+  //! outlive the runner); the run ends when it is done, or at the config's duration
+  MotionSource* motion{nullptr};
+  //! The trace's `phase` column: the name of each of the motion source's phases; empty: no column
+  std::vector<std::string> phase_names;
 };
 
 //! The links and the pose reference, when the integrator makes them (sockets bound already, a link

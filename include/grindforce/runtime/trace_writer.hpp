@@ -43,6 +43,7 @@ struct CycleRecord {
   std::int64_t latency_ns{-1};             //!< the robot link's latency this cycle [ns]; -1 none
   SafetyState state{SafetyState::active};  //!< supervisor state
   FaultCause fault{FaultCause::none};      //!< latched cause
+  std::uint8_t phase{0};                   //!< a motion source's phase (the `phase` column, when the writer has names)
 };
 
 //! Owns the ring and the writer thread. push() is real-time safe (the producer side).
@@ -53,6 +54,10 @@ class TraceWriter {
   //! "PATH: not a regular file; refusing to replace it" when it exists as a symbolic link (never
   //! followed), a device, a FIFO or a directory.
   TraceWriter(const std::string& path, std::size_t capacity = 16384,
+              std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
+  //! As above, with a last column `phase` holding `phase_names[record.phase]` (a motion source's
+  //! phases, e.g. an identification's; "?" for an index past the names).
+  TraceWriter(const std::string& path, std::vector<std::string> phase_names, std::size_t capacity = 16384,
               std::chrono::milliseconds flush_interval = std::chrono::milliseconds(100));
   //! Stops the thread after it has written everything pushed, then closes the file.
   ~TraceWriter();
@@ -84,6 +89,7 @@ class TraceWriter {
 
   SpscRing<CycleRecord> ring_;
   std::string path_;
+  std::vector<std::string> phase_names_;  // the `phase` column's names; empty: no such column
   int fd_{-1};
   std::atomic<int> errno_{0};
   std::uint64_t flushed_{0};                 // lines written to the file (writer thread, then close)
