@@ -126,6 +126,8 @@ set_target_properties(grindforce_identify PROPERTIES EXPORT_NAME identify OUTPUT
 target_link_libraries(grindforce_identify PUBLIC grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_identify)
 grindforce_install(grindforce_identify identify)
+# its figure (measured against the model, per phase) is drawn by the report part
+target_sources(grindforce_report PRIVATE report/identify_figures.cpp)
 
 # runtime: the 1 kHz loop over UDP, the protocols, the safety-checked command, the ring-buffer log;
 # core and io only: a real cell links no simulator and no physics engine

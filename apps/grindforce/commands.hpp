@@ -31,6 +31,9 @@ Command add_calibrate(CLI::App& app);
 //! returns its body.
 Command add_tune(CLI::App& app);
 
+//! Adds `identify` (the cell's position loop, contact and sensor fitted to a trace) and returns its body.
+Command add_identify(CLI::App& app);
+
 //! Adds `run` (the 1 kHz loop over UDP) and returns its body.
 Command add_run(CLI::App& app);
 //! Adds `sim-server` (the simulated sensor and robot over UDP) and returns its body.

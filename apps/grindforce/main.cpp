@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   const auto plot = grindforce::cli::add_plot(app);
   const auto calibrate = grindforce::cli::add_calibrate(app);
   const auto tune = grindforce::cli::add_tune(app);
+  const auto identify = grindforce::cli::add_identify(app);
   const auto run = grindforce::cli::add_run(app);
   const auto sim_server = grindforce::cli::add_sim_server(app);
   const auto fault_proxy = grindforce::cli::add_fault_proxy(app);
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("plot")) return plot();
     if (app.got_subcommand("calibrate")) return calibrate();
     if (app.got_subcommand("tune")) return tune();
+    if (app.got_subcommand("identify")) return identify();
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("sim-server")) return sim_server();
     if (app.got_subcommand("fault-proxy")) return fault_proxy();

@@ -29,6 +29,7 @@ void ExperimentParams::validate(std::string_view prefix) const {
   v::require_closed_interval(p + "travel_limit", travel_limit, amplitude, 0.5);
   v::require_closed_interval(p + "approach_speed", approach_speed, 1e-5, 0.1);
   v::require_closed_interval(p + "retract_speed", retract_speed, 1e-4, 0.5);
+  v::require_closed_interval(p + "excitation_speed", excitation_speed, 1e-4, 0.1);
   v::require_greater(p + "contact_threshold", contact_threshold, 0.0);
   v::require_finite(p + "contact_threshold", contact_threshold);
   v::require_greater(p + "contact_force", contact_force, contact_threshold);
@@ -148,8 +149,10 @@ ExperimentCommand IdentificationExperiment::step(double f_measured) noexcept {
         }
         break;
       }
-      // the PRBS around the press's position
-      x_ = std::min(next_prbs(x_press_ - contact_amplitude_, x_press_ + contact_amplitude_), x0_ + p_.travel_limit);
+      // the PRBS around the press's position, each move a ramp at the excitation speed
+      const double level = next_prbs(x_press_ - contact_amplitude_, x_press_ + contact_amplitude_);
+      const double ramp = p_.excitation_speed * ts_;
+      x_ = std::min(std::clamp(level, x_ - ramp, x_ + ramp), x0_ + p_.travel_limit);
       if (++k_ >= samples(p_.contact_time)) {
         if (outcome_ == ExperimentOutcome::running) outcome_ = ExperimentOutcome::completed;
         phase_ = Phase::retract;

@@ -333,7 +333,9 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
   std::vector<char> rest(n, 0), free(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     rest[k] = d.phase[k] == Phase::rest;
-    free[k] = d.phase[k] == Phase::rest || d.phase[k] == Phase::free || d.phase[k] == Phase::approach;
+    // labelled: the rest and the free-space excitation; found: everything before the contact
+    free[k] = d.phase[k] == Phase::rest || d.phase[k] == Phase::free ||
+              (!d.phases_labelled && d.phase[k] == Phase::approach);
   }
   if (std::count(rest.begin(), rest.end(), 1) < 10) rest = free;
   const auto [rest_mean, rest_sd] = mean_sd(d.f_measured, rest);

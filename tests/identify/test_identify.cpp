@@ -9,14 +9,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grindforce/identify/cell_output.hpp"
 #include "grindforce/identify/experiment.hpp"
 #include "grindforce/identify/fit.hpp"
 #include "grindforce/sim/simulation.hpp"
-#include "grindforce/tune/tune_options.hpp"
 
 namespace {
 
@@ -64,6 +65,13 @@ IdentifiedCell identify_plant(const Plant& p, double noise, int bits, std::uint6
   const sim::Scenario s = scenario_of(p, noise, bits, seed);
   const auto data = identify::simulate_experiment(s, ExperimentParams{});
   return identify::fit_cell(data);
+}
+
+// a value as cell.yaml writes it (10 significant digits)
+std::string fmt_value(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
 }
 
 // |a - b| / |b|
@@ -140,6 +148,147 @@ TEST(Fit, IntervalsCoverTheTruthInASeededMonteCarloCheck) {
   EXPECT_GE(sigma, need);
   EXPECT_GE(bias, need);
   EXPECT_EQ(delays, runs);
+}
+
+TEST(Fit, RefusesDataNeverInContact) {
+  // the surface 50 mm away, beyond the 25 mm of travel: the experiment ends without contact
+  Plant p = kPlants[0];
+  p.gap = 0.05;
+  identify::ExperimentOutcome outcome{};
+  const auto data = identify::simulate_experiment(scenario_of(p, 0.03, 16), ExperimentParams{}, 120.0, &outcome);
+  EXPECT_EQ(outcome, identify::ExperimentOutcome::no_contact);
+  try {
+    identify::fit_cell(data);
+    FAIL() << "fitted data that never touched the surface";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("never in contact"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Fit, RefusesNoExcitationInFreeSpace) {
+  // a free-space "PRBS" of 1 um: below the 10 um the position loop needs
+  ExperimentParams params;
+  params.amplitude = 1e-6;
+  const auto data = identify::simulate_experiment(scenario_of(kPlants[0], 0.03, 16), params);
+  try {
+    identify::fit_cell(data);
+    FAIL() << "fitted a position loop that was never excited";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no excitation in free space"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Fit, RefusesTooFewSamples) {
+  auto data = identify::simulate_experiment(scenario_of(kPlants[0], 0.03, 16), ExperimentParams{});
+  for (auto* column : {&data.t, &data.x_command, &data.x_measured, &data.f_measured}) column->resize(150);
+  data.phase.resize(150);
+  try {
+    identify::fit_cell(data);
+    FAIL() << "fitted 150 samples";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("too few samples: 150"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Experiment, KeepsItsTravelAndForceLimits) {
+  // the softest contact of the family at the largest gap: the press must stay within the travel
+  const Plant& p = kPlants[2];
+  const ExperimentParams params;
+  identify::ExperimentOutcome outcome{};
+  const auto d = identify::simulate_experiment(scenario_of(p, 0.03, 16), params, 120.0, &outcome);
+  EXPECT_EQ(outcome, identify::ExperimentOutcome::completed);
+  const double x0 = d.x_command.front();
+  double force = 0.0;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    EXPECT_LE(std::abs(d.x_command[k] - x0), params.travel_limit + 1e-12) << k;
+    force = std::max(force, d.f_measured[k]);
+    // free space moves away from the part only
+    if (d.phase[k] == identify::Phase::free) {
+      EXPECT_LE(d.x_command[k], x0 + 1e-15) << k;
+    }
+  }
+  EXPECT_LT(force, params.force_limit);
+  EXPECT_EQ(d.phase.back(), identify::Phase::retract);
+  EXPECT_EQ(d.x_command.back(), x0);
+}
+
+TEST(Experiment, ForceAboveItsLimitRetracts) {
+  // a limit just above the press force on the stiffest contact: the PRBS in contact trips it
+  ExperimentParams params;
+  params.contact_force = 1.0;
+  params.force_limit = 1.05;
+  identify::ExperimentOutcome outcome{};
+  const auto d = identify::simulate_experiment(scenario_of(kPlants[1], 0.03, 16), params, 120.0, &outcome);
+  EXPECT_EQ(outcome, identify::ExperimentOutcome::force_limit);
+  EXPECT_EQ(d.phase.back(), identify::Phase::retract);
+  EXPECT_EQ(d.x_command.back(), d.x_command.front());
+}
+
+TEST(Experiment, StepAllocatesNothingAndNeverThrows) {
+  // step() is noexcept and the experiment holds no container: its size is fixed
+  static_assert(noexcept(std::declval<identify::IdentificationExperiment&>().step(0.0)));
+  identify::IdentificationExperiment e = identify::identification_experiment(ExperimentParams{}, 0.001, -0.002);
+  EXPECT_EQ(e.step(0.0).x_command, -0.002);
+  EXPECT_EQ(e.outcome(), identify::ExperimentOutcome::running);
+}
+
+TEST(Cell, YamlLoadsWithLoadScenarioAndSimulates) {
+  const IdentifiedCell c = identify_plant(kPlants[0], 0.03, 16, 3);
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-test-identify-cell.yaml";
+  std::ofstream(path) << identify::cell_yaml(c, "my-cell");
+  const sim::Scenario s = sim::load_scenario(path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(s.name, "my-cell");
+  EXPECT_DOUBLE_EQ(s.plant.environment.stiffness, std::stod(fmt_value(c.contact_stiffness.value)));
+  EXPECT_EQ(s.plant.robot.delay_samples, c.command_delay.value);
+  ASSERT_TRUE(s.identified.has_value());
+  EXPECT_LE(s.identified->stiffness_lo, s.plant.environment.stiffness);
+  EXPECT_GE(s.identified->stiffness_hi, s.plant.environment.stiffness);
+  ASSERT_NE(s.find_controller("dpavic"), nullptr);
+  // the paper's DPAVIC set runs on the twin and presses 5 N
+  sim::Simulation simulation(s, *s.find_controller("dpavic"));
+  sim::Trace trace;
+  simulation.run(trace);
+  EXPECT_NEAR(trace.f_contact.back(), 5.0, 0.5);
+}
+
+TEST(Cell, RefusesAnIdentifiedSectionThatIsNotAnInterval) {
+  const IdentifiedCell c = identify_plant(kPlants[0], 0.03, 16, 3);
+  std::string yaml = identify::cell_yaml(c, "bad");
+  const auto k = yaml.find("  stiffness: [");
+  yaml.replace(k, yaml.find('\n', k) - k, "  stiffness: [500, 100]");
+  try {
+    sim::parse_scenario(yaml, "bad.yaml");
+    FAIL() << "took a reversed stiffness interval";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("identified.stiffness"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Trace, ReadsItsOwnCsvBackWithThePhases) {
+  const auto data = identify::simulate_experiment(scenario_of(kPlants[0], 0.03, 16), ExperimentParams{});
+  const auto back = identify::parse_identification_trace(identify::identification_csv(data), "t.csv");
+  ASSERT_EQ(back.size(), data.size());
+  EXPECT_TRUE(back.phases_labelled);
+  EXPECT_EQ(back.phase, data.phase);
+  EXPECT_EQ(back.f_measured, data.f_measured);
+  EXPECT_NEAR(back.sample_time, 0.001, 1e-12);
+}
+
+TEST(Trace, UnlabelledPhasesFoundFromTheData) {
+  auto data = identify::simulate_experiment(scenario_of(kPlants[0], 0.03, 16), ExperimentParams{});
+  const auto truth = data.phase;
+  identify::label_phases(data);
+  // rest while nothing moves, then contact where the force stands above the rest level
+  EXPECT_EQ(data.phase.front(), identify::Phase::rest);
+  std::size_t agree = 0, in_contact = 0;
+  for (std::size_t k = 0; k < data.size(); ++k)
+    if (truth[k] == identify::Phase::contact) ++in_contact, agree += data.phase[k] == identify::Phase::contact;
+  EXPECT_GT(agree, in_contact * 9 / 10);
+  // and the fit on found phases gives the same cell within its intervals
+  const IdentifiedCell c = identify::fit_cell(data);
+  EXPECT_TRUE(c.contact_stiffness.covers(kPlants[0].ke)) << c.contact_stiffness.value;
+  EXPECT_EQ(c.command_delay.value, kPlants[0].command_delay);
 }
 
 }  // namespace

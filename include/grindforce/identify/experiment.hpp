@@ -9,7 +9,7 @@
 //! random 15..120 ms. Approach: a ramp at `approach_speed` until the force stands
 //! `contact_threshold` above the rest level. Contact: the ramp goes on until `contact_force`, the
 //! stiffness is estimated from the ramp, then a PRBS of +-min(amplitude, 0.4 contact_force / k)
-//! around that position. Retract: back to x0 at `retract_speed`. Every command stays within
+//! around that position, each move between the levels a ramp at `excitation_speed`. Retract: back to x0 at `retract_speed`. Every command stays within
 //! `travel_limit` of x0; a force above `force_limit` over the rest level, a contact not found
 //! within the travel or a press that the travel cannot reach ends the experiment by a retract,
 //! and the outcome says why.
@@ -25,10 +25,13 @@ namespace grindforce::identify {
 
 //! The experiment's parameters.
 struct ExperimentParams {
-  double amplitude{5e-4};         //!< free-space step and largest contact excitation [m]; 1e-6..5e-3
-  double travel_limit{0.025};     //!< farthest any command goes from the start, either way [m]; > amplitude, <= 0.5
-  double approach_speed{0.005};   //!< speed of the guarded approach and the press [m/s]; 1e-5..0.1
-  double retract_speed{0.01};     //!< speed of the retract [m/s]; 1e-4..0.5
+  double amplitude{5e-4};        //!< free-space step and largest contact excitation [m]; 1e-6..5e-3
+  double travel_limit{0.025};    //!< farthest any command goes from the start, either way [m]; > amplitude, <= 0.5
+  double approach_speed{0.005};  //!< speed of the guarded approach and the press [m/s]; 1e-5..0.1
+  double retract_speed{0.01};    //!< speed of the retract [m/s]; 1e-4..0.5
+  //! speed of the contact excitation's moves between its levels [m/s]; 1e-4..0.1: the contact's
+  //! damping pushes c_e times it (1.2 N at 30 N*s/m), which a step would make unbounded
+  double excitation_speed{0.04};
   double contact_threshold{0.2};  //!< force over the rest level that is contact [N]; > 0
   double contact_force{1.0};      //!< force over the rest level the press holds in contact [N]; > threshold
   double force_limit{3.0};        //!< force over the rest level that aborts [N]; > contact_force
