@@ -41,12 +41,20 @@ void realtime_or_warn(const runtime::RuntimeConfig& c) {
 // the exit code of an interrupted run: 128 + the signal, as a shell reports it
 int interrupted_code(int signal) { return 128 + (signal != 0 ? signal : SIGINT); }
 
-int run_run(const std::string& path) {
-  // config, scenario, socket and log, all before the loop
-  const runtime::RuntimeConfig c = runtime::load_runtime_config(path);
+int run_run(const std::string& path, const std::vector<sim::Override>& overrides) {
+  // config (with the overrides: tune's tuned.yaml applies to a `control:` section), scenario,
+  // socket and log, all before the loop
+  std::vector<runtime::ConfigOverride> to_config;
+  for (const sim::Override& o : overrides) to_config.push_back({o.key, o.value, o.origin});
+  const runtime::RuntimeConfig c = runtime::load_runtime_config(path, to_config);
+  // a config without `control:` runs a scenario's controller: the controllers.* overrides are its
+  std::vector<sim::Override> to_scenario;
+  if (!c.control)
+    for (const sim::Override& o : overrides)
+      if (o.key.rfind("controllers.", 0) == 0) to_scenario.push_back(o);
   // the law from the config's `control:` section, or from the scenario's controller
   std::optional<sim::Scenario> scenario;
-  if (!c.control || c.robot.command == runtime::CommandMode::pose) scenario = sim::load_scenario(c.scenario);
+  if (!c.control || c.robot.command == runtime::CommandMode::pose) scenario = sim::load_scenario(c.scenario, to_scenario);
   const runtime::RuntimeParams params = c.control ? *c.control : simserver::runtime_params(*scenario, c.controller);
   // the output directory, writable and ours alone, with no output there that is not a regular file
   // (a symbolic link is never followed); the previous run's statistics never beside this run's trace
@@ -143,12 +151,17 @@ Command add_run(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("run", "Run the 1 kHz force loop against a sensor and robot over UDP");
   cmd->add_option("config", *path, "Runtime YAML config (see docs/runtime.md)")->required();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto set_files = std::make_shared<std::vector<std::string>>();
+  add_override_options(cmd, *sets, *set_files,
+                       "Override a config key, e.g. control.b=7.5 or safety.force_limit=20 (repeatable); tune's "
+                       "controllers.NAME.KEY is taken as control.KEY");
   cmd->footer(
       "Writes OUTPUT/trace.csv (every cycle) and OUTPUT/stats.json (timing and packet counts), holding\n"
       "OUTPUT/run.lock: a second run into the same directory is refused.\n"
       "SIGINT or SIGTERM retracts, then stops. Exit code 2 when the safety supervisor latched a fault,\n"
       "128 + the signal when interrupted, 1 on an error (a file that could not be written included).");
-  return [path] { return run_run(*path); };
+  return [path, sets, set_files] { return run_run(*path, parse_overrides(*sets, *set_files)); };
 }
 
 Command add_sim_server(CLI::App& app) {

@@ -296,6 +296,72 @@ void check_run(const RuntimeConfig& config, const RuntimeParams& params, std::st
                                             params.law.ts, kMinLoopPeriod));
 }
 
+RuntimeConfig load_runtime_config(const std::string& path, const std::vector<ConfigOverride>& overrides) {
+  const std::string text = io::read_text_file(path, io::kMaxConfigBytes, "runtime config");
+  if (overrides.empty()) return parse_runtime_config(text, path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument(path + ": " + e.what());
+  }
+  if (!root.IsMap()) throw std::invalid_argument(path + ": the config is not a YAML map");
+  const bool has_control = root["control"].IsDefined();
+  // each override into the tree, by its dotted key; tune's controllers.<name>.<key> as control.<key>
+  std::vector<std::pair<std::string, std::string>> applied;  // key as applied, who gave it
+  for (const ConfigOverride& o : overrides) {
+    const std::string who = o.origin.empty() ? "--set " + o.key : o.origin;
+    std::vector<std::string> parts;
+    for (std::size_t start = 0;;) {
+      const auto dot = o.key.find('.', start);
+      parts.push_back(o.key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    if (parts.front() == "controllers") {
+      if (!has_control) continue;
+      if (parts.size() != 3)
+        throw std::invalid_argument(
+            fmt::format("{}: key '{}': a controller's parameter is controllers.NAME.KEY", who, o.key));
+      parts = {"control", parts[2]};
+    }
+    for (const auto& part : parts)
+      if (part.empty()) throw std::invalid_argument(fmt::format("{}: key '{}': an empty part", who, o.key));
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      throw std::invalid_argument(
+          fmt::format("{}: key '{}': the value '{}' is not YAML: {}", who, o.key, o.value, e.what()));
+    }
+    // down the maps, made where missing; a key under a value that is not a map is refused
+    YAML::Node at = root;
+    std::string walked;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      walked += (walked.empty() ? "" : ".") + parts[i];
+      YAML::Node next = at[parts[i]];
+      if (next.IsDefined() && !next.IsMap() && !next.IsNull())
+        throw std::invalid_argument(fmt::format("{}: key '{}': '{}' is a value, not a map", who, o.key, walked));
+      if (!next.IsDefined() || next.IsNull()) at[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      at.reset(at[parts[i]]);
+    }
+    at[parts.back()] = value;
+    std::string applied_key;
+    for (const auto& part : parts) applied_key += (applied_key.empty() ? "" : ".") + part;
+    applied.emplace_back(applied_key, who);
+  }
+  // read as a file is, a refusal naming who gave the key it is about
+  try {
+    return parse_runtime_config(YAML::Dump(root), path);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    for (auto it = applied.rbegin(); it != applied.rend(); ++it)
+      if (what.find("'" + it->first + "'") != std::string::npos || what.find(it->first + ":") != std::string::npos)
+        throw std::invalid_argument(what + " (given by " + it->second + ")");
+    throw;
+  }
+}
+
 RuntimeConfig load_runtime_config(const std::string& path) {
   // a config is a few KB: a device, a directory or a huge file is refused before it is read
   return parse_runtime_config(io::read_text_file(path, io::kMaxConfigBytes, "runtime config"), path);

@@ -202,6 +202,38 @@ TEST(CliRuntime, ConfigThatIsADeviceOrHugeIsRefused) {
   EXPECT_TRUE(test::has_all(r.err, {"huge.yaml", "1048576"})) << r.err;
 }
 
+// tune's tuned.yaml on a cell's config: `run --set-file tuned.yaml` takes controllers.NAME.KEY as
+// control.KEY and runs it against the sim-server; a key the config does not have is refused naming
+// the file and line, before anything moves
+TEST(CliRuntime, RunTakesTunesTunedYaml) {
+  test::TempDir dir("gf-cli-runtime-");
+  const std::string ports = config(1.0);
+  std::string cell = test::read_text(std::filesystem::path(GRINDFORCE_SOURCE_DIR) / "configs" / "cell.yaml");
+  // the cell on this test's ports, for 1 s, not pinned
+  for (const char* key : {"sensor:", "robot:"}) {
+    const auto from = ports.find(key);
+    const auto local = ports.find("local: ", from), remote = ports.find("remote: ", from);
+    const auto cell_at = cell.find(key);
+    const auto cell_local = cell.find("local: ", cell_at), cell_remote = cell.find("remote: ", cell_at);
+    cell.replace(cell_remote + 8, 15, ports.substr(remote + 8, 15));
+    cell.replace(cell_local + 7, 15, ports.substr(local + 7, 15));
+  }
+  cell = test::replaced(cell, "duration: 10.0", "duration: 1.0");
+  cell = test::replaced(cell, "  cpu: 1 ", "  cpu: -1 ");
+  cell = test::replaced(cell, "  writer_cpu: 0 ", "  writer_cpu: -1 ");
+  test::write_bytes(dir.path() / "cell.yaml", cell);
+  test::write_bytes(dir.path() / "tuned.yaml",
+                    "# from tune\ncontrollers.dpavic_tuned.b: 6.0\ncontrollers.dpavic_tuned.kp: 0.35\n");
+  const int status = run_against_server(dir.path(), "cell.yaml", "cell.yaml --set-file tuned.yaml");
+  const std::string run = test::read_text(dir.path() / "run.txt");
+  EXPECT_EQ(WEXITSTATUS(status), 0) << run;
+  EXPECT_NE(run.find("fault none"), std::string::npos) << run;
+  test::write_bytes(dir.path() / "bad.yaml", "controllers.dpavic_tuned.b: 6.0\ncontrollers.dpavic_tuned.bogus: 1\n");
+  const auto r = test::run_grindforce(dir.path(), dir.path(), "run cell.yaml --set-file bad.yaml");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_TRUE(test::has_all(r.err, {"key 'control.bogus'", "not a known key", "given by bad.yaml:2"})) << r.err;
+}
+
 // `sim-server` and `run` in `dir` as run_against_server, with `signal` sent to run after `after`
 // seconds; run's exit status
 int signal_run(const std::filesystem::path& dir, const std::string& signal, const std::string& after) {

@@ -234,5 +234,35 @@ TEST(RuntimeControl, StartupLimitsAreRead) {
   EXPECT_TRUE(has_all(refusal(kControl + "safety: {deadline_miss_budget: 0}\n"), {"deadline_miss_budget"}));
 }
 
+// tune's tuned.yaml applies to a cell's config as it does to a scenario: controllers.NAME.KEY is
+// control.KEY; any config key may be set; a key the config does not have is refused naming who gave it
+TEST(RuntimeControl, OverridesAndTunedKeysApplyToTheControlSection) {
+  test::TempDir dir("gf-config-");
+  const auto path = (dir.path() / "cell.yaml").string();
+  test::write_bytes(path, kControl);
+  const RuntimeConfig c = load_runtime_config(path, {{"controllers.dpavic_tuned.b", "7.5", "tuned.yaml:4"},
+                                                     {"control.force.desired", "6", ""},
+                                                     {"safety.force_limit", "20", ""}});
+  ASSERT_TRUE(c.control.has_value());
+  EXPECT_EQ(c.control->law.b, 7.5);
+  EXPECT_EQ(c.control->law.m, 1.0);
+  EXPECT_EQ(c.control->force.desired, 6.0);
+  EXPECT_EQ(c.safety.force_limit, 20.0);
+  const auto refused = [&](const std::vector<ConfigOverride>& o) {
+    try {
+      load_runtime_config(path, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_TRUE(has_all(refused({{"controllers.dpavic_tuned.bogus", "1", "tuned.yaml:5"}}),
+                      {"key 'control.bogus'", "not a known key", "given by tuned.yaml:5"}));
+  EXPECT_TRUE(has_all(refused({{"control.force.desired", "80", ""}}),
+                      {"control.force.desired: 80 N", "given by --set control.force.desired"}));
+  EXPECT_TRUE(has_all(refused({{"control.b", "[1", ""}}), {"--set control.b", "not YAML"}));
+  EXPECT_TRUE(has_all(refused({{"control.b.c", "1", ""}}), {"'control.b' is a value, not a map"}));
+}
+
 }  // namespace
 }  // namespace grindforce::runtime

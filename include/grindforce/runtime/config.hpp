@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/runtime/runtime_params.hpp"
@@ -121,6 +122,22 @@ inline constexpr double kMinLoopPeriod = 2.5e-4;
 //! `safety.force_limit`, the period at least kMinLoopPeriod. Throws std::invalid_argument naming
 //! `prefix.<field>`, its value and the limit (with the limit's key).
 void check_run(const RuntimeConfig& config, const RuntimeParams& params, std::string_view prefix = "control");
+
+//! One override of a runtime config: a `--set KEY=VALUE`, or a line of a `--set-file`.
+struct ConfigOverride {
+  std::string key;     //!< dotted key, e.g. "control.b", "safety.force_limit", "controllers.dpavic.b"
+  std::string value;   //!< the value as YAML text
+  std::string origin;  //!< "FILE:LINE" of an override file's key, for errors; empty for a `--set`
+};
+
+//! Loads the config from a YAML file with `overrides` applied in order (a later one wins), then
+//! reads it as load_runtime_config does. Any key of the config may be set (`control.b`,
+//! `control.force.desired`, `safety.force_limit`, ...). `controllers.<name>.<key>` — what `tune`
+//! writes in tuned.yaml — is taken as `control.<key>` when the config has a `control:` section, so
+//! a tuned set applies to a cell as it does to a scenario; without one it is left for the scenario
+//! (`run` passes it to the scenario it loads). Throws std::invalid_argument as the loader does, the
+//! message naming the override (its file and line, or `--set`) whose key or value is refused.
+RuntimeConfig load_runtime_config(const std::string& path, const std::vector<ConfigOverride>& overrides);
 
 //! Loads the config from a YAML file; unknown keys and bad values throw std::invalid_argument
 //! naming the file, the key, the value and what is allowed. Paths in it (scenario, calibration,
