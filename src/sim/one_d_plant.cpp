@@ -18,17 +18,15 @@ void AxisSensor::configure(const Scenario& scenario) {
   x_start_ = scenario.x_start();
 }
 
-void AxisSensor::observe(double t, double x, double f_sensor, PlantReading& out) const noexcept {
-  out.x_measured = x;
-  out.position = Eigen::Vector3d(0.4, 0.0, 0.2 - (x - x_start_));
-  // without weight the sensor hangs straight down and feels the pressing force alone
-  if (!gravity_.enabled()) {
-    out.sensor_orientation = down_;
-    out.wrench = Wrench{};
-    out.f_sensed = f_sensor;
-    return;
-  }
-  // with it: the weight and drift on every axis at the orientation the surface gives
+void AxisSensor::rest(PlantReading& out) const noexcept {
+  // hanging straight down at the nominal start, no weight or drift on any axis
+  out.sensor_orientation = down_;
+  out.position = Eigen::Vector3d(0.4, 0.0, 0.2);
+  out.wrench = Wrench{};
+}
+
+void AxisSensor::observe_weight(double t, double f_sensor, PlantReading& out) const noexcept {
+  // the weight and drift on every axis at the orientation the surface gives
   out.sensor_orientation = gravity_.orientation(t);
   out.wrench = gravity_wrench(truth_, out.sensor_orientation);
   out.f_sensed = f_sensor + -out.wrench.force.z();
@@ -63,6 +61,7 @@ class OneDimensionalPlant final : public Plant {
     robot_.reset(x_);
     environment_.reset(x_);
     k_ = 0;
+    axis_.rest(out);
     observe(out);
   }
   void step(const PlantCommand& command, PlantReading& out) noexcept override {

@@ -58,6 +58,7 @@ class PadPlant final : public Plant {
     face_rate_ = 0.0;
     robot_.reset(x_);
     k_ = 0;
+    axis_.rest(out);
     observe(out);
   }
   void step(const PlantCommand& command, PlantReading& out) noexcept override {

@@ -220,6 +220,7 @@ class PandaArmPlant final : public Plant {
   void begin_trace(Trace& trace, std::size_t n) const override {
     if (trace.arm.size() != n) trace.arm.resize(n);
   }
+  bool records() const noexcept override { return true; }
   void record(Trace& trace, std::size_t k) const noexcept override { plant_.arm().sample(trace.arm[k]); }
   void end_trace(Trace& trace) const noexcept override { trace.saturations = plant_.arm().saturations(); }
 

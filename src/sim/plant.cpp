@@ -13,6 +13,9 @@ void Plant::record(Trace&, std::size_t) const noexcept {}
 
 void Plant::end_trace(Trace& trace) const noexcept { trace.saturations = 0; }
 
-std::unique_ptr<Plant> make_plant(const Scenario& scenario) { return plant_traits(scenario.plant.model).make(scenario); }
+std::unique_ptr<Plant> make_plant(const Scenario& scenario) {
+  // the row's maker
+  return plant_traits(scenario.plant.model).make(scenario);
+}
 
 }  // namespace grindforce::sim

@@ -27,17 +27,12 @@ void SensorChain::reset(const Plant& plant) noexcept {
   sensor_.reset(seed_, weight_ ? tare_ : 0.0);
 }
 
-double SensorChain::read(const PlantReading& reading) noexcept { return sensor_.measure(reading.f_sensed); }
-
-Status SensorChain::correct(const PlantReading& reading, double f_read, double& f_used) const noexcept {
-  // without the weight, raw or tared: no model needed
-  f_used = f_read;
-  if (!weight_ || correction_ == GravityCorrection::none) return Status::ok;
+Status SensorChain::correct_weight(const PlantReading& reading, double f_read, double& f_used) const noexcept {
+  // tared at rest, or the 6-axis wrench whose z the chain measured compensated at the sensor's orientation
   if (correction_ == GravityCorrection::tare) {
     f_used = f_read - tare_;
     return Status::ok;
   }
-  // the 6-axis wrench whose z the chain measured, compensated at the sensor's orientation
   Wrench measured = reading.wrench;
   measured.force.z() = -f_read;
   Wrench contact;
@@ -62,11 +57,6 @@ void SensedPlant::reset() noexcept {
   // the plant at rest, then the chain settled on it and its first reading
   plant_->reset(reading_);
   chain_.reset(*plant_);
-  f_read_ = chain_.read(reading_);
-}
-
-void SensedPlant::step(const PlantCommand& command) noexcept {
-  plant_->step(command, reading_);
   f_read_ = chain_.read(reading_);
 }
 

@@ -44,6 +44,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
   if (trace.size() != n) trace.resize(n);
   Plant& plant = hardware.plant();
   plant.begin_trace(trace, n);
+  const bool records = plant.records();
   trace.faults = 0;
   trace.saturations = 0;
 
@@ -81,7 +82,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
     trace.delta_b[k] = c.delta_b;
     // 3. the plant moves to the next sample, and records its own columns
     hardware.step(command);
-    plant.record(trace, k);
+    if (records) plant.record(trace, k);
   }
   plant.end_trace(trace);
 }

@@ -21,9 +21,18 @@ class AxisSensor {
   //! Stores the start and configures the weight and drift (`sensor.gravity`, which calibrates with
   //! `identified`); throws std::invalid_argument.
   void configure(const Scenario& scenario);
+  //! The sensor's pose, the TCP's start and the other axes at rest (hanging down, no weight): a
+  //! plant's reset() calls it before its first observe().
+  void rest(PlantReading& out) const noexcept;
   //! Fills what the hardware shows at time t [s] with the tool at x [m] and `f_sensor` [N] through
-  //! the sensor: the pose, the wrench, f_sensed (the weight and drift added when simulated).
-  void observe(double t, double x, double f_sensor, PlantReading& out) const noexcept;
+  //! the sensor: the TCP, f_sensed and, when the weight is simulated, the pose and the wrench with the
+  //! weight and drift (f_sensed includes them then).
+  void observe(double t, double x, double f_sensor, PlantReading& out) const noexcept {
+    out.x_measured = x;
+    out.position.z() = 0.2 - (x - x_start_);
+    out.f_sensed = f_sensor;
+    if (gravity_.enabled()) observe_weight(t, f_sensor, out);
+  }
   //! The weight and drift at the start pose [N] (0 when not simulated).
   double tare() const noexcept { return gravity_.disturbance(0.0); }
   //! The calibration from synthetic noisy poses of the true tool (`sensor.gravity.calibration_*`).
@@ -32,6 +41,8 @@ class AxisSensor {
   double x_start() const noexcept { return x_start_; }
 
  private:
+  void observe_weight(double t, double f_sensor, PlantReading& out) const noexcept;
+
   SensorGravity gravity_{};
   SensorGravityParams params_{};
   SurfaceParams surface_{};

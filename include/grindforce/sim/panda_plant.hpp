@@ -1,32 +1,8 @@
 #pragma once
 //! \file panda_plant.hpp
-//! \brief The Panda grinding a workpiece as a plant stepped one control sample at a time: what a
-//! network simulator puts behind its sockets, and what PandaRun runs the controller on.
-//!
-//! One control sample (scenario `sample_time`) of step_pose(): the TCP pose command becomes joint
-//! targets by one differential-IK step (PandaArm::ik_step), then `plant.panda.physics_substeps`
-//! physics steps run the joint PD with gravity compensation and the contact:
-//! - the tool's penetration p of the undeformed surface at the disc centre, along the surface
-//!   normal, and its rate; the contact stiffness k_e under the tool from the disturbance over time
-//!   (the sample's start time) and the patch at the tool's path length (Workpiece::path_position);
-//! - a rigid workpiece: f = max(0, k_e p + c_e p') while p > 0, held over the physics step; a thin
-//!   wall (thin_wall.hpp): the mode is sub-stepped inside the physics step and the tool receives the
-//!   step's mean contact force;
-//! - the normal force f along the normal, plus the grinding friction `friction_ratio` times f
-//!   against the tool's sliding direction, applied to the tool body at the contact point.
-//!
-//! What the hardware reports (PandaPlantSample) is read at the end of the sample. The F/T wrench is
-//! the raw 6-axis transducer output: MuJoCo's force/torque sensor between flange and tool (the
-//! contact through the tool, the tool's weight and inertia), plus Table 2's zero drift
-//! (`sensor.gravity.truth`'s biases; always, whether or not `sensor.gravity.enabled`), plus, with
-//! `sensor.model: realistic`, independent Gaussian noise on every axis: `sensor.noise_std` on the
-//! forces and noise_std * 0.01 m on the torques (as if the force noise acted on a 10 mm lever: an
-//! assumption, the paper gives no torque noise). It is the last physics step's reading. The rest of the sensor chain, the analog low-pass, the ADC and the
-//! transport delay, belongs to whoever reads the wrench: PandaRun puts the z force through the
-//! scenario's ForceSensor (its noise left out, the plant has added it) before the
-//! GravityCompensator, as the 1-D plant's sensor does; a network simulator may stream the raw
-//! wrench. The noise is drawn from a generator seeded with the scenario's `seed` at every reset().
-//!
+//! \brief The Panda grinding a workpiece, stepped one control sample at a time (differential IK, the
+//! joint loop and the contact in MuJoCo; the raw F/T wrench at the end of the sample); behind the
+//! plant table as `plant.model: panda`. Physics: docs/control-law.md, "The Panda plant".
 //! Configure-time members allocate and may throw; reset(), step_axis(), step_pose(),
 //! command_pose() and time() allocate nothing and never throw.
 
@@ -46,12 +22,14 @@ namespace grindforce::sim {
 
 //! What the simulated arm's hardware reports after one control sample.
 struct PandaPlantSample {
-  Wrench
-      wrench{};  //!< what the simulated F/T sensor streams, in {S}: contact + the tool's weight + Table 2's drift + noise (raw, uncompensated) [N, N*m]
+  //! what the simulated F/T sensor streams, in {S}: contact + the tool's weight + Table 2's drift +
+  //! noise (raw, uncompensated) [N, N*m]
+  Wrench wrench{};
   Eigen::Quaterniond sensor_orientation{Eigen::Quaterniond::Identity()};  //!< {S} in the base frame
   Eigen::Vector3d tcp_position{Eigen::Vector3d::Zero()};                  //!< the disc centre in the base frame [m]
-  double x_measured{
-      0.0};  //!< the tool's position along the pressing axis, pressing-positive, 0 on the (undeformed) surface path [m] (the 1-D plant's coordinate)
+  //! the tool's position along the pressing axis, pressing-positive, 0 on the (undeformed) surface
+  //! path [m] (the 1-D plant's coordinate)
+  double x_measured{0.0};
   double f_contact{0.0};  //!< the true normal contact force [N]
 };
 

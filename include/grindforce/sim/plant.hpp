@@ -79,6 +79,8 @@ class Plant {
   virtual bool command_pose(double t, double x_command, Eigen::Vector3d& p, Eigen::Quaterniond& q) const noexcept;
   //! Sizes what the plant adds to a trace of n samples (the arm's samples); may allocate.
   virtual void begin_trace(Trace& trace, std::size_t n) const;
+  //! True when the plant records columns of its own (record() is called only then).
+  virtual bool records() const noexcept { return false; }
   //! Records the plant's own columns of sample k after its step.
   virtual void record(Trace& trace, std::size_t k) const noexcept;
   //! Records what the plant adds once a run is over (the arm's torque saturations).

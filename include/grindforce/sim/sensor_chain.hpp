@@ -34,10 +34,15 @@ class SensorChain {
   //! tare when the weight is simulated (else on 0 N).
   void reset(const Plant& plant) noexcept;
   //! The chain's output f_m [N] for a reading, pressing-positive (one call per sample).
-  double read(const PlantReading& reading) noexcept;
+  double read(const PlantReading& reading) noexcept { return sensor_.measure(reading.f_sensed); }
   //! The force the controller runs on, from the chain's output `f_read` [N]; returns the
   //! compensator's status (Status::ok without the weight, or for `none` and `tare`).
-  Status correct(const PlantReading& reading, double f_read, double& f_used) const noexcept;
+  Status correct(const PlantReading& reading, double f_read, double& f_used) const noexcept {
+    // without the weight, or raw: no model needed
+    f_used = f_read;
+    if (!weight_ || correction_ == GravityCorrection::none) return Status::ok;
+    return correct_weight(reading, f_read, f_used);
+  }
   //! The wrench a sensor streams [N, N*m]: z the chain's output pushing back along -z of {S}, the
   //! plant's other axes when the weight is simulated (else 0).
   std::array<double, 6> stream(const PlantReading& reading, double f_read) const noexcept;
@@ -45,6 +50,8 @@ class SensorChain {
   const std::optional<GravityIdentification>& calibration() const noexcept { return calibration_; }
 
  private:
+  Status correct_weight(const PlantReading& reading, double f_read, double& f_used) const noexcept;
+
   ForceSensor sensor_{};
   GravityCompensator compensator_{};
   std::optional<GravityIdentification> calibration_{};
@@ -63,7 +70,10 @@ class SensedPlant {
   //! At rest at the start: the plant's reading of sample 0 and the chain's output of it.
   void reset() noexcept;
   //! One sample with `command`, then the next sample's reading through the chain.
-  void step(const PlantCommand& command) noexcept;
+  void step(const PlantCommand& command) noexcept {
+    plant_->step(command, reading_);
+    f_read_ = chain_.read(reading_);
+  }
   //! The current sample's reading.
   const PlantReading& reading() const noexcept { return reading_; }
   //! The chain's output of the current sample [N].

@@ -15,14 +15,15 @@
 //! sensor repeating its first reading) until the first command arrives; from then on the wrench of
 //! sample k is measured at the position the commands up to sample k-1 produced, so a run reproduces
 //! the offline trace up to the delays the network adds.
+//!
 //! The protocols are the peers of runtime/protocols.hpp's list (hardware_peer.hpp); the server
-//! itself knows none of them. KUKA RSI as simulated: the robot sends `<Rob>` every `sim_server.rsi_cycle_ms` with IPOC (ms)
-//! and `RIst` (the plant's TCP position in mm and the sensor's orientation as A B C; the 1-D plant's
-//! nominal geometry starts at (400, 0, 200) mm and presses along -z of the base); an answer
-//! echoing that IPOC before the next message is on time and its RKorr is applied (an `<AK>` axis
-//! correction is counted and ignored: the simulated robot takes Cartesian corrections only), a missing
-//! one is late (counted in `Delay`); `rsi_timeout_count` late answers in a row stop the robot: it
-//! holds and sends no more.
+//! itself knows none of them. KUKA RSI as simulated: the robot sends `<Rob>` every
+//! `sim_server.rsi_cycle_ms` with IPOC (ms) and `RIst` (the plant's TCP position in mm and the
+//! sensor's orientation as A B C; the 1-D plant's nominal geometry starts at (400, 0, 200) mm and
+//! presses along -z of the base); an answer echoing that IPOC before the next message is on time and
+//! its RKorr is applied (an `<AK>` axis correction is counted and ignored: the simulated robot takes
+//! Cartesian corrections only), a missing one is late (counted in `Delay`); `rsi_timeout_count` late
+//! answers in a row stop the robot: it holds and sends no more.
 
 #include <Eigen/Geometry>
 #include <array>
