@@ -239,9 +239,9 @@ TEST(PandaScenario, EveryControllerStaysWithinTheJointLimits) {
   EXPECT_EQ(scenarios, 7u);
 }
 
-// the plant fed PandaRun's commands gives PandaRun's contact force, sample for sample; step_pose
+// the plant fed the offline run's commands gives the run's contact force, sample for sample; step_pose
 // with command_pose is step_axis; holding the last command gives the run's final contact
-TEST(PandaPlant, StepAxisGivesTheContactPandaRunSees) {
+TEST(PandaPlant, StepAxisGivesTheContactTheRunSees) {
   const Scenario s = load_scenario("panda-6.1-flat", {{"duration", "3.0"}, {"metrics.steady_after", "2.0"}});
   Simulation sim(s, *s.find_controller("dpavic"));
   Trace trace;
