@@ -257,6 +257,14 @@ Command add_tune(CLI::App& app) {
   cmd->add_option("--margin", options->tune.stability_margin,
                   "Required stability margin: spectral radius <= 1 - margin everywhere")
       ->capture_default_str();
+  cmd->add_option("--displacement-limit", options->tune.displacement_limit,
+                  "Reject a set whose |dx| exceeds this on any robust plant [m] (give the cell's "
+                  "safety.displacement_limit; 0: none)")
+      ->capture_default_str();
+  cmd->add_option("--displacement-rate-limit", options->tune.displacement_rate_limit,
+                  "Reject a set whose |d dx/dt| exceeds this [m/s] (the cell's safety.displacement_rate_limit; 0: "
+                  "none)")
+      ->capture_default_str();
   cmd->add_option("--evaluations", options->tune.evaluations,
                   "Candidates at most (default: 1500 on the 1-D plant, 200 on the arm)");
   cmd->add_option("--budget", options->tune.budget_s, "Stop after this many seconds with the best so far (0: none)")

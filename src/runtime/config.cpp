@@ -246,6 +246,20 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
     srv.fail("rsi_timeout_count", fmt::format("{} is outside [1, 10000]", c.server.rsi_timeout_count));
   srv.read("calibration_out", c.server.calibration_out);
   srv.finish();
+  // the identification experiment's bounds
+  MapReader id(source, top.child("identify"), "identify.");
+  id.number("travel_limit", c.identify.travel_limit, 0.001, 0.5);
+  id.number("amplitude", c.identify.amplitude, 1e-6, 5e-3);
+  id.number("approach_speed", c.identify.approach_speed, 1e-5, 0.1);
+  id.number("contact_force", c.identify.contact_force, 1e-3, 200.0);
+  id.number("force_limit", c.identify.force_limit, 0.0, 200.0);
+  id.number("rest_time", c.identify.rest_time, 0.05, 60.0);
+  id.number("free_time", c.identify.free_time, 0.1, 600.0);
+  id.number("contact_time", c.identify.contact_time, 0.1, 600.0);
+  if (c.identify.amplitude >= c.identify.travel_limit)
+    id.fail("amplitude",
+            fmt::format("{} m is not below identify.travel_limit = {} m", c.identify.amplitude, c.identify.travel_limit));
+  id.finish();
   // the supervisor
   MapReader s(source, top.child("safety"), "safety.");
   s.number("force_limit", c.safety.force_limit, 0.0, 200.0);

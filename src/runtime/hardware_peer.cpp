@@ -92,7 +92,7 @@ void GrindforceRobotPeer::send_state(const PlantSample& sample, std::uint32_t se
   socket_.send_to(bytes, controller_);
 }
 
-std::uint32_t GrindforceRobotPeer::take_commands(const PlantSample& sample, PlantCommand& command) noexcept {
+std::uint32_t GrindforceRobotPeer::take_commands(const PlantSample&, PlantCommand& command) noexcept {
   // an axis or a pose command, the newest by sequence, each answered with the state
   std::array<std::uint8_t, kRsiMaxMessage + 1> buffer{};
   DropCounters drops;
@@ -125,15 +125,24 @@ std::uint32_t GrindforceRobotPeer::take_commands(const PlantSample& sample, Plan
         last_sequence_ = sequence;
         command = next;
         ++applied;
-        send_state(sample, sequence, timestamp);
+        // answered in publish(), with the state after this cycle's step
+        answer_pending_ = true;
+        answer_sequence_ = sequence;
+        answer_timestamp_ = timestamp;
       });
   dropped_ += drops.foreign + drops.oversize;
   return applied;
 }
 
 void GrindforceRobotPeer::publish(std::uint64_t, const PlantSample& sample) noexcept {
-  // the robot announces itself at rest; from the first command on, it answers commands only
-  if (!have_command_) send_state(sample, 0, 0);
+  // the robot announces itself at rest; from the first command on, it answers the cycle's newest
+  // command with the state the wrench of the same cycle is measured at
+  if (!have_command_) {
+    send_state(sample, 0, 0);
+  } else if (answer_pending_) {
+    send_state(sample, answer_sequence_, answer_timestamp_);
+    answer_pending_ = false;
+  }
 }
 
 KukaRsiRobotPeer::KukaRsiRobotPeer(UdpSocket socket, const sockaddr_in& controller, const RuntimeConfig& config,

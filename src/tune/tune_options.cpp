@@ -47,6 +47,8 @@ void TuneOptions::validate() const {
     throw std::invalid_argument(
         fmt::format("delay range {}:{} is empty: the low end must not exceed the high end", delay_lo, delay_hi));
   require_closed_interval("stability_margin", stability_margin, 0.0, 0.5);
+  require_closed_interval("displacement_limit", displacement_limit, 0.0, 1.0);
+  require_closed_interval("displacement_rate_limit", displacement_rate_limit, 0.0, 100.0);
   if (stiffness_points < 2 || stiffness_points > 101)
     throw std::invalid_argument(fmt::format("stiffness_points = {} is out of range: must be 2..101", stiffness_points));
   // the cost and the budget

@@ -108,6 +108,16 @@ bool arm_limits_exceeded(const sim::Trace& trace) {
   return false;
 }
 
+// the largest |dx| of a run [m] and the largest |d dx/dt| [m/s]
+std::pair<double, double> displacement_extremes(const sim::Trace& trace, double ts) {
+  double largest = 0.0, fastest = 0.0;
+  for (std::size_t k = 0; k < trace.dx.size(); ++k) {
+    largest = std::max(largest, std::abs(trace.dx[k]));
+    if (k > 0) fastest = std::max(fastest, std::abs(trace.dx[k] - trace.dx[k - 1]) / ts);
+  }
+  return {largest, fastest};
+}
+
 // everything a search needs, shared read-only by its threads
 struct Problem {
   const sim::Scenario* scenario{nullptr};
@@ -189,6 +199,18 @@ struct Problem {
       if (o.limits_exceeded && c.feasible) {
         c.feasible = false;
         c.rejection = "the arm saturated a joint torque or exceeded a joint speed";
+      }
+      // what the runtime's supervisor would fault: |dx| or its rate above the runtime's limits
+      const auto [largest, fastest] = displacement_extremes(trace, s.sample_time);
+      const bool too_far = options.displacement_limit > 0.0 && largest > options.displacement_limit;
+      const bool too_fast = options.displacement_rate_limit > 0.0 && fastest > options.displacement_rate_limit;
+      if (c.feasible && (too_far || too_fast)) {
+        c.feasible = false;
+        c.rejection = fmt::format(
+            "its compensation displacement reaches {:.4f} m at {:.3f} m/s, beyond the runtime's limits ({} m, {} m/s: "
+            "safety.displacement_limit and displacement_rate_limit, tune's --displacement-limit and "
+            "--displacement-rate-limit)",
+            largest, fastest, options.displacement_limit, options.displacement_rate_limit);
       }
       c.outcomes.push_back(o);
     }

@@ -167,6 +167,7 @@ TEST(Interop, SimServerRobotsDropAStrangersFloodInTheKernel) {
   EXPECT_EQ(own.robot->take_commands(sample, command), 1u);
   EXPECT_NEAR(command.x_command, -0.001, 1e-12);
   EXPECT_EQ(own.robot->dropped(), 0u);
+  own.robot->publish(0, sample);                  // the cycle's answer, after its step
   EXPECT_EQ(waiting(own.controller).size(), 1u);  // the state answering it
 }
 

@@ -79,6 +79,20 @@ struct SimServerConfig {
   std::string calibration_out;  //!< when set, the arm's sensor calibration is written here (YAML) at start
 };
 
+//! The identification experiment's bounds (`identify.*`, read by `grindforce identify`): every
+//! motion within `travel_limit` of the start, and the supervisor's force limit its own.
+struct IdentifyConfig {
+  double travel_limit{0.025};    //!< farthest any command goes from x_start, either way [m]; 0.001..0.5
+  double amplitude{5e-4};        //!< free-space step and largest excitation in contact [m]; 1e-6..5e-3
+  double approach_speed{0.005};  //!< speed of the guarded approach and the press [m/s]; 1e-5..0.1
+  double contact_force{1.0};     //!< force over the rest level the press holds in contact [N]; > 0
+  //! the supervisor's force limit during the experiment [N]; 0: 3 f_d (control.force.desired)
+  double force_limit{0.0};
+  double rest_time{0.5};     //!< the sensor at rest [s]; 0.05..60
+  double free_time{2.0};     //!< free-space excitation [s]; 0.1..600
+  double contact_time{3.0};  //!< excitation in contact [s]; 0.1..600
+};
+
 //! Everything `run` and `sim-server` read.
 struct RuntimeConfig {
   std::string scenario{"paper-6.1-flat"};  //!< built-in scenario or YAML file: f_d, plant, ts
@@ -110,6 +124,7 @@ struct RuntimeConfig {
   //! (the start-up moves it there at the retract speed) [m], 0..0.1
   double start_move_limit{0.02};
   std::string output{"out/run"};  //!< directory of trace.csv and stats.json
+  IdentifyConfig identify{};      //!< the identification experiment's bounds (`identify.*`)
 };
 
 //! The shortest loop period `run` accepts [s]: a shorter one cannot be held on a general-purpose

@@ -142,7 +142,9 @@ class GrindforceRobotPeer final : public RobotPeer {
   }
   std::uint32_t take_commands(const PlantSample& sample, PlantCommand& command) noexcept override;
   //! Until the first command, the robot's state every sample (command sequence and timestamp 0),
-  //! so the controller knows where the robot is before it commands anything.
+  //! so the controller knows where the robot is before it commands anything; then the answer to
+  //! the cycle's newest command, with the state after the cycle's step: the position the cycle's
+  //! wrench is measured at, as a real robot's report and its sensor's reading are of one instant.
   void publish(std::uint64_t k, const PlantSample& sample) noexcept override;
 
  private:
@@ -152,6 +154,9 @@ class GrindforceRobotPeer final : public RobotPeer {
   bool have_command_{false};
   std::uint32_t last_sequence_{0};
   std::uint32_t state_sequence_{0};
+  bool answer_pending_{false};
+  std::uint32_t answer_sequence_{0};
+  std::uint64_t answer_timestamp_{0};
 };
 
 //! A KUKA controller running RSI: it speaks every RSI cycle and takes the answer's RKorr.

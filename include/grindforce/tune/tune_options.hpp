@@ -48,6 +48,12 @@ struct TuneOptions {
   //! reject a candidate that settles later than the scenario's own parameters on the nominal plant
   //! (when those settle at all): the tuned set is never slower than the one it replaces
   bool no_slower_than_start{true};
+  //! reject a candidate whose compensation displacement |dx| exceeds this on any robust plant [m],
+  //! as the runtime's supervisor would fault it (give the cell's `safety.displacement_limit`); 0: none
+  double displacement_limit{0.0};
+  //! likewise for |d dx/dt| [m/s] (the cell's `safety.displacement_rate_limit`: a set that
+  //! approaches the surface faster than the runtime allows is no set to run); 0: none
+  double displacement_rate_limit{0.0};
   //! candidates evaluated at most (deterministic for a seed); 0: 1500 on the 1-D plant, 200 on the arm;
   //! else 10..10^7
   int evaluations{0};
