@@ -1,4 +1,4 @@
-# The parts may only include the parts below them (shared/spec/architecture.md, docs/style.md):
+# The parts may only include the parts below them (docs/style.md):
 #   core <- io <- sim <- report;  core, io, sim <- process;  core, io, sim <- tune;  core, io, sim <- identify;  core, io <- runtime;  runtime, sim <- simserver
 # Run as `cmake -DSOURCE_DIR=<repo> -P cmake/CheckLayering.cmake` (a CTest test); fails naming the
 # file, the line and the include that crosses a layer.

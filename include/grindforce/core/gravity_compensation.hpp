@@ -2,7 +2,7 @@
 //! \file gravity_compensation.hpp
 //! \brief The tool's weight and the sensor's zero drift: the model, and its removal every sample.
 //!
-//! A 6-axis sensor between flange and tool measures, in its own frame {S} (shared/spec/
+//! A 6-axis sensor between flange and tool measures, in its own frame {S} (docs/
 //! gravity-compensation.md): `F_m = F_e + R^T b + F_0` and `M_m = M_e + r x (R^T b) + M_0`, where
 //! `R` is the sensor's orientation in the robot base frame {B}, `b` the tool's weight expressed in
 //! {B} (from G and the base's tilt theta1, theta2), `r` the centre of mass in {S} and `F_0, M_0` the

@@ -1,7 +1,7 @@
 #pragma once
 //! \file gravity_identification.hpp
 //! \brief Identifies the tool's weight, centre of mass, the base's tilt and the sensor's zero drift
-//! from static, contact-free poses (shared/spec/gravity-compensation.md, paper Eq. 38-46).
+//! from static, contact-free poses (docs/gravity-compensation.md, paper Eq. 38-46).
 //!
 //! Two linear least-squares steps, each solved by a column-pivoting Householder QR (never the
 //! normal equations): the torque equation gives r and a = M_0 - r x F_0, the force equation gives

@@ -2,7 +2,7 @@
 //! \file impedance_params.hpp
 //! \brief Parameters of the position-based impedance laws (impedance_law.hpp).
 //!
-//! One discrete law covers them all (shared/spec/control-law.md): DPAVIC as written, AVIC with
+//! One discrete law covers them all (docs/control-law.md): DPAVIC as written, AVIC with
 //! kp = 1, kd = 0, ki = 0, CIC additionally with sigma = 0 (so Gamma stays 0), and admittance as CIC
 //! plus the feed-forward displacement c_ff f_r. The `law` field fixes those gains (law_gains()); the
 //! fields a law does not read (kImpedanceParameters, law_reads()) are ignored and not validated.

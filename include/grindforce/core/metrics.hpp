@@ -1,6 +1,6 @@
 #pragma once
 //! \file metrics.hpp
-//! \brief Step-response metrics as the spec defines them (shared/spec/control-law.md, "Metrics").
+//! \brief Step-response metrics as the spec defines them (docs/control-law.md, "Metrics").
 
 #include <cmath>
 #include <limits>

@@ -3,7 +3,7 @@
 //! \brief Han's nonlinear tracking differentiator (NTD, paper Eq. 1-4).
 //!
 //! Smooths a step in the desired force into a time-optimal, overshoot-free reference f_r with its
-//! derivative. The discrete form is exactly the spec's (`shared/spec/control-law.md`):
+//! derivative. The discrete form is exactly the spec's (docs/control-law.md):
 //! `fh = fhan(x1 - v0, x2, r, h); x1 += ts*x2; x2 += ts*fh`, with the reference x1 after the update.
 
 #include <cmath>

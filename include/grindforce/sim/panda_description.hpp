@@ -1,6 +1,6 @@
 #pragma once
 //! \file panda_description.hpp
-//! \brief The Franka Emika Panda as published (shared/spec/panda.md): modified-DH kinematics, joint
+//! \brief The Franka Emika Panda as published (Franka's datasheet, Gaz et al. 2019): modified-DH kinematics, joint
 //! limits, Gaz et al.'s inertial parameters, and the project's MJCF model written from them.
 //!
 //! The MJCF has one body per MDH link frame (link1..link7, each with a hinge about its z axis), a
