@@ -69,3 +69,12 @@ safety:
   deadline_miss_budget: 50      # missed deadlines tolerated in a burst; a sustained miss rate above 10 % faults
   start_tolerance: 0.0005       # how far past the surface (x > 0) x_start may lie [m]
   start_move_limit: 0.02        # the robot's first report may be this far from x_start; the start-up moves it there [m]
+identify:                       # `grindforce identify configs/cell.yaml`: the experiment's bounds (docs/identify.md)
+  travel_limit: 0.025           # no command farther than this from x_start, either way [m]
+  amplitude: 0.0005             # free-space PRBS step and largest excitation in contact [m]
+  approach_speed: 0.005         # the guarded approach and the press [m/s]
+  contact_force: 1.0            # the press in contact [N]
+  force_limit: 0.0              # the supervisor's force limit while it runs [N]; 0: 3 f_d
+  rest_time: 0.5                # the sensor at rest [s]
+  free_time: 2.0                # free-space excitation [s]
+  contact_time: 3.0             # excitation in contact [s]
