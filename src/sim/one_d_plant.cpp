@@ -25,11 +25,12 @@ void AxisSensor::rest(PlantReading& out) const noexcept {
   out.wrench = Wrench{};
 }
 
-void AxisSensor::observe_weight(double t, double f_sensor, PlantReading& out) const noexcept {
+double AxisSensor::observe_weight(double t, double f_sensor, PlantReading& out) const noexcept {
   // the weight and drift on every axis at the orientation the surface gives
   out.sensor_orientation = gravity_.orientation(t);
   out.wrench = gravity_wrench(truth_, out.sensor_orientation);
   out.f_sensed = f_sensor + -out.wrench.force.z();
+  return out.f_sensed;
 }
 
 GravityIdentification AxisSensor::calibrate() const {
@@ -64,20 +65,21 @@ class OneDimensionalPlant final : public Plant {
     axis_.rest(out);
     observe(out);
   }
-  void step(const PlantCommand& command, PlantReading& out) noexcept override {
+  double step(const PlantCommand& command, PlantReading& out) noexcept override {
     x_ = robot_.step(command.x_command);
     ++k_;
-    observe(out);
+    return observe(out);
   }
   double tare() const noexcept override { return axis_.tare(); }
   GravityIdentification calibrate() override { return axis_.calibrate(); }
 
  private:
-  // the contact force from the tool's position and the surface at the current sample
-  void observe(PlantReading& out) noexcept {
+  // the contact force from the tool's position and the surface at the current sample; f_sensed
+  double observe(PlantReading& out) noexcept {
     const double t = static_cast<double>(k_) * ts_;
-    out.f_contact = environment_.contact_force(x_, t);
-    axis_.observe(t, x_, out.f_contact, out);
+    const double f_contact = environment_.contact_force(x_, t);
+    out.f_contact = f_contact;
+    return axis_.observe(t, x_, f_contact, out);
   }
 
   double ts_{0.001};

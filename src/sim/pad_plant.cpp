@@ -61,14 +61,14 @@ class PadPlant final : public Plant {
     axis_.rest(out);
     observe(out);
   }
-  void step(const PlantCommand& command, PlantReading& out) noexcept override {
+  double step(const PlantCommand& command, PlantReading& out) noexcept override {
     // the tool moves over the sample; the pad's face follows it in substeps
     const double x0 = x_;
     x_ = robot_.step(command.x_command);
     tool_rate_ = (x_ - x0) / ts_;
     advance_face(x0);
     ++k_;
-    observe(out);
+    return observe(out);
   }
   double tare() const noexcept override { return axis_.tare(); }
   GravityIdentification calibrate() override { return axis_.calibrate(); }
@@ -99,8 +99,8 @@ class PadPlant final : public Plant {
       face_ += dt * rate;
     }
   }
-  // the contact on the workpiece and the force in the pad, which the sensor reads
-  void observe(PlantReading& out) noexcept {
+  // the contact on the workpiece and the force in the pad, which the sensor reads: f_sensed
+  double observe(PlantReading& out) noexcept {
     const double t = static_cast<double>(k_) * ts_;
     const double surface = environment_.surface_position(t);
     const double surface_rate = (environment_.surface_position(t + ts_) - surface) / ts_;
@@ -110,7 +110,7 @@ class PadPlant final : public Plant {
                         ? std::max(0.0, ke * penetration + environment_.params().damping * (face_rate_ - surface_rate))
                         : 0.0;
     const double f_pad = pad_.stiffness * (x_ - face_) + pad_.damping * (tool_rate_ - face_rate_);
-    axis_.observe(t, x_, f_pad, out);
+    return axis_.observe(t, x_, f_pad, out);
   }
 
   double ts_{0.001};

@@ -201,13 +201,14 @@ class PandaArmPlant final : public Plant {
     plant_.reset();
     read(plant_.rest_sample(), out);
   }
-  void step(const PlantCommand& command, PlantReading& out) noexcept override {
+  double step(const PlantCommand& command, PlantReading& out) noexcept override {
     if (command.pose) {
       plant_.step_pose(command.position, command.orientation, last_);
     } else {
       plant_.step_axis(command.x_command, last_);
     }
     read(last_, out);
+    return out.f_sensed;
   }
   double tare() const noexcept override { return -plant_.rest_sample().wrench.force.z(); }
   // with the weight simulated the chain reads the raw wrench, which carries the noise already

@@ -52,6 +52,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
   const double x_reference = s.x_start();
   hardware.reset();
   controller.reset(0.0);
+  double f_read = hardware.f_read();
   PlantCommand command;
 
   for (std::size_t k = 0; k < n; ++k) {
@@ -63,7 +64,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
     const PlantReading& reading = hardware.reading();
     const double f_contact = reading.f_contact;
     double f_measured = 0.0;
-    const Status corrected = hardware.corrected(f_measured);
+    const Status corrected = hardware.corrected(f_read, f_measured);
     // 2. the control step (a fault holds the last command)
     const double f_desired = s.force.at(t);
     if ((controller.step(f_desired, f_measured) != Status::ok) | (corrected != Status::ok)) ++trace.faults;
@@ -81,7 +82,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
     trace.gamma[k] = c.gamma;
     trace.delta_b[k] = c.delta_b;
     // 3. the plant moves to the next sample, and records its own columns
-    hardware.step(command);
+    f_read = hardware.step(command);
     if (records) plant.record(trace, k);
   }
   plant.end_trace(trace);

@@ -26,12 +26,12 @@ class AxisSensor {
   void rest(PlantReading& out) const noexcept;
   //! Fills what the hardware shows at time t [s] with the tool at x [m] and `f_sensor` [N] through
   //! the sensor: the TCP, f_sensed and, when the weight is simulated, the pose and the wrench with the
-  //! weight and drift (f_sensed includes them then).
-  void observe(double t, double x, double f_sensor, PlantReading& out) const noexcept {
+  //! weight and drift (f_sensed includes them then); returns f_sensed [N].
+  double observe(double t, double x, double f_sensor, PlantReading& out) const noexcept {
     out.x_measured = x;
     out.position.z() = 0.2 - (x - x_start_);
     out.f_sensed = f_sensor;
-    if (gravity_.enabled()) observe_weight(t, f_sensor, out);
+    return gravity_.enabled() ? observe_weight(t, f_sensor, out) : f_sensor;
   }
   //! The weight and drift at the start pose [N] (0 when not simulated).
   double tare() const noexcept { return gravity_.disturbance(0.0); }
@@ -41,7 +41,7 @@ class AxisSensor {
   double x_start() const noexcept { return x_start_; }
 
  private:
-  void observe_weight(double t, double f_sensor, PlantReading& out) const noexcept;
+  double observe_weight(double t, double f_sensor, PlantReading& out) const noexcept;
 
   SensorGravity gravity_{};
   SensorGravityParams params_{};

@@ -63,9 +63,10 @@ class Plant {
   virtual ~Plant() = default;
   //! At rest at the start, time 0; `out` is the reading of sample 0.
   virtual void reset(PlantReading& out) noexcept = 0;
-  //! One sample with `command`; `out` is the reading of the next sample. A pose command to a
-  //! plant without poses moves it along the pressing axis (`command.x_command`).
-  virtual void step(const PlantCommand& command, PlantReading& out) noexcept = 0;
+  //! One sample with `command`; `out` is the reading of the next sample, and the return value its
+  //! f_sensed (so that a loop keeps it in a register) [N]. A pose command to a plant without poses
+  //! moves it along the pressing axis (`command.x_command`).
+  virtual double step(const PlantCommand& command, PlantReading& out) noexcept = 0;
   //! The noise-free pressing-axis reading at rest after reset(), before contact (what a tare
   //! averages to) [N].
   virtual double tare() const noexcept = 0;

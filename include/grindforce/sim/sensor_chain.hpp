@@ -35,6 +35,8 @@ class SensorChain {
   void reset(const Plant& plant) noexcept;
   //! The chain's output f_m [N] for a reading, pressing-positive (one call per sample).
   double read(const PlantReading& reading) noexcept { return sensor_.measure(reading.f_sensed); }
+  //! The chain's output f_m [N] for the pressing-axis force `f_sensed` [N] of a reading.
+  double read(double f_sensed) noexcept { return sensor_.measure(f_sensed); }
   //! The force the controller runs on, from the chain's output `f_read` [N]; returns the
   //! compensator's status (Status::ok without the weight, or for `none` and `tare`).
   Status correct(const PlantReading& reading, double f_read, double& f_used) const noexcept {
@@ -69,10 +71,11 @@ class SensedPlant {
   SensedPlant(const Scenario& scenario, bool correct);
   //! At rest at the start: the plant's reading of sample 0 and the chain's output of it.
   void reset() noexcept;
-  //! One sample with `command`, then the next sample's reading through the chain.
-  void step(const PlantCommand& command) noexcept {
-    plant_->step(command, reading_);
-    f_read_ = chain_.read(reading_);
+  //! One sample with `command`, then the next sample's reading through the chain; returns the
+  //! chain's output f_read() [N].
+  double step(const PlantCommand& command) noexcept {
+    f_read_ = chain_.read(plant_->step(command, reading_));
+    return f_read_;
   }
   //! The current sample's reading.
   const PlantReading& reading() const noexcept { return reading_; }
@@ -80,6 +83,8 @@ class SensedPlant {
   double f_read() const noexcept { return f_read_; }
   //! The force the controller runs on, corrected (SensorChain::correct).
   Status corrected(double& f_used) const noexcept { return chain_.correct(reading_, f_read_, f_used); }
+  //! The same for the chain's output `f_read` [N] of the current sample (step()'s value).
+  Status corrected(double f_read, double& f_used) const noexcept { return chain_.correct(reading_, f_read, f_used); }
   //! The wrench the sensor streams at the current sample.
   std::array<double, 6> wrench() const noexcept { return chain_.stream(reading_, f_read_); }
   //! The plant.
