@@ -121,7 +121,11 @@ void bind_params(py::module_& m) {
       .def_static("dpavic", &ImpedanceParams::dpavic, py::arg("m"), py::arg("b"), py::arg("k"), py::arg("sigma"),
                   py::arg("kp"), py::arg("kd"), py::arg("ki"), py::arg("r"), py::arg("h"),
                   "DPAVIC with m [kg], b [N*s/m], k [N/m], sigma [-], kp [-], kd [s], ki [1/s] and the NTD's "
-                  "r [N/s^2], h [s].");
+                  "r [N/s^2], h [s].")
+      .def_static("admittance", &ImpedanceParams::admittance, py::arg("m"), py::arg("b"), py::arg("k"),
+                  py::arg("compliance"), py::arg("r"), py::arg("h"),
+                  "Admittance with force feed-forward: m [kg], b [N*s/m], k [N/m] on the force error, the "
+                  "feed-forward compliance c_ff [m/N] (feedforward_compliance) and the NTD's r [N/s^2], h [s].");
 }
 
 void bind_controller(py::module_& m) {

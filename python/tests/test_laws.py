@@ -76,3 +76,18 @@ def test_every_public_function_has_a_docstring_with_units():
         if callable(obj):
             assert obj.__doc__ and obj.__doc__.strip(), n
     assert "[N/m]" in g.stability.__doc__ and "[N]" in g.ImpedanceController.step.__doc__
+
+
+def test_every_law_has_its_factory_admittance_too():
+    # the admittance baseline had no factory: its feed-forward part is the displacement c_ff * f_r a
+    # spring of compliance c_ff needs, c_ff * 5 N once the NTD has reached the reference; a
+    # negative compliance is refused where the law is configured
+    p = g.ImpedanceParams.admittance(m=1.0, b=50.0, k=0.0, compliance=0.002, r=100.0, h=0.01)
+    assert p.law == g.ImpedanceLaw.admittance
+    assert p.feedforward_compliance == 0.002 and p.r == 100.0 and p.h == 0.01
+    c = g.ImpedanceController(p)
+    out = c.run(np.full(3000, 5.0), np.full(3000, 5.0))
+    assert abs(out["f_reference"][-1] - 5.0) < 1e-9
+    assert abs(c.state.feedforward - 0.002 * 5.0) < 1e-12
+    with pytest.raises(ValueError, match="feedforward_compliance"):
+        g.ImpedanceController(g.ImpedanceParams.admittance(m=1.0, b=50.0, k=0.0, compliance=-1.0, r=100.0, h=0.01))
