@@ -128,6 +128,7 @@ struct Problem {
   std::vector<sim::Scenario> plant_scenarios;
   std::vector<double> verdict_stiffness;
   std::vector<int> verdict_delays;
+  std::vector<LoopPlant> verdict_loops;  // the loops the verdict checks, in order
   std::size_t planned{0};
   double start_settling{std::numeric_limits<double>::quiet_NaN()};  // the start's on the nominal plant [s]
   Clock::time_point begin{Clock::now()};
@@ -162,14 +163,9 @@ struct Problem {
       c.cost = 3.0 * kInfeasible;
       return c;
     }
-    // the exact verdict with the margin at every stiffness and delay of the ranges
-    for (const double k : verdict_stiffness) {
-      for (const int d : verdict_delays) {
-        LoopPlant loop = sim::loop_plant_at(*scenario, k);
-        loop.robot_delay_samples = d;
-        c.spectral_radius = std::max(c.spectral_radius, analyze_stability(p, loop).spectral_radius);
-      }
-    }
+    // the exact verdict with the margin on every loop of the ranges (or of the cells)
+    for (const LoopPlant& loop : verdict_loops)
+      c.spectral_radius = std::max(c.spectral_radius, analyze_stability(p, loop).spectral_radius);
     if (!(c.spectral_radius <= 1.0 - options.stability_margin)) {
       c.rejection = fmt::format("spectral radius {:.6f} > 1 - margin {:.6f}", c.spectral_radius,
                                 1.0 - options.stability_margin);
@@ -303,101 +299,29 @@ std::vector<Candidate> local_search(const Problem& problem, const std::vector<do
   return out;
 }
 
-}  // namespace
-
-const PlantOutcome* Candidate::worst() const noexcept {
-  const PlantOutcome* w = nullptr;
-  for (const auto& o : outcomes)
-    if (w == nullptr || o.cost > w->cost) w = &o;
-  return w;
-}
-
-std::vector<SearchDimension> default_search_space(const sim::Scenario& scenario, const sim::ControllerSpec& controller) {
-  const ImpedanceParams& p = controller.params;
+// the space: the law's parameters, or those asked for, widened to hold the start
+std::vector<SearchDimension> search_space(const sim::Scenario& scenario, const sim::ControllerSpec& controller,
+                                          const TuneOptions& options) {
   std::vector<SearchDimension> space;
-  // the required parameters of the groups the law reads
-  for (const auto& f : kImpedanceParameters) {
-    if (!f.required || !law_reads(p.law, f.group, p.use_ntd)) continue;
-    space.push_back(dimension(scenario, f.key));
+  if (options.parameters.empty()) {
+    space = default_search_space(scenario, controller);
+  } else {
+    for (const auto& key : options.parameters) space.push_back(dimension(scenario, key));
   }
-  // and the contact threshold, where the law adapts from contact
-  if (law_traits(p.law).adaptive && p.adapt_from_contact) space.push_back(dimension(scenario, "contact_threshold"));
+  // the start must lie inside the box; widen the box to it when it does not
+  ImpedanceParams start = controller.params;
+  for (auto& d : space) {
+    const double v = *field_of(start, d.key);
+    if (v > 0.0) d.lo = std::min(d.lo, v), d.hi = std::max(d.hi, v);
+  }
   return space;
 }
 
-ImpedanceParams apply(const ImpedanceParams& params, const std::vector<SearchDimension>& space,
-                      const std::vector<double>& values) {
-  ImpedanceParams p = params;
-  for (std::size_t i = 0; i < space.size() && i < values.size(); ++i) *field_of(p, space[i].key) = values[i];
-  return p;
-}
-
-sim::Scenario scenario_on(const sim::Scenario& scenario, const RobustPlant& plant) {
-  sim::Scenario s = scenario;
-  // the whole contact scaled: its disturbance and its patch with it, so a stiffness change stays
-  // what it was relative to the contact
-  auto& env = s.plant.environment;
-  const double factor = plant.stiffness / env.stiffness;
-  env.stiffness = plant.stiffness;
-  env.disturbance.delta *= factor;
-  env.disturbance.amplitude *= factor;
-  env.patch.stiffness *= factor;
-  if (sim::plant_traits(s.plant.model).position_loop) s.plant.robot.delay_samples = plant.delay;
-  return s;
-}
-
-TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const ProgressCallback& progress) {
-  options.validate();
-  Problem problem;
-  problem.scenario = &scenario;
-  problem.options = options;
-  problem.progress = &progress;
-  // a plant without plant.robot's position loop keeps its own delay
-  const sim::PlantTraits& traits = sim::plant_traits(scenario.plant.model);
-  const bool fixed_delay = !traits.position_loop;
-  const sim::ControllerSpec* found = options.controller.empty() ? &scenario.controllers.back()
-                                                                : scenario.find_controller(options.controller);
-  if (found == nullptr)
-    throw std::invalid_argument(fmt::format("tune: no controller '{}' in {}", options.controller, scenario.name));
-  problem.controller = *found;
-  // the space: the law's parameters, or those asked for
-  if (options.parameters.empty()) {
-    problem.space = default_search_space(scenario, problem.controller);
-  } else {
-    for (const auto& key : options.parameters) problem.space.push_back(dimension(scenario, key));
-  }
-  // the start must lie inside the box; widen the box to it when it does not
-  for (auto& d : problem.space) {
-    const double v = *field_of(problem.controller.params, d.key);
-    if (v > 0.0) d.lo = std::min(d.lo, v), d.hi = std::max(d.hi, v);
-  }
-  // the ranges: stiffness log-spaced, every delay
-  const double k = scenario.plant.environment.stiffness;
-  const double k_lo = k * options.stiffness_lo_factor;
-  const double k_hi = k * options.stiffness_hi_factor;
-  const int d = scenario.plant.robot.delay_samples;
-  const int d_lo = options.delay_lo >= 0 ? options.delay_lo : std::max(0, d - 1);
-  const int d_hi = options.delay_hi >= 0 ? options.delay_hi : d + 1;
-  for (int i = 0; i < options.stiffness_points; ++i)
-    problem.verdict_stiffness.push_back(k_lo * std::pow(k_hi / k_lo, i / (options.stiffness_points - 1.0)));
-  problem.verdict_stiffness.push_back(k);
-  for (int j = d_lo; j <= d_hi; ++j) problem.verdict_delays.push_back(j);
-  if (std::find(problem.verdict_delays.begin(), problem.verdict_delays.end(), d) == problem.verdict_delays.end())
-    problem.verdict_delays.push_back(d);
-  // the simulated plants: nominal and the corners of the ranges (the arm keeps its own delay)
-  const auto add_plant = [&](const std::string& label, double stiffness, int delay) {
-    for (const auto& p : problem.plants)
-      if (p.stiffness == stiffness && (fixed_delay || p.delay == delay)) return;
-    problem.plants.push_back({label, stiffness, fixed_delay ? d : delay});
-  };
-  add_plant("nominal", k, d);
-  for (const int delay : {d_hi, d_lo}) {
-    add_plant(fmt::format("k_e x{:.3g}, delay {}", options.stiffness_lo_factor, delay), k_lo, delay);
-    add_plant(fmt::format("k_e x{:.3g}, delay {}", options.stiffness_hi_factor, delay), k_hi, delay);
-  }
-  for (const auto& p : problem.plants) problem.plant_scenarios.push_back(scenario_on(scenario, p));
+// the search itself (the start, the sample, the local searches) on a problem whose plants are set
+TuneResult search(Problem& problem, int default_evaluations) {
+  const TuneOptions& options = problem.options;
   // the budget
-  const int evaluations = options.evaluations > 0 ? options.evaluations : traits.tune_evaluations;
+  const int evaluations = options.evaluations > 0 ? options.evaluations : default_evaluations;
   problem.planned = static_cast<std::size_t>(evaluations);
   const int jobs = options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (options.budget_s > 0.0)
@@ -484,6 +408,127 @@ TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const
   result.stopped_by_budget = problem.stop;
   result.elapsed_s = std::chrono::duration<double>(Clock::now() - problem.begin).count();
   return result;
+}
+
+}  // namespace
+
+const PlantOutcome* Candidate::worst() const noexcept {
+  const PlantOutcome* w = nullptr;
+  for (const auto& o : outcomes)
+    if (w == nullptr || o.cost > w->cost) w = &o;
+  return w;
+}
+
+std::vector<SearchDimension> default_search_space(const sim::Scenario& scenario, const sim::ControllerSpec& controller) {
+  const ImpedanceParams& p = controller.params;
+  std::vector<SearchDimension> space;
+  // the required parameters of the groups the law reads
+  for (const auto& f : kImpedanceParameters) {
+    if (!f.required || !law_reads(p.law, f.group, p.use_ntd)) continue;
+    space.push_back(dimension(scenario, f.key));
+  }
+  // and the contact threshold, where the law adapts from contact
+  if (law_traits(p.law).adaptive && p.adapt_from_contact) space.push_back(dimension(scenario, "contact_threshold"));
+  return space;
+}
+
+ImpedanceParams apply(const ImpedanceParams& params, const std::vector<SearchDimension>& space,
+                      const std::vector<double>& values) {
+  ImpedanceParams p = params;
+  for (std::size_t i = 0; i < space.size() && i < values.size(); ++i) *field_of(p, space[i].key) = values[i];
+  return p;
+}
+
+sim::Scenario scenario_on(const sim::Scenario& scenario, const RobustPlant& plant) {
+  sim::Scenario s = scenario;
+  // the whole contact scaled: its disturbance and its patch with it, so a stiffness change stays
+  // what it was relative to the contact
+  auto& env = s.plant.environment;
+  const double factor = plant.stiffness / env.stiffness;
+  env.stiffness = plant.stiffness;
+  env.disturbance.delta *= factor;
+  env.disturbance.amplitude *= factor;
+  env.patch.stiffness *= factor;
+  if (sim::plant_traits(s.plant.model).position_loop) s.plant.robot.delay_samples = plant.delay;
+  return s;
+}
+
+TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const ProgressCallback& progress) {
+  options.validate();
+  Problem problem;
+  problem.scenario = &scenario;
+  problem.options = options;
+  problem.progress = &progress;
+  // a plant without plant.robot's position loop keeps its own delay
+  const sim::PlantTraits& traits = sim::plant_traits(scenario.plant.model);
+  const bool fixed_delay = !traits.position_loop;
+  const sim::ControllerSpec* found = options.controller.empty() ? &scenario.controllers.back()
+                                                                : scenario.find_controller(options.controller);
+  if (found == nullptr)
+    throw std::invalid_argument(fmt::format("tune: no controller '{}' in {}", options.controller, scenario.name));
+  problem.controller = *found;
+  problem.space = search_space(scenario, problem.controller, options);
+  // the ranges: stiffness log-spaced, every delay
+  const double k = scenario.plant.environment.stiffness;
+  const double k_lo = k * options.stiffness_lo_factor;
+  const double k_hi = k * options.stiffness_hi_factor;
+  const int d = scenario.plant.robot.delay_samples;
+  const int d_lo = options.delay_lo >= 0 ? options.delay_lo : std::max(0, d - 1);
+  const int d_hi = options.delay_hi >= 0 ? options.delay_hi : d + 1;
+  for (int i = 0; i < options.stiffness_points; ++i)
+    problem.verdict_stiffness.push_back(k_lo * std::pow(k_hi / k_lo, i / (options.stiffness_points - 1.0)));
+  problem.verdict_stiffness.push_back(k);
+  for (int j = d_lo; j <= d_hi; ++j) problem.verdict_delays.push_back(j);
+  if (std::find(problem.verdict_delays.begin(), problem.verdict_delays.end(), d) == problem.verdict_delays.end())
+    problem.verdict_delays.push_back(d);
+  // the simulated plants: nominal and the corners of the ranges (the arm keeps its own delay)
+  const auto add_plant = [&](const std::string& label, double stiffness, int delay) {
+    for (const auto& p : problem.plants)
+      if (p.stiffness == stiffness && (fixed_delay || p.delay == delay)) return;
+    problem.plants.push_back({label, stiffness, fixed_delay ? d : delay});
+  };
+  add_plant("nominal", k, d);
+  for (const int delay : {d_hi, d_lo}) {
+    add_plant(fmt::format("k_e x{:.3g}, delay {}", options.stiffness_lo_factor, delay), k_lo, delay);
+    add_plant(fmt::format("k_e x{:.3g}, delay {}", options.stiffness_hi_factor, delay), k_hi, delay);
+  }
+  for (const auto& p : problem.plants) problem.plant_scenarios.push_back(scenario_on(scenario, p));
+  for (const double stiffness : problem.verdict_stiffness) {
+    for (const int delay : problem.verdict_delays) {
+      LoopPlant loop = sim::loop_plant_at(scenario, stiffness);
+      loop.robot_delay_samples = delay;
+      problem.verdict_loops.push_back(loop);
+    }
+  }
+  return search(problem, traits.tune_evaluations);
+}
+
+TuneResult tune_cells(const std::vector<sim::Scenario>& cells, const TuneOptions& options,
+                      const ProgressCallback& progress) {
+  options.validate();
+  if (cells.empty()) throw std::invalid_argument("tune_cells: the list of cells is empty (give at least one)");
+  const sim::Scenario& first = cells.front();
+  Problem problem;
+  problem.scenario = &first;
+  problem.options = options;
+  problem.progress = &progress;
+  const sim::ControllerSpec* found = options.controller.empty() ? &first.controllers.back()
+                                                                : first.find_controller(options.controller);
+  if (found == nullptr)
+    throw std::invalid_argument(fmt::format("tune: no controller '{}' in {}", options.controller, first.name));
+  problem.controller = *found;
+  problem.space = search_space(first, problem.controller, options);
+  // each cell is a plant of its own: its verdict at its own stiffness and delay, its run as it is
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const sim::Scenario& cell = cells[i];
+    problem.plants.push_back(
+        {fmt::format("cell {}", i + 1), cell.plant.environment.stiffness, cell.plant.robot.delay_samples});
+    problem.plant_scenarios.push_back(cell);
+    problem.verdict_stiffness.push_back(cell.plant.environment.stiffness);
+    problem.verdict_delays.push_back(cell.plant.robot.delay_samples);
+    problem.verdict_loops.push_back(sim::loop_plant(cell));
+  }
+  return search(problem, sim::plant_traits(first.plant.model).tune_evaluations);
 }
 
 }  // namespace grindforce::tune

@@ -104,6 +104,15 @@ ImpedanceParams apply(const ImpedanceParams& params, const std::vector<SearchDim
 //! parameter, or a start whose parameters are invalid.
 TuneResult tune(const sim::Scenario& scenario, const TuneOptions& options, const ProgressCallback& progress = {});
 
+//! Runs the same search over an explicit list of cells instead of the ranges around one scenario:
+//! each cell is a plant of the robust set as it is (its own stiffness, delay and everything else), the
+//! verdict checks each cell's nominal loop with the margin, and a candidate's cost is its worst over
+//! the cells. The controller, its start values, the cost's metrics and the evaluations are the first
+//! cell's; the options' stiffness and delay ranges are not used. Throws std::invalid_argument as
+//! tune() does, and for an empty list.
+TuneResult tune_cells(const std::vector<sim::Scenario>& cells, const TuneOptions& options,
+                      const ProgressCallback& progress = {});
+
 //! The scenario on the robust plant `plant`: its contact stiffness, with the stiffness disturbance
 //! and the patch scaled by the same factor, and (on the 1-D plant) its command delay.
 sim::Scenario scenario_on(const sim::Scenario& scenario, const RobustPlant& plant);
