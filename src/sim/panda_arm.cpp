@@ -69,6 +69,13 @@ double Workpiece::path_position(const Eigen::Vector3d& p) const noexcept {
 // ---------------------------------------------------------------------------------------------
 // the arm in MuJoCo
 
+namespace {
+
+// the mjData scratch stack [mjtNums]: a step of this model uses under 2 % of it
+constexpr int kStackNumbers = 1 << 16;
+
+}  // namespace
+
 struct PandaArm::Impl {
   mjModel* m{nullptr};
   mjData* d{nullptr};
@@ -102,6 +109,9 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   impl_->m = mj_loadXML("panda.xml", vfs.get(), error, static_cast<int>(sizeof error));
   mj_deleteVFS(vfs.get());
   if (impl_->m == nullptr) throw std::runtime_error(std::string("MuJoCo: the Panda model does not load: ") + error);
+  // a scratch stack sized for this 7-joint arm, not MuJoCo's default of about 10 MB per mjData,
+  // which mj_makeData would zero (page-faulting) twice
+  impl_->m->nstack = std::min(impl_->m->nstack, kStackNumbers);
   impl_->d = mj_makeData(impl_->m);
   impl_->ik = mj_makeData(impl_->m);
   // the names the model defines
@@ -256,7 +266,7 @@ void PandaArm::tcp_motion(Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept
   v = Eigen::Vector3d(vel[3], vel[4], vel[5]);
 }
 
-void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d& point) noexcept {
+void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d& point, bool sense) noexcept {
   Impl& s = *impl_;
   // the external force on the tool, with its moment about the tool's centre of mass
   const Eigen::Vector3d com(s.d->xipos + 3 * s.tool);
@@ -276,8 +286,11 @@ void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d&
     s.d->qfrc_applied[j] = limited + kd[u] * qd;
     s.tau[u] = limited;
   }
-  // integrate, then the new state's positions, velocities and bias forces
+  // integrate (the F/T sensor computed only when it is read), then the new state's positions,
+  // velocities and bias forces; the sensors change no other state, so the physics is the same
+  if (!sense) s.m->opt.disableflags |= mjDSBL_SENSOR;
   mj_step2(s.m, s.d);
+  s.m->opt.disableflags &= ~mjDSBL_SENSOR;
   mj_step1(s.m, s.d);
 }
 

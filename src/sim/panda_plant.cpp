@@ -128,7 +128,7 @@ void PandaPlant::step_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& R
     }
     // applied at the (deflected) surface point under the disc centre
     const Eigen::Vector3d point = c.position - c.distance * c.normal - wall_.deflection() * c.normal;
-    arm_->physics_step(F, point);
+    arm_->physics_step(F, point, j + 1 == substeps_);
   }
   ++steps_;
   observe(out, noisy_);

@@ -13,24 +13,23 @@ namespace grindforce::sim {
 
 void append_trace_csv(const Trace& tr, std::string& out) {
   // std::to_chars gives the shortest round-trip decimal of each double, without locale or format
-  // parsing; a row of nine values fits in kTraceCsvRowBytes
-  constexpr std::size_t kMaxRow = kTraceCsvRowBytes;
-  const std::size_t start = out.size();
-  out.resize(start + kTraceCsvHeader.size() + 1 + tr.size() * kMaxRow);
-  char* p = out.data() + start;
-  p = std::copy(kTraceCsvHeader.begin(), kTraceCsvHeader.end(), p);
-  *p++ = '\n';
-  char* const end = out.data() + out.size();
+  // parsing; a row of nine values fits in kTraceCsvRowBytes, formatted on the stack and appended
+  // (the string reserved, never zero-filled, so only the bytes written are touched)
+  out.reserve(out.size() + kTraceCsvHeader.size() + 1 + tr.size() * kTraceCsvRowBytes);
+  out.append(kTraceCsvHeader).push_back('\n');
   const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired, &tr.f_reference, &tr.f_measured, &tr.f_contact,
                                           &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
+  char row[kTraceCsvRowBytes];
+  char* const end = row + sizeof row;
   for (std::size_t k = 0; k < tr.size(); ++k) {
+    char* p = row;
     for (const auto* column : columns) {
       p = std::to_chars(p, end, (*column)[k]).ptr;
       *p++ = ',';
     }
     p[-1] = '\n';
+    out.append(row, static_cast<std::size_t>(p - row));
   }
-  out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
 void append_joints_csv(const Trace& tr, std::string& out) {
@@ -39,21 +38,21 @@ void append_joints_csv(const Trace& tr, std::string& out) {
   for (const char* name : {"q", "qd", "tau"})
     for (int j = 1; j <= kPandaJoints; ++j) header.append(",").append(name).append(std::to_string(j));
   header += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz\n";
-  constexpr std::size_t kMaxRow = kJointsCsvRowBytes;
-  const std::size_t start = out.size();
-  out.resize(start + header.size() + tr.arm.size() * kMaxRow);
-  char* p = std::copy(header.begin(), header.end(), out.data() + start);
-  char* const end = out.data() + out.size();
-  // one row per sample, shortest round-trip decimals
+  // one row per sample, shortest round-trip decimals, formatted on the stack and appended (the
+  // string reserved, never zero-filled, so only the bytes written are touched)
+  out.reserve(out.size() + header.size() + tr.arm.size() * kJointsCsvRowBytes);
+  out += header;
+  char row[kJointsCsvRowBytes];
+  char* const end = row + sizeof row;
   for (std::size_t k = 0; k < tr.arm.size(); ++k) {
     const ArmSample& a = tr.arm[k];
-    p = std::to_chars(p, end, tr.t[k]).ptr;
+    char* p = std::to_chars(row, end, tr.t[k]).ptr;
     for (const auto* v : {&a.q, &a.qd, &a.tau})
       for (double x : *v) *p++ = ',', p = std::to_chars(p, end, x).ptr;
     for (double x : a.tool) *p++ = ',', p = std::to_chars(p, end, x).ptr;
     *p++ = '\n';
+    out.append(row, static_cast<std::size_t>(p - row));
   }
-  out.resize(static_cast<std::size_t>(p - out.data()));
 }
 
 Trace read_trace_csv(const std::filesystem::path& path) {
