@@ -1,5 +1,5 @@
 # The parts may only include the parts below them (docs/style.md):
-#   core <- io <- sim <- report;  core, io, sim <- process;  core, io, sim <- tune;  core, io, sim <- identify;  core, io <- runtime;  runtime, sim <- simserver
+#   core <- io <- sim <- report;  core, io, sim <- process;  core, io, sim <- tune;  core, io, sim <- identify;  core, io <- runtime;  runtime, sim <- simserver;  core, io, sim, tune, report <- study
 # Run as `cmake -DSOURCE_DIR=<repo> -P cmake/CheckLayering.cmake` (a CTest test); fails naming the
 # file, the line and the include that crosses a layer.
 cmake_minimum_required(VERSION 3.25)
@@ -12,8 +12,9 @@ set(allowed_tune core io sim tune)
 set(allowed_identify core io sim identify)
 set(allowed_runtime core io runtime)
 set(allowed_simserver core io sim runtime simserver)
+set(allowed_study core io sim tune report study)
 set(violations "")
-foreach(part core io sim process report tune identify runtime simserver)
+foreach(part core io sim process report tune identify runtime simserver study)
   file(GLOB_RECURSE files "${SOURCE_DIR}/include/grindforce/${part}/*" "${SOURCE_DIR}/src/${part}/*")
   foreach(file IN LISTS files)
     file(STRINGS "${file}" lines REGEX "^[ \t]*#[ \t]*include[ \t]*\"grindforce/")
@@ -29,4 +30,4 @@ endforeach()
 if(violations)
   message(FATAL_ERROR "layering: an include crosses a layer:${violations}")
 endif()
-message(STATUS "layering: every include of core, io, sim, process, report, tune, identify, runtime and simserver stays in its layer")
+message(STATUS "layering: every include of core, io, sim, process, report, tune, identify, runtime, simserver and study stays in its layer")

@@ -167,3 +167,25 @@ target_link_libraries(grindforce INTERFACE grindforce_core grindforce_io grindfo
   grindforce_report
   grindforce_tune grindforce_identify grindforce_runtime grindforce_simserver)
 grindforce_install(grindforce all)
+
+# study: the laws compared over a family of cells, each tuned (tune's engine), with paired statistics;
+# the built-in families compiled in from families/*.yaml, the figures through the report's driver
+set(GRINDFORCE_FAMILIES paper-cells panda-cells)
+set(family_files "")
+foreach(name IN LISTS GRINDFORCE_FAMILIES)
+  list(APPEND family_files ${PROJECT_SOURCE_DIR}/families/${name}.yaml)
+endforeach()
+set(families_cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_families.cpp)
+add_custom_command(OUTPUT ${families_cpp}
+  COMMAND ${CMAKE_COMMAND} "-DFAMILIES=${family_files}" -DOUTPUT=${families_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/study/EmbedFamilies.cmake
+  DEPENDS ${family_files} ${CMAKE_CURRENT_SOURCE_DIR}/study/EmbedFamilies.cmake
+  COMMENT "Embedding the built-in families" VERBATIM)
+add_library(grindforce_study study/family.cpp study/study.cpp study/study_output.cpp study/study_figures.cpp
+  ${families_cpp})
+add_library(grindforce::study ALIAS grindforce_study)
+set_target_properties(grindforce_study PROPERTIES EXPORT_NAME study OUTPUT_NAME grindforce_study)
+target_link_libraries(grindforce_study PUBLIC grindforce_tune grindforce_sim Threads::Threads
+  PRIVATE grindforce_report yaml-cpp fmt::fmt)
+grindforce_set_warnings(grindforce_study)
+# not installed yet: the package config (cmake/grindforceConfig.cmake.in) lists no study component

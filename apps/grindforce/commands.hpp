@@ -34,6 +34,9 @@ Command add_tune(CLI::App& app);
 //! Adds `identify` (the cell's position loop, contact and sensor fitted to a trace) and returns its body.
 Command add_identify(CLI::App& app);
 
+//! Adds `study` (the laws compared over a family of cells, each tuned) and returns its body.
+Command add_study(CLI::App& app);
+
 //! Adds `run` (the 1 kHz loop over UDP) and returns its body.
 Command add_run(CLI::App& app);
 //! Adds `sim-server` (the simulated sensor and robot over UDP) and returns its body.

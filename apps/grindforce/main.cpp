@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   const auto run = grindforce::cli::add_run(app);
   const auto sim_server = grindforce::cli::add_sim_server(app);
   const auto fault_proxy = grindforce::cli::add_fault_proxy(app);
+  const auto study = grindforce::cli::add_study(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("run")) return run();
     if (app.got_subcommand("sim-server")) return sim_server();
     if (app.got_subcommand("fault-proxy")) return fault_proxy();
+    if (app.got_subcommand("study")) return study();
   } catch (const std::exception& e) {
     fmt::print(stderr, "grindforce: error: {}\n", e.what());
     return 1;
