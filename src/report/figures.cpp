@@ -8,13 +8,17 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <memory>
 #include <stdexcept>
+#include <thread>
 
 #include "gnuplot.hpp"
 #include "grindforce/io/json.hpp"
@@ -86,8 +90,8 @@ std::pair<double, double> contact_and_end(const std::vector<sim::Trace>& traces)
 namespace detail {
 namespace {
 
-// runs gnuplot on a script; throws with its exit status on failure
-void run_gnuplot(const fs::path& script) {
+// starts gnuplot on a script; throws when it cannot start
+pid_t start_gnuplot(const fs::path& script) {
   const std::string path = script.string();
   char arg0[] = "gnuplot";
   std::vector<char> arg1(path.begin(), path.end());
@@ -96,11 +100,36 @@ void run_gnuplot(const fs::path& script) {
   pid_t pid = 0;
   if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0)
     throw std::runtime_error("cannot start gnuplot");
-  // a signal while it draws ends it before the staged figures are removed
-  const io::SignalChild child(pid);
+  return pid;
+}
+
+// waits for a gnuplot; true when it exited with status 0
+bool gnuplot_succeeded(pid_t pid) {
   int status = 0;
-  if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("gnuplot failed on " + path);
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return false;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+// runs one gnuplot per script at once; throws naming a failed script once all have ended
+void run_gnuplots(const std::vector<fs::path>& scripts) {
+  // started together, each registered so that a signal while they draw ends it before the staged
+  // figures are removed; every started one waited for, also when a later one cannot start
+  std::vector<pid_t> pids;
+  std::vector<std::unique_ptr<io::SignalChild>> children;
+  std::string failed;
+  for (const auto& script : scripts) {
+    try {
+      pids.push_back(start_gnuplot(script));
+    } catch (const std::exception& e) {
+      failed = e.what();
+      break;
+    }
+    children.push_back(std::make_unique<io::SignalChild>(pids.back()));
+  }
+  for (std::size_t i = 0; i < pids.size(); ++i)
+    if (!gnuplot_succeeded(pids[i]) && failed.empty()) failed = "gnuplot failed on " + scripts[i].string();
+  if (!failed.empty()) throw std::runtime_error(failed);
 }
 
 // the files a list of figures produces: each as .png and .svg
@@ -141,6 +170,63 @@ void write_script(const fs::path& path, const std::string& script) {
   }
 }
 
+// the suffix of this process's staged files
+std::string stage_suffix() { return fmt::format(".tmp-{}", static_cast<long>(::getpid())); }
+
+// a data file staged for gnuplot beside the figures: written afresh (following no link), registered
+// for removal on a signal, and removed when it goes
+class StagedData {
+ public:
+  // writes `text` at `path`; throws naming the path when it cannot
+  StagedData(const fs::path& path, const std::string& text) : path_(path), cleanup_(path) { write_script(path, text); }
+  ~StagedData() { ::unlink(path_.c_str()); }
+  StagedData(const StagedData&) = delete;
+  StagedData& operator=(const StagedData&) = delete;
+  // where it is
+  const fs::path& path() const noexcept { return path_; }
+
+ private:
+  fs::path path_;
+  io::SignalCleanup cleanup_;
+};
+
+// appends the shortest round-trip decimals of a row's values, comma-separated, and a newline
+void append_row(std::string& out, std::initializer_list<double> values) {
+  char row[32 * 8];
+  char* p = row;
+  for (const double v : values) {
+    p = std::to_chars(p, row + sizeof row, v).ptr;
+    *p++ = ',';
+  }
+  p[-1] = '\n';
+  out.append(row, static_cast<std::size_t>(p - row));
+}
+
+// the numbers of a CSV file of `columns` columns after its header line, row after row; empty when
+// the file cannot be read or a field is not a number
+std::vector<double> read_numbers(const fs::path& path, std::size_t columns) {
+  std::vector<double> values;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return values;
+  std::string text;
+  char chunk[1 << 16];
+  for (std::size_t n; (n = std::fread(chunk, 1, sizeof chunk, f)) > 0;) text.append(chunk, n);
+  std::fclose(f);
+  // after the header, each field a number followed by ',' or, for the last, a newline
+  const char* p = text.data() + std::min(text.find('\n'), text.size());
+  const char* const end = text.data() + text.size();
+  if (p != end) ++p;
+  for (std::size_t c = 0; p < end; c = (c + 1) % columns) {
+    double v = 0.0;
+    const auto [next, ec] = std::from_chars(p, end, v);
+    if (ec != std::errc() || next == end || *next != (c + 1 < columns ? ',' : '\n')) return {};
+    values.push_back(v);
+    p = next + 1;
+  }
+  if (values.size() % columns != 0) return {};
+  return values;
+}
+
 }  // namespace
 
 std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
@@ -150,38 +236,48 @@ std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure
   for (const auto& target : files) io::refuse_non_regular(target);
   // every staged file registered for removal on a signal, and none left over at its name (a link
   // there would make gnuplot write through it)
-  const std::string stage = fmt::format(".tmp-{}", static_cast<long>(::getpid()));
-  const fs::path script_path = out_dir / ("figures.gp" + stage);
+  const std::string stage = stage_suffix();
+  // one script per processor (at most one per figure), the figures dealt round-robin among them
+  const std::size_t processes = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1,
+                                                        std::min<std::size_t>(figures.size(), 8));
+  std::vector<fs::path> scripts;
   std::vector<std::unique_ptr<io::SignalCleanup>> cleanups;
-  cleanups.push_back(std::make_unique<io::SignalCleanup>(script_path));
+  for (std::size_t i = 0; i < processes; ++i) {
+    scripts.push_back(out_dir / (fmt::format("figures-{}.gp", i) + stage));
+    cleanups.push_back(std::make_unique<io::SignalCleanup>(scripts.back()));
+  }
   for (const auto& target : files) {
     cleanups.push_back(std::make_unique<io::SignalCleanup>(target.string() + stage));
     ::unlink((target.string() + stage).c_str());
   }
-  // the script: each figure to a staged PNG and SVG
-  std::string script = "set encoding utf8\n";
-  for (const auto& f : figures) {
+  // the scripts: each figure to a staged PNG and SVG
+  auto remove_staged = [&] {
+    std::error_code ec;
+    for (const auto& target : files) fs::remove(target.string() + stage, ec);
+    for (const auto& script : scripts) fs::remove(script, ec);
+  };
+  std::vector<std::string> texts(processes, "set encoding utf8\n");
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const GpFigure& f = figures[i];
     const fs::path png = out_dir / (f.stem + ".png" + stage), svg = out_dir / (f.stem + ".svg" + stage);
-    script += fmt::format(
+    texts[i % processes] += fmt::format(
         "reset\nset datafile separator ','\nset grid\nset key top right box opaque\n"
         "set terminal pngcairo size {0},{1} enhanced font 'Sans,13'\nset output {2}\n{4}\nunset multiplot\n"
         "set terminal svg size {0},{1} dynamic enhanced font 'Sans,13'\nset output {3}\n{4}\nunset multiplot\n"
         "unset output\n",
         f.width, f.height, gp_quote(png), gp_quote(svg), f.commands);
   }
-  write_script(script_path, script);
-  // drawn, then moved into place when gnuplot succeeds (each target checked again), removed otherwise
+  // drawn, then moved into place when every gnuplot succeeds (each target checked again), removed otherwise
   try {
-    run_gnuplot(script_path);
+    for (std::size_t i = 0; i < processes; ++i) write_script(scripts[i], texts[i]);
+    run_gnuplots(scripts);
     for (const auto& target : files) io::refuse_non_regular(target);
     for (const auto& target : files) fs::rename(target.string() + stage, target);
   } catch (...) {
-    std::error_code ec;
-    for (const auto& target : files) fs::remove(target.string() + stage, ec);
-    fs::remove(script_path, ec);
+    remove_staged();
     throw;
   }
-  fs::remove(script_path);
+  for (const auto& script : scripts) fs::remove(script);
   return files;
 }
 
@@ -222,19 +318,33 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
   for (const auto& tr : traces)
     for (const double v : tr.gamma) gamma_peak = std::max(gamma_peak, std::abs(v));
 
+  // each run's columns as the figures plot them, computed once here rather than by gnuplot per point
+  // (the same double operations, so the same figures): t, f_d - band, f_d + band, f_d, f_e,
+  // dx [mm], Gamma [mm/s]
+  std::vector<std::unique_ptr<detail::StagedData>> data;
+  for (std::size_t i = 0; i < traces.size(); ++i) {
+    const sim::Trace& tr = traces[i];
+    std::string text = "t,f_low,f_high,f_desired,f_contact,dx_mm,gamma_mm\n";
+    text.reserve(tr.size() * 7 * 25);
+    for (std::size_t k = 0; k < tr.size(); ++k)
+      detail::append_row(text, {tr.t[k], tr.f_desired[k] - rq.band, tr.f_desired[k] + rq.band, tr.f_desired[k],
+                                tr.f_contact[k], tr.dx[k] * 1000, tr.gamma[k] * 1000});
+    data.push_back(std::make_unique<detail::StagedData>(
+        rq.out_dir / (fmt::format("figure-data-{}.csv", i) + detail::stage_suffix()), text));
+  }
   // the curves of every controller, and the band and f_d under them
-  const std::string first = gp_quote(rq.runs.front().trace_csv);
+  const std::string first = gp_quote(data.front()->path());
   auto curves = [&](const std::string& column) {
     std::string out;
     for (std::size_t i = 0; i < rq.runs.size(); ++i)
       out += fmt::format("{}{} skip 1 using 1:{} with lines lw 2 lc rgb '{}' title {} noenhanced",
-                         i == 0 ? "" : ", \\\n  ", gp_quote(rq.runs[i].trace_csv), column, colour(rq.runs[i].label, i),
+                         i == 0 ? "" : ", \\\n  ", gp_quote(data[i]->path()), column, colour(rq.runs[i].label, i),
                          gp_string(rq.runs[i].label));
     return out;
   };
   const std::string band = fmt::format(
-      "{0} skip 1 using 1:($2-{1}):($2+{1}) with filledcurves fc rgb '#bfe3bf' fs solid 0.5 noborder "
-      "title '±{1} N band', \\\n  {0} skip 1 using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)', \\\n  ",
+      "{0} skip 1 using 1:2:3 with filledcurves fc rgb '#bfe3bf' fs solid 0.5 noborder "
+      "title '±{1} N band', \\\n  {0} skip 1 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)', \\\n  ",
       first, rq.band);
   auto figure = [&](const char* stem, const char* what, const char* ylabel, const std::string& range,
                     const std::string& plot) {
@@ -246,24 +356,38 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
                 {figure("force", "contact force", "contact force f_e [N]", "", band + curves("5")),
                  figure("force-transient", "contact transient", "contact force f_e [N]",
                         zoom_hi > zoom_lo ? fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi) : "", band + curves("5")),
-                 figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("($8*1000)")),
+                 figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("6")),
                  figure("gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "" : "set yrange [-1:1]",
-                        curves("($9*1000)"))});
+                        curves("7"))});
 }
 
 std::vector<fs::path> plot_process(const std::string& title, const std::vector<ProcessSeries>& runs,
                                    const fs::path& out_dir) {
   require_gnuplot();
   if (runs.empty()) throw std::runtime_error(out_dir.string() + ": no process runs to plot");
-  // one heat map per run
+  // one heat map per run, its map in mm and um computed once here rather than by gnuplot per point
+  // (the same double operations); a file that is not three numbers a row is left to gnuplot as it is
   std::vector<GpFigure> figures;
-  for (const auto& r : runs)
-    figures.push_back(GpFigure{
-        "removal-" + r.label, 1400, 800,
-        fmt::format("set title {} noenhanced\nset xlabel 'x along the feed [mm]'\nset ylabel 'y across [mm]'\n"
-                    "set cblabel 'removed depth [µm]'\nset palette rgbformulae 33,13,10\nset size ratio -1\n"
-                    "unset grid\nunset key\nplot {} skip 1 using ($1*1000):($2*1000):($3*1e6) with image notitle",
-                    gp_string(title + " / " + r.label + ": removal map"), gp_quote(r.removal_csv))});
+  std::vector<std::unique_ptr<detail::StagedData>> data;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const ProcessSeries& r = runs[i];
+    std::string using_ = gp_quote(r.removal_csv) + " skip 1 using ($1*1000):($2*1000):($3*1e6)";
+    if (const std::vector<double> map = detail::read_numbers(r.removal_csv, 3); !map.empty()) {
+      std::string text = "x_mm,y_mm,depth_um\n";
+      text.reserve(map.size() * 25);
+      for (std::size_t k = 0; k < map.size(); k += 3)
+        detail::append_row(text, {map[k] * 1000, map[k + 1] * 1000, map[k + 2] * 1e6});
+      data.push_back(std::make_unique<detail::StagedData>(
+          out_dir / (fmt::format("removal-data-{}.csv", i) + detail::stage_suffix()), text));
+      using_ = gp_quote(data.back()->path()) + " skip 1 using 1:2:3";
+    }
+    figures.push_back(
+        GpFigure{"removal-" + r.label, 1400, 800,
+                 fmt::format("set title {} noenhanced\nset xlabel 'x along the feed [mm]'\nset ylabel 'y across [mm]'\n"
+                             "set cblabel 'removed depth [µm]'\nset palette rgbformulae 33,13,10\nset size ratio -1\n"
+                             "unset grid\nunset key\nplot {} with image notitle",
+                             gp_string(title + " / " + r.label + ": removal map"), using_)});
+  }
   // every run's centre line over each other, and their waviness
   auto curves = [&](const std::string& column) {
     std::string out;
