@@ -108,7 +108,11 @@ def scenario_text(p):
 def config_text(template, scenario, x_start, out, displacement_limit, rate_limit, command):
     """A runtime config: the template's, pointing at `scenario`, on free ports, with the run's limits."""
     ports = free_ports(4)
-    edits = {
+    edits = {} if x_start is not None else {
+        # the arm: its sim-server writes the sensor calibration it ran on the arm, which the tool's weight needs
+        "gravity.calibration": str(out.parent / "panda-calib.yaml"),
+        "sim_server.calibration_out": str(out.parent / "panda-calib.yaml")}
+    edits |= {
         "scenario": str(scenario), "duration": "8.0", "output": str(out),
         "sensor.local": f"127.0.0.1:{ports[0]}", "sensor.remote": f"127.0.0.1:{ports[1]}",
         "robot.local": f"127.0.0.1:{ports[2]}", "robot.remote": f"127.0.0.1:{ports[3]}",
@@ -232,7 +236,7 @@ def one_cell(exe, out, name, scenario, template, x_start, budget, rate_limit, tr
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--bin", default=str(ROOT / "build" / "ci" / "bin" / "grindforce"))
-    ap.add_argument("--plants", type=int, default=6)
+    ap.add_argument("--plants", type=int, default=6, help="how many plants (0: the Panda alone, with --panda)")
     ap.add_argument("--seed", type=int, default=24)
     ap.add_argument("--budget", type=float, default=60.0, help="tune's --budget [s]")
     ap.add_argument("--rate-limit", type=float, default=0.5, help="safety displacement and command rate limit [m/s]")

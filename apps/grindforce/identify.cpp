@@ -137,6 +137,8 @@ int run_identify_cell(const IdentifyOptions& o) {
   e.rest_time = id.rest_time;
   e.free_time = id.free_time;
   e.contact_time = id.contact_time;
+  // a tool's inertial force from the last free-space step rings out before the approach (an arm's)
+  e.free_settle_time = e.settle_time;
   e.retract_speed = std::min(e.retract_speed, c.safety.command_rate_limit);
   e.excitation_speed = std::min(e.excitation_speed, c.safety.command_rate_limit);
   e.validate("identify");
@@ -146,11 +148,15 @@ int run_identify_cell(const IdentifyOptions& o) {
                     "{} N and at most 200 N",
                     o.config, force_limit, e.contact_force));
   c.safety.force_limit = force_limit;
+  // the law does not run; the supervisor checks the desired force against its limit, so the
+  // experiment's own press force stands for it
+  runtime::RuntimeParams experiment_params = params;
+  experiment_params.force.desired = e.contact_force;
   c.safety.displacement_limit = id.travel_limit + id.amplitude;
   c.safety.displacement_rate_limit = 1e3;
   // long enough for every phase: rest, free, the approach over the whole travel, the press, the
   // contact, the retract; the experiment ends the run itself
-  c.duration = e.rest_time + e.free_time + 2.0 * e.travel_limit / e.approach_speed + e.contact_time +
+  c.duration = e.rest_time + e.free_time + e.free_settle_time + 2.0 * e.travel_limit / e.approach_speed + e.contact_time +
                e.travel_limit / e.retract_speed + 4.0 * e.settle_time + 2.0;
   ExperimentSource source(identify::identification_experiment(e, params.law.ts, params.x_start));
   // the outputs checked before anything moves; ours alone while it runs
@@ -176,7 +182,7 @@ int run_identify_cell(const IdentifyOptions& o) {
       o.config, to_string(c.sensor.protocol), to_string(c.robot.protocol), e.rest_time, e.amplitude * 1e3,
       e.approach_speed * 1e3, e.travel_limit * 1e3, e.contact_force, e.contact_time, force_limit);
   std::fflush(stdout);
-  runtime::CellRunner runner(c, params, options);
+  runtime::CellRunner runner(c, experiment_params, options);
   const runtime::RunResult r = runner.run();
   // a start-up that failed, a stop, a fault, an experiment that could not finish: retracted, said
   if (r.outcome == runtime::RunOutcome::startup_failed) throw std::runtime_error(r.failure);
@@ -194,8 +200,8 @@ int run_identify_cell(const IdentifyOptions& o) {
   }
   const identify::ExperimentOutcome outcome = source.experiment().outcome();
   if (outcome != identify::ExperimentOutcome::completed) {
-    fmt::print(stderr, "grindforce: identify: {}; retracted, nothing was fitted ({} kept)\n",
-               identify::outcome_text(outcome), trace.string());
+    fmt::print(stderr, "grindforce: identify: {}; nothing was fitted ({} kept)\n", identify::outcome_text(outcome),
+               trace.string());
     return 2;
   }
   if (!runner.loop().source_done()) {

@@ -40,6 +40,7 @@ void ExperimentParams::validate(std::string_view prefix) const {
   v::require_closed_interval(p + "free_time", free_time, 0.1, 600.0);
   v::require_closed_interval(p + "contact_time", contact_time, 0.1, 600.0);
   v::require_closed_interval(p + "settle_time", settle_time, 0.0, 10.0);
+  v::require_closed_interval(p + "free_settle_time", free_settle_time, 0.0, 10.0);
 }
 
 std::string_view outcome_text(ExperimentOutcome outcome) noexcept {
@@ -103,10 +104,11 @@ ExperimentCommand IdentificationExperiment::step(double f_measured) noexcept {
       break;
     }
     case Phase::free: {
-      // steps between x0 and x0 - amplitude: away from the part only
-      x_ = next_prbs(x0_, x0_ - p_.amplitude);
-      if (++k_ >= samples(p_.free_time)) {
-        // the approach starts from the free excitation's last level
+      // steps between x0 and x0 - amplitude: away from the part only; then x0 held for
+      // free_settle_time, so that a tool's inertial force from the last step has rung out before the
+      // approach looks for contact in the force
+      x_ = k_ < samples(p_.free_time) ? next_prbs(x0_, x0_ - p_.amplitude) : x0_;
+      if (++k_ >= samples(p_.free_time) + samples(p_.free_settle_time)) {
         phase_ = Phase::approach;
         k_ = 0;
       }

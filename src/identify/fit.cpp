@@ -84,12 +84,18 @@ struct LoopFit {
   double condition{0.0};
 };
 
+// whether sample k's x_measured was reported at it (not a late report's repeat)
+bool fresh(const IdentificationData& d, std::size_t k) { return d.x_fresh.empty() || d.x_fresh[k] != 0; }
+
+// whether sample k's f_measured is a new reading (not a held one)
+bool force_fresh(const IdentificationData& d, std::size_t k) { return d.f_fresh.empty() || d.f_fresh[k] != 0; }
+
 LoopFit fit_loop(const IdentificationData& d, const std::vector<char>& use, int delay) {
-  // rows k with k-1, k, k+1 all in free space and their commands recorded
+  // rows k with k-1, k, k+1 all in free space, their positions fresh and their commands recorded
   const std::size_t n = d.size(), nd = static_cast<std::size_t>(delay);
   std::vector<std::size_t> ks;
   for (std::size_t k = nd + 1; k + 1 < n; ++k)
-    if (use[k - 1] && use[k] && use[k + 1]) ks.push_back(k);
+    if (use[k - 1] && use[k] && use[k + 1] && fresh(d, k - 1) && fresh(d, k) && fresh(d, k + 1)) ks.push_back(k);
   LoopFit fit;
   fit.rows = ks.size();
   if (ks.size() < 10) return fit;
@@ -131,6 +137,17 @@ struct ContactModel {
 
   int inputs() const { return 5; }
   int values() const { return static_cast<int>(d->size() - first); }
+  // 1 for a row whose readings and contact force come from fresh samples, 0 for one left out
+  double weight(std::size_t k) const {
+    const std::size_t j = k - delay;
+    return fresh(*d, j) && fresh(*d, j - 1) && force_fresh(*d, k) && force_fresh(*d, k - 1) ? 1.0 : 0.0;
+  }
+  // the rows the fit uses
+  std::size_t used() const {
+    std::size_t n = 0;
+    for (std::size_t k = first; k < d->size(); ++k) n += weight(k) > 0.0 ? 1 : 0;
+    return n;
+  }
 
   // the parameters in SI units
   std::array<double, 5> unscale(const Eigen::VectorXd& q) const {
@@ -145,8 +162,8 @@ struct ContactModel {
       const std::size_t j = k - delay;
       const double p = d->x_measured[j] - xs, p_prev = d->x_measured[j - 1] - xs;
       const double f = p > 0.0 ? std::max(0.0, ke * p + ce * (p - std::max(0.0, p_prev)) / ts) : 0.0;
-      r(static_cast<Eigen::Index>(k - first)) = d->f_measured[k] - (1.0 - alpha) * d->f_measured[k - 1] -
-                                                alpha * (f + bias);
+      r(static_cast<Eigen::Index>(k - first)) = weight(k) * (d->f_measured[k] - (1.0 - alpha) * d->f_measured[k - 1] -
+                                                             alpha * (f + bias));
     }
     return 0;
   }
@@ -163,12 +180,13 @@ struct ContactModel {
       const double f = pushing ? spring : 0.0;
       // d r / d parameter, each times its scale
       const auto i = static_cast<Eigen::Index>(k - first);
-      jac(i, 0) = (d->f_measured[k - 1] - f - bias) * kScale[0];
-      jac(i, 1) = pushing ? -alpha * p * kScale[1] : 0.0;
-      jac(i, 2) = pushing ? -alpha * rate * kScale[2] : 0.0;
+      const double w = weight(k);
+      jac(i, 0) = w * (d->f_measured[k - 1] - f - bias) * kScale[0];
+      jac(i, 1) = pushing ? -w * alpha * p * kScale[1] : 0.0;
+      jac(i, 2) = pushing ? -w * alpha * rate * kScale[2] : 0.0;
       const double dxs = pushing ? -ke + ce * (-1.0 + (p_prev > 0.0 ? 1.0 : 0.0)) / ts : 0.0;
-      jac(i, 3) = -alpha * dxs * kScale[3];
-      jac(i, 4) = -alpha * kScale[4];
+      jac(i, 3) = -w * alpha * dxs * kScale[3];
+      jac(i, 4) = -w * alpha * kScale[4];
     }
     return 0;
   }
@@ -191,6 +209,7 @@ std::optional<Eigen::Vector4d> linear_contact(const ContactModel& m, double xs, 
   Eigen::Vector4d atb = Eigen::Vector4d::Zero();
   double btb = 0.0;
   for (std::size_t k = m.first; k < d.size(); ++k) {
+    if (m.weight(k) == 0.0) continue;
     const std::size_t j = k - m.delay;
     const double p = d.x_measured[j] - xs, p_prev = d.x_measured[j - 1] - xs;
     const bool in = p > 0.0;
@@ -241,7 +260,7 @@ ContactFit fit_contact(const IdentificationData& d, int delay, double x_on, doub
   Eigen::VectorXd r(m.values());
   m(q, r);
   fit.sse = r.squaredNorm();
-  fit.rows = static_cast<std::size_t>(m.values());
+  fit.rows = m.used();
   fit.theta = m.unscale(q);
   // the covariance's shape: (J^T J)^-1 in scaled units, then in SI
   Eigen::MatrixXd jac(m.values(), 5);

@@ -66,8 +66,11 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
   const std::size_t ct = *column("t", true), cc = *column("x_command", true), cm = *column("x_measured", true),
                     cf = *column("f_measured", true);
   const std::optional<std::size_t> cp = column("phase", false);
+  const std::optional<std::size_t> cl = column("latency_ns", false);
+  const std::optional<std::size_t> cd = column("period_ns", false);
   data.phases_labelled = cp.has_value();
   // the rows, each with every column
+  std::vector<double> periods;
   std::size_t line_no = 1;
   for (std::size_t at = first_end == std::string_view::npos ? csv.size() : first_end + 1; at < csv.size();) {
     const auto end = csv.find('\n', at);
@@ -84,6 +87,16 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
     data.x_command.push_back(number(fields[cc], source, line_no, "x_command"));
     data.x_measured.push_back(number(fields[cm], source, line_no, "x_measured"));
     data.f_measured.push_back(number(fields[cf], source, line_no, "f_measured"));
+    // a cycle without a fresh robot report (latency -1) repeats the last position
+    if (cl) data.x_fresh.push_back(data.t.size() == 1 || number(fields[*cl], source, line_no, "latency_ns") >= 0.0);
+    // and a cycle without a new sensor record holds the last reading: a repeat may be one (the
+    // trace does not say; a quantised reading repeats by chance, which costs only samples)
+    if (cl) {
+      const std::size_t k = data.f_measured.size() - 1;
+      data.f_fresh.push_back(k == 0 || data.f_measured[k] != data.f_measured[k - 1]);
+    }
+    // each cycle's period [ns]: one more than 10 % off the sample time is judged below
+    if (cd) periods.push_back(number(fields[*cd], source, line_no, "period_ns"));
     if (cp) {
       const auto phase = phase_from_name(fields[*cp]);
       if (!phase)
@@ -100,6 +113,16 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
                     source, data.t.size()));
   // a uniform time axis: the fit's model steps sample by sample
   data.sample_time = (data.t.back() - data.t.front()) / static_cast<double>(data.t.size() - 1);
+  // a cycle more than 10 % late or early: the hardware, on its own clock, may have taken two of the
+  // commands in one of its steps or one in two, and the readings around it are not the model's;
+  // that sample and the next are left out of the fit like stale ones
+  if (!periods.empty() && !data.x_fresh.empty()) {
+    const double period_ns = data.sample_time * 1e9;
+    for (std::size_t k = 1; k < periods.size(); ++k)
+      if (std::abs(periods[k] - period_ns) > 0.1 * period_ns) {
+        for (std::size_t j = k; j < std::min(k + 2, periods.size()); ++j) data.x_fresh[j] = data.f_fresh[j] = 0;
+      }
+  }
   if (!(data.sample_time > 0.0)) throw std::invalid_argument(fmt::format("{}: column 't' does not increase", source));
   for (std::size_t k = 1; k < data.t.size(); ++k) {
     const double dt = data.t[k] - data.t[k - 1];

@@ -6,7 +6,8 @@
 //!
 //! Free space: a pseudo-random binary sequence (PRBS) of `amplitude` away from the surface (the
 //! command steps between x0 and x0 - amplitude, never towards the part), each level held for a
-//! random 15..120 ms. Approach: a ramp at `approach_speed` until the force stands
+//! random 15..120 ms, then x0 held for `free_settle_time` (a tool's inertial force from the last
+//! step rings out). Approach: a ramp at `approach_speed` until the force stands
 //! `contact_threshold` above the rest level. Contact: the ramp goes on until `contact_force`, the
 //! stiffness is estimated from the ramp, then a PRBS of +-min(amplitude, 0.4 contact_force / k)
 //! around that position, each move between the levels a ramp at `excitation_speed`. Retract: back to x0 at `retract_speed`. Every command stays within
@@ -39,7 +40,11 @@ struct ExperimentParams {
   double free_time{2.0};          //!< free-space excitation [s]; 0.1..600
   double contact_time{3.0};       //!< excitation in contact [s]; 0.1..600
   double settle_time{0.2};        //!< held after each move ends (press, retract) [s]; 0..10
-  std::uint64_t seed{1};          //!< seed of the PRBS levels' hold times
+  //! x0 held after the free-space PRBS, before the approach [s]; 0..10: on an arm the tool's mass
+  //! pushes the sensor at each step, a force the approach would take for contact (identify CONFIG
+  //! holds settle_time)
+  double free_settle_time{0.0};
+  std::uint64_t seed{1};  //!< seed of the PRBS levels' hold times
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "identify") const;

@@ -36,6 +36,14 @@ struct IdentificationData {
   std::vector<double> x_measured;  //!< the robot's reported position at the sample [m]
   std::vector<double> f_measured;  //!< the sensor's pressing force at the sample [N]
   std::vector<Phase> phase;        //!< each sample's phase (found from the data when unlabelled)
+  //! 1 where x_measured was reported at the sample, 0 where the robot's report came late and the
+  //! trace repeats the previous one (a run's `latency_ns` of -1): the fit leaves those samples out.
+  //! Empty: every sample fresh.
+  std::vector<char> x_fresh;
+  //! 1 where f_measured is a new reading, 0 where it may be the previous one held (a runtime
+  //! trace's cycle without a new sensor record): the fit leaves those samples out. Empty: every
+  //! sample fresh.
+  std::vector<char> f_fresh;
   bool phases_labelled{false};     //!< true when `phase` came with the data, false when found
   std::string source{"the data"};  //!< what the data is, for messages (a file's path)
 
@@ -48,7 +56,9 @@ inline constexpr std::size_t kMaxIdentifyTraceBytes = std::size_t{512} << 20;
 
 //! Reads a `run` trace.csv (header `cycle,t,f_desired,...,x_command,x_measured,...`, columns found
 //! by name; `t`, `x_command`, `x_measured` and `f_measured` required, an optional `phase` column of
-//! phase names). Throws std::invalid_argument naming `source`, the line and the column on a
+//! phase names, and an optional `latency_ns` whose -1 after the first sample marks a stale
+//! x_measured: IdentificationData::x_fresh; with it, a trace of the runtime's, a reading equal to
+//! the previous one is taken as a held one: f_fresh). Throws std::invalid_argument naming `source`, the line and the column on a
 //! missing column, a malformed or non-finite number, an unknown phase, or a time axis that is not
 //! uniform (a trace that dropped samples). Without a `phase` column the phases are found from the
 //! data (label_phases).
