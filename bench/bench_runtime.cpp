@@ -3,9 +3,11 @@
 
 #include <array>
 
-#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "grindforce/runtime/protocols/grindforce/link.hpp"
+#include "grindforce/runtime/protocols/grindforce/peer.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 
 namespace {

@@ -11,9 +11,9 @@
 #include <cstring>
 #include <span>
 
-#include "grindforce/runtime/ati_rdt.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 
 namespace {
 

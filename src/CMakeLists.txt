@@ -131,10 +131,16 @@ target_sources(grindforce_report PRIVATE report/identify_figures.cpp)
 
 # runtime: the 1 kHz loop over UDP, the protocols, the safety-checked command, the ring-buffer log;
 # core and io only: a real cell links no simulator and no physics engine
-add_library(grindforce_runtime runtime/protocol.cpp runtime/ati_rdt.cpp runtime/kuka_rsi.cpp runtime/udp.cpp
-  runtime/clock.cpp runtime/trace_writer.cpp runtime/config.cpp runtime/runtime_params.cpp runtime/sensor_link.cpp
-  runtime/robot_link.cpp runtime/protocols.cpp runtime/hardware_peer.cpp runtime/realtime.cpp runtime/run_stats.cpp
-  runtime/loop.cpp runtime/runner.cpp)
+add_library(grindforce_runtime runtime/decode_result.cpp runtime/udp.cpp runtime/clock.cpp runtime/trace_writer.cpp
+  runtime/config.cpp runtime/runtime_params.cpp runtime/link.cpp runtime/protocols.cpp runtime/hardware_peer.cpp
+  runtime/realtime.cpp runtime/run_stats.cpp runtime/loop.cpp runtime/runner.cpp)
+# the protocols, one folder each (codec, link, simulated peer, its config block and row); a new one
+# is its folder, its row in runtime/protocols.cpp and its name here
+foreach(protocol grindforce ati_rdt kuka_rsi)
+  foreach(part codec link peer config)
+    target_sources(grindforce_runtime PRIVATE runtime/protocols/${protocol}/${part}.cpp)
+  endforeach()
+endforeach()
 add_library(grindforce::runtime ALIAS grindforce_runtime)
 set_target_properties(grindforce_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME grindforce_runtime)
 target_link_libraries(grindforce_runtime PUBLIC grindforce_core grindforce_io Threads::Threads PRIVATE yaml-cpp fmt::fmt)

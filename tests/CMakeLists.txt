@@ -138,8 +138,17 @@ if(TARGET grindforce_cli)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
 
+# a robot protocol added through its own folder and one registered row (the echo robot, test-only):
+# run-level and sim-server code take it unedited; a program of its own, as the row is process-wide
+grindforce_add_test(test_echo_robot runtime/echo_robot/echo_robot.cpp runtime/echo_robot/test_echo_robot.cpp
+  LIBS grindforce::simserver)
+target_link_libraries(test_echo_robot PRIVATE fmt::fmt)
+
 # network faults through the seeded UDP fault proxy, on ephemeral loopback ports (issue 22)
 grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserver)
 
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
+
+# grindforce study: the protocols against compare and tune, the paired statistics, held-out cells (issue 25)
+grindforce_add_test(test_study study/test_study.cpp LIBS grindforce::study)

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "grindforce/io/directory_lock.hpp"
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/runtime/protocols.hpp"
 #include "grindforce/runtime/realtime.hpp"
 #include "grindforce/runtime/runner.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
@@ -129,19 +130,13 @@ int run_sim_server(const std::string& path) {
              c.sensor.local.port, c.robot.local.address, c.robot.local.port);
   if (!c.server.calibration_out.empty())
     fmt::print("sim-server: wrote the arm's sensor calibration to {}\n", c.server.calibration_out);
-  if (c.robot.protocol == runtime::RobotProtocol::kuka_rsi)
-    fmt::print(
-        "sim-server: the simulated RSI robot applies RKorr along rsi_axis only; AK (axis corrections) are "
-        "ignored\n");
+  if (const std::string_view note = runtime::robot_protocol(c.robot.protocol).sim_note; !note.empty())
+    fmt::print("sim-server: {}\n", note);
   std::fflush(stdout);
   rt.join();
   if (error) std::rethrow_exception(error);
   fmt::print("sim-server: {} commands applied, {} datagrams dropped", server.commands(), server.dropped());
-  if (server.robot_ak_ignored() > 0)
-    fmt::print(", {} answers carried AK axis corrections (ignored)", server.robot_ak_ignored());
-  if (server.robot_late() > 0 || server.robot_stopped())
-    fmt::print(", {} late answers{}", server.robot_late(), server.robot_stopped() ? " (the robot stopped)" : "");
-  fmt::print("\n");
+  fmt::print("{}\n", server.robot_summary());
   return 0;
 }
 

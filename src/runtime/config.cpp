@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "grindforce/io/text_file.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/protocols.hpp"
 
 namespace grindforce::runtime {
@@ -99,6 +98,22 @@ class MapReader {
   std::set<std::string> known_;
 };
 
+// a MapReader as a protocol's hook reads it
+class Section final : public ConfigSection {
+ public:
+  // the section `in` reads
+  explicit Section(MapReader& in) : in_(in) {}
+  void read(const std::string& key, int& out) override { in_.read(key, out); }
+  void read(const std::string& key, double& out) override { in_.read(key, out); }
+  void read(const std::string& key, std::string& out) override { in_.read(key, out); }
+  void read(const std::string& key, std::vector<double>& out) override { in_.read(key, out); }
+  void number(const std::string& key, double& out, double lo, double hi) override { in_.number(key, out, lo, hi); }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const override { in_.fail(key, what); }
+
+ private:
+  MapReader& in_;
+};
+
 // the `control:` section: the law by name, every parameter it reads (kImpedanceParameters), the
 // force profile and the start position, validated as the runtime will run them
 RuntimeParams read_control(const std::string& source, const YAML::Node& node) {
@@ -180,8 +195,10 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
     sensor.fail("protocol", fmt::format("'{}' is not one of {}", sensor_protocol, sensor_protocol_names()));
   sensor.endpoint("local", c.sensor.local);
   sensor.endpoint("remote", c.sensor.remote);
-  sensor.number("counts_per_force", c.sensor.counts_per_force, 1e-6, 1e12);
-  sensor.number("counts_per_torque", c.sensor.counts_per_torque, 1e-6, 1e12);
+  // every protocol's own keys, whichever is chosen
+  Section sensor_section(sensor);
+  for (const SensorProtocolInfo& p : sensor_protocols())
+    if (p.read_config != nullptr) p.read_config(sensor_section, c.sensor.settings);
   sensor.read("pressing_sign", c.sensor.pressing_sign);
   if (c.sensor.pressing_sign != 1.0 && c.sensor.pressing_sign != -1.0)
     sensor.fail("pressing_sign", fmt::format("{} is not -1 or 1", c.sensor.pressing_sign));
@@ -197,25 +214,13 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   robot.choice("command", c.robot.command, {"axis", "pose"});
   robot.endpoint("local", c.robot.local);
   robot.endpoint("remote", c.robot.remote);
-  std::vector<double> axis{c.robot.rsi_axis.x(), c.robot.rsi_axis.y(), c.robot.rsi_axis.z()};
-  robot.read("rsi_axis", axis);
-  if (axis.size() != 3) robot.fail("rsi_axis", fmt::format("has {} elements, needs 3", axis.size()));
-  c.robot.rsi_axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
-  if (!c.robot.rsi_axis.allFinite() || std::abs(c.robot.rsi_axis.norm() - 1.0) > 1e-6)
-    robot.fail("rsi_axis", fmt::format("[{}] is not a unit vector", fmt::join(axis, ", ")));
-  int source_port = c.robot.rsi_source_port;
-  robot.read("rsi_source_port", source_port);
-  if (source_port < 0 || source_port > 65535)
-    robot.fail("rsi_source_port", fmt::format("{} is outside [0, 65535] (0: any port)", source_port));
-  c.robot.rsi_source_port = static_cast<std::uint16_t>(source_port);
-  robot.read("rsi_sen_type", c.robot.rsi_sen_type);
-  if (!valid_rsi_sen_type(c.robot.rsi_sen_type))
-    robot.fail("rsi_sen_type", fmt::format("'{}' is not an XML name of 1 to {} characters (the SENTYPE of the "
-                                           "robot's RSI configuration, e.g. ImFree)",
-                                           c.robot.rsi_sen_type, kRsiMaxSenType));
+  // every protocol's own keys, whichever is chosen
+  Section robot_section(robot);
+  for (const RobotProtocolInfo& p : robot_protocols())
+    if (p.read_config != nullptr) p.read_config(robot_section, c.robot.settings);
   if (c.robot.command == CommandMode::pose && !robot_protocol(c.robot.protocol).pose_commands)
-    robot.fail("command", fmt::format("pose is not available with {} (it takes a correction along rsi_axis)",
-                                      to_string(c.robot.protocol)));
+    robot.fail("command", fmt::format("pose is not available with {} ({})", to_string(c.robot.protocol),
+                                      robot_protocol(c.robot.protocol).pose_refusal));
   robot.finish();
   // the weight and drift compensation
   MapReader gravity(source, top.child("gravity"), "gravity.");
@@ -238,12 +243,10 @@ RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& s
   MapReader srv(source, top.child("sim_server"), "sim_server.");
   srv.number("idle_timeout", c.server.idle_timeout, 0.01, 3600.0);
   srv.number("max_duration", c.server.max_duration, 0.01, 86400.0);
-  srv.read("rsi_cycle_ms", c.server.rsi_cycle_ms);
-  if (c.server.rsi_cycle_ms != 4.0 && c.server.rsi_cycle_ms != 12.0)
-    srv.fail("rsi_cycle_ms", fmt::format("{} is not 4 or 12 (KUKA RSI's two cycles)", c.server.rsi_cycle_ms));
-  srv.read("rsi_timeout_count", c.server.rsi_timeout_count);
-  if (c.server.rsi_timeout_count < 1 || c.server.rsi_timeout_count > 10000)
-    srv.fail("rsi_timeout_count", fmt::format("{} is outside [1, 10000]", c.server.rsi_timeout_count));
+  // every simulated protocol's own keys
+  Section server_section(srv);
+  for (const RobotProtocolInfo& p : robot_protocols())
+    if (p.read_server_config != nullptr) p.read_server_config(server_section, c.server.settings);
   srv.read("calibration_out", c.server.calibration_out);
   srv.finish();
   // the identification experiment's bounds

@@ -13,7 +13,8 @@
 
 #include "grindforce/io/calibration_io.hpp"
 #include "grindforce/io/text_file.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
 
 namespace grindforce::runtime {
 namespace {
@@ -146,12 +147,7 @@ std::string RuntimeLoop::wait_for_hardware(const std::atomic<bool>* stop) {
   if (!wrench)
     return fmt::format("no wrench from {}:{} within {} s: {}", config_.sensor.remote.address, config_.sensor.remote.port,
                        config_.startup_timeout, seen(*sensor_));
-  const std::string robot = config_.robot.protocol == RobotProtocol::kuka_rsi
-                                ? fmt::format("{} (port {})", config_.robot.remote.address,
-                                              config_.robot.rsi_source_port == 0
-                                                  ? std::string("any")
-                                                  : std::to_string(config_.robot.rsi_source_port))
-                                : fmt::format("{}:{}", config_.robot.remote.address, config_.robot.remote.port);
+  const std::string robot = describe_robot_remote(config_.robot);
   return fmt::format("no {} from the robot at {} within {} s: {}", compensator_ ? "pose" : "state", robot,
                      config_.startup_timeout, seen(*robot_));
 }

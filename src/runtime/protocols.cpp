@@ -1,48 +1,25 @@
 #include "grindforce/runtime/protocols.hpp"
 
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "grindforce/runtime/protocols/ati_rdt/config.hpp"
+#include "grindforce/runtime/protocols/grindforce/config.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/config.hpp"
+
 namespace grindforce::runtime {
 namespace {
 
-// grindforce wrench stream: the link and the sensor
-std::unique_ptr<SensorLink> grindforce_sensor_link(const SensorLinkConfig& c, UdpSocket socket) {
-  return std::make_unique<GrindforceSensorLink>(std::move(socket), c.remote.to_sockaddr());
+// the lists: one row per protocol, in enumerator order (a deque: registering keeps every reference)
+std::deque<SensorProtocolInfo>& sensor_list() {
+  static std::deque<SensorProtocolInfo> list{grindforce_sensor_row(), ati_rdt_row()};
+  return list;
 }
-std::unique_ptr<SensorPeer> grindforce_sensor_peer(const RuntimeConfig& c, UdpSocket socket) {
-  return std::make_unique<GrindforceSensorPeer>(std::move(socket), c.sensor.local.to_sockaddr());
+std::deque<RobotProtocolInfo>& robot_list() {
+  static std::deque<RobotProtocolInfo> list{grindforce_robot_row(), kuka_rsi_row()};
+  return list;
 }
-// ATI Net F/T RDT: the link and the sensor
-std::unique_ptr<SensorLink> ati_rdt_sensor_link(const SensorLinkConfig& c, UdpSocket socket) {
-  return std::make_unique<AtiRdtSensorLink>(std::move(socket), c.remote.to_sockaddr(), c.counts_per_force,
-                                            c.counts_per_torque);
-}
-std::unique_ptr<SensorPeer> ati_rdt_sensor_peer(const RuntimeConfig& c, UdpSocket socket) {
-  return std::make_unique<AtiRdtSensorPeer>(std::move(socket), c.sensor.local.to_sockaddr(), c.sensor.counts_per_force,
-                                            c.sensor.counts_per_torque);
-}
-// grindforce commands and state: the link and the robot
-std::unique_ptr<RobotLink> grindforce_robot_link(const RobotLinkConfig& c, double, UdpSocket socket) {
-  return std::make_unique<GrindforceRobotLink>(std::move(socket), c.remote.to_sockaddr());
-}
-std::unique_ptr<RobotPeer> grindforce_robot_peer(const RuntimeConfig& c, double, double, UdpSocket socket) {
-  return std::make_unique<GrindforceRobotPeer>(std::move(socket), c.robot.local.to_sockaddr());
-}
-// KUKA RSI: the link and the robot
-std::unique_ptr<RobotLink> kuka_rsi_robot_link(const RobotLinkConfig& c, double x_reference, UdpSocket socket) {
-  return std::make_unique<KukaRsiRobotLink>(std::move(socket), c, x_reference);
-}
-std::unique_ptr<RobotPeer> kuka_rsi_robot_peer(const RuntimeConfig& c, double ts, double x_start, UdpSocket socket) {
-  return std::make_unique<KukaRsiRobotPeer>(std::move(socket), c.robot.local.to_sockaddr(), c, ts, x_start);
-}
-
-// the lists
-const std::array<SensorProtocolInfo, 2> kSensorProtocols{{
-    {SensorProtocol::grindforce, "grindforce", grindforce_sensor_link, grindforce_sensor_peer},
-    {SensorProtocol::ati_rdt, "ati-rdt", ati_rdt_sensor_link, ati_rdt_sensor_peer},
-}};
-const std::array<RobotProtocolInfo, 2> kRobotProtocols{{
-    {RobotProtocol::grindforce, "grindforce", true, grindforce_robot_link, grindforce_robot_peer},
-    {RobotProtocol::kuka_rsi, "kuka-rsi", false, kuka_rsi_robot_link, kuka_rsi_robot_peer},
-}};
 
 // names joined by a separator
 template <class List>
@@ -55,41 +32,72 @@ std::string joined(const List& list, std::string_view separator) {
   return out;
 }
 
+// a new row's name free and its factories given
+template <class List, class Row>
+void check_new_row(const List& list, const Row& row, std::string_view kind) {
+  if (row.name.empty() || row.make_link == nullptr || row.make_peer == nullptr)
+    throw std::invalid_argument(fmt::format("a {} protocol needs a name, a link and a peer", kind));
+  for (const auto& p : list)
+    if (p.name == row.name) throw std::invalid_argument(fmt::format("{} protocol '{}' exists already", kind, row.name));
+  if (list.size() > 255) throw std::invalid_argument(fmt::format("more than 256 {} protocols", kind));
+}
+
 }  // namespace
 
-const std::array<SensorProtocolInfo, 2>& sensor_protocols() noexcept { return kSensorProtocols; }
-const std::array<RobotProtocolInfo, 2>& robot_protocols() noexcept { return kRobotProtocols; }
+const std::deque<SensorProtocolInfo>& sensor_protocols() noexcept { return sensor_list(); }
+const std::deque<RobotProtocolInfo>& robot_protocols() noexcept { return robot_list(); }
+
+SensorProtocol register_sensor_protocol(SensorProtocolInfo row) {
+  // the next enumerator
+  auto& list = sensor_list();
+  check_new_row(list, row, "sensor");
+  row.protocol = static_cast<SensorProtocol>(list.size());
+  list.push_back(row);
+  return row.protocol;
+}
+
+RobotProtocol register_robot_protocol(RobotProtocolInfo row) {
+  // the next enumerator
+  auto& list = robot_list();
+  check_new_row(list, row, "robot");
+  row.protocol = static_cast<RobotProtocol>(list.size());
+  list.push_back(row);
+  return row.protocol;
+}
 
 const SensorProtocolInfo& sensor_protocol(SensorProtocol p) noexcept {
-  switch (p) {
-    case SensorProtocol::grindforce: return kSensorProtocols[0];
-    case SensorProtocol::ati_rdt: return kSensorProtocols[1];
-  }
-  return kSensorProtocols[0];  // unreachable for a valid enumerator
+  const auto& list = sensor_list();
+  const auto i = static_cast<std::size_t>(p);
+  return i < list.size() ? list[i] : list[0];  // the first for an invalid enumerator
 }
 
 const RobotProtocolInfo& robot_protocol(RobotProtocol p) noexcept {
-  switch (p) {
-    case RobotProtocol::grindforce: return kRobotProtocols[0];
-    case RobotProtocol::kuka_rsi: return kRobotProtocols[1];
-  }
-  return kRobotProtocols[0];  // unreachable for a valid enumerator
+  const auto& list = robot_list();
+  const auto i = static_cast<std::size_t>(p);
+  return i < list.size() ? list[i] : list[0];  // the first for an invalid enumerator
 }
 
 std::optional<SensorProtocol> sensor_protocol_named(std::string_view name) noexcept {
-  for (const auto& p : kSensorProtocols)
+  for (const auto& p : sensor_list())
     if (p.name == name) return p.protocol;
   return std::nullopt;
 }
 
 std::optional<RobotProtocol> robot_protocol_named(std::string_view name) noexcept {
-  for (const auto& p : kRobotProtocols)
+  for (const auto& p : robot_list())
     if (p.name == name) return p.protocol;
   return std::nullopt;
 }
 
-std::string sensor_protocol_names(std::string_view separator) { return joined(kSensorProtocols, separator); }
-std::string robot_protocol_names(std::string_view separator) { return joined(kRobotProtocols, separator); }
+std::string sensor_protocol_names(std::string_view separator) { return joined(sensor_list(), separator); }
+std::string robot_protocol_names(std::string_view separator) { return joined(robot_list(), separator); }
+
+std::string describe_robot_remote(const RobotLinkConfig& config) {
+  // the row's own words, or the endpoint
+  const RobotProtocolInfo& row = robot_protocol(config.protocol);
+  if (row.describe_remote != nullptr) return row.describe_remote(config);
+  return fmt::format("{}:{}", config.remote.address, config.remote.port);
+}
 
 std::string_view to_string(SensorProtocol p) noexcept { return sensor_protocol(p).name; }
 std::string_view to_string(RobotProtocol p) noexcept { return robot_protocol(p).name; }

@@ -62,8 +62,8 @@ std::unique_ptr<SimPlant> make_sim_plant(const sim::Scenario& scenario, const st
 SimServer::SimServer(const RuntimeConfig& config, const sim::Scenario& scenario)
     : SimServer(config, scenario, make_sim_plant(scenario, config.server.calibration_out),
                 UdpSocket(config.sensor.remote),
-                UdpSocket(config.robot.protocol == RobotProtocol::kuka_rsi ? Endpoint{config.robot.remote.address, 0}
-                                                                           : config.robot.remote)) {}
+                UdpSocket(robot_protocol(config.robot.protocol).speaks_first ? Endpoint{config.robot.remote.address, 0}
+                                                                             : config.robot.remote)) {}
 
 SimServer::SimServer(const RuntimeConfig& config, const sim::Scenario& scenario, std::unique_ptr<SimPlant> plant,
                      UdpSocket sensor_socket, UdpSocket robot_socket)
@@ -112,5 +112,7 @@ void SimServer::run(const std::atomic<bool>* stop) {
     while (deadline < monotonic_ns()) deadline += period;
   }
 }
+
+std::string SimServer::robot_summary() const { return robot_->summary(); }
 
 }  // namespace grindforce::simserver

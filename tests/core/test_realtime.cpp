@@ -19,10 +19,10 @@
 #include "grindforce/core/safety_supervisor.hpp"
 #include "grindforce/core/stability.hpp"
 #include "grindforce/io/calibration_io.hpp"
-#include "grindforce/runtime/ati_rdt.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
@@ -34,6 +34,8 @@
 #ifdef GRINDFORCE_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
+#include "grindforce/runtime/protocols/grindforce/link.hpp"
+#include "grindforce/runtime/protocols/grindforce/peer.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #endif
 

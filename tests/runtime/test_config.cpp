@@ -7,6 +7,11 @@
 
 #include "grindforce/runtime/config.hpp"
 #include "grindforce/runtime/protocols.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/link.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/peer.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/config.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/link.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/peer.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "support/test_support.hpp"
@@ -140,12 +145,12 @@ TEST(RuntimeConfigKeys, DuplicateKeysAreRefused) {
 // the RSI keys: the robot's source port (0: any) and the answer's Sen Type, checked
 TEST(RuntimeConfigKeys, RsiSourcePortAndSenType) {
   const RuntimeConfig d = parse_runtime_config("robot: {protocol: kuka-rsi}\n", "cell.yaml");
-  EXPECT_EQ(d.robot.rsi_source_port, 0u);
-  EXPECT_EQ(d.robot.rsi_sen_type, "ImFree");
+  EXPECT_EQ(d.robot.settings.get<KukaRsiSettings>().source_port, 0u);
+  EXPECT_EQ(d.robot.settings.get<KukaRsiSettings>().sen_type, "ImFree");
   const RuntimeConfig c =
       parse_runtime_config("robot: {protocol: kuka-rsi, rsi_source_port: 6008, rsi_sen_type: RSI_Sensor}\n", "cell.yaml");
-  EXPECT_EQ(c.robot.rsi_source_port, 6008u);
-  EXPECT_EQ(c.robot.rsi_sen_type, "RSI_Sensor");
+  EXPECT_EQ(c.robot.settings.get<KukaRsiSettings>().source_port, 6008u);
+  EXPECT_EQ(c.robot.settings.get<KukaRsiSettings>().sen_type, "RSI_Sensor");
   EXPECT_TRUE(has_all(refusal("robot: {rsi_source_port: 70000}\n"), {"robot.rsi_source_port", "70000", "[0, 65535]"}));
   EXPECT_TRUE(has_all(refusal("robot: {rsi_sen_type: 'Im Free'}\n"), {"robot.rsi_sen_type", "'Im Free'", "XML name"}));
 }

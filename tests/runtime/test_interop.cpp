@@ -13,10 +13,12 @@
 #include <thread>
 #include <vector>
 
-#include "grindforce/runtime/ati_rdt.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/protocols.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/config.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/peer.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
 #include "support/runtime_rig.hpp"
@@ -115,15 +117,15 @@ TEST(Interop, SimRsiRobotIgnoresAxisCorrections) {
   answer(R"(<RKorr X="0" Y="0" Z="-1.0" A="0" B="0" C="0"/><AK A1="5" A2="0" A3="0" A4="0" A5="0" A6="0"/>)");
   EXPECT_EQ(robot->take_commands(sample, command), 1u);
   EXPECT_NEAR(command.x_command, -0.001, 1e-12);
-  EXPECT_EQ(robot->ak_ignored(), 1u);
+  EXPECT_EQ(kuka_rsi_diagnostics(*robot).ak_ignored, 1u);
   // an answer with axis corrections only: on time, nothing moves
   robot->publish(4, sample);
   answer(R"(<AK A1="5" A2="0" A3="0" A4="0" A5="0" A6="0"/>)");
   EXPECT_EQ(robot->take_commands(sample, command), 0u);
   EXPECT_NEAR(command.x_command, -0.001, 1e-12);
-  EXPECT_EQ(robot->ak_ignored(), 2u);
+  EXPECT_EQ(kuka_rsi_diagnostics(*robot).ak_ignored, 2u);
   robot->publish(8, sample);
-  EXPECT_EQ(robot->late(), 0u);
+  EXPECT_EQ(kuka_rsi_diagnostics(*robot).late, 0u);
 }
 
 // the sim-server's robots talk only to the configured controller, so their sockets are connected
@@ -186,7 +188,7 @@ TEST(Interop, StockKrC4AndNetFtOnEphemeralPorts) {
   c.robot_timeout_ms = 200.0;
   c.sensor.protocol = SensorProtocol::ati_rdt;
   c.robot.protocol = RobotProtocol::kuka_rsi;
-  c.robot.rsi_sen_type = "RSI_Grind";
+  c.robot.settings.get<KukaRsiSettings>().sen_type = "RSI_Grind";
   UdpSocket sensor_link(Endpoint{"127.0.0.1", 0}), robot_link(Endpoint{"127.0.0.1", 0});
   UdpSocket netft(Endpoint{"127.0.0.1", 0}), krc4(Endpoint{"127.0.0.1", 0}), stranger(Endpoint{"127.0.0.2", 0});
   c.sensor.local = {"127.0.0.1", sensor_link.local_port()};

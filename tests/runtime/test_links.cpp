@@ -12,10 +12,13 @@
 #include <vector>
 
 #include "grindforce/io/calibration_io.hpp"
-#include "grindforce/runtime/ati_rdt.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/config.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/config.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/link.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
@@ -43,7 +46,7 @@ void send_rdt(Rig& r, std::uint32_t sequence, double fz, std::uint32_t status = 
 TEST(SensorLinks, AtiRdtStreamsInCounts) {
   RuntimeConfig c = test::cycle_config();
   c.sensor.protocol = SensorProtocol::ati_rdt;
-  c.sensor.counts_per_force = 1e6;
+  c.sensor.settings.get<AtiRdtSettings>().counts_per_force = 1e6;
   Rig r(c);
   UdpSocket sensor(Endpoint{"127.0.0.1", 0});
   auto link = make_sensor_link(r.config.sensor, std::move(sensor));
@@ -308,7 +311,7 @@ TEST(RobotLinks, KukaRsiAnswersTheMessagesSource) {
   RuntimeConfig c = test::cycle_config();
   c.robot.protocol = RobotProtocol::kuka_rsi;
   c.robot.remote = {"127.0.0.1", 49999};  // not where the robot sends from
-  c.robot.rsi_sen_type = "RSI_Grind";
+  c.robot.settings.get<KukaRsiSettings>().sen_type = "RSI_Grind";
   UdpSocket socket(Endpoint{"127.0.0.1", 0});
   const sockaddr_in link_address = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
   auto link = make_robot_link(c.robot, -0.002, std::move(socket));
@@ -344,7 +347,7 @@ TEST(RobotLinks, KukaRsiConfiguredSourcePortOnly) {
   c.robot.protocol = RobotProtocol::kuka_rsi;
   UdpSocket robot(Endpoint{"127.0.0.1", 0}), other(Endpoint{"127.0.0.1", 0});
   c.robot.remote = {"127.0.0.1", 49999};
-  c.robot.rsi_source_port = robot.local_port();
+  c.robot.settings.get<KukaRsiSettings>().source_port = robot.local_port();
   UdpSocket socket(Endpoint{"127.0.0.1", 0});
   const sockaddr_in link_address = Endpoint{"127.0.0.1", socket.local_port()}.to_sockaddr();
   auto link = make_robot_link(c.robot, -0.002, std::move(socket));

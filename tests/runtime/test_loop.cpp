@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "support/runtime_rig.hpp"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "grindforce/core/random.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
 
 namespace grindforce::runtime {
 namespace {

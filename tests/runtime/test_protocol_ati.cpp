@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "grindforce/core/random.hpp"
-#include "grindforce/runtime/ati_rdt.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
 
 namespace grindforce::runtime {
 namespace {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "grindforce/core/random.hpp"
-#include "grindforce/runtime/kuka_rsi.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 #include "support/rsi_messages.hpp"
 
 namespace grindforce::runtime {

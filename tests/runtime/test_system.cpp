@@ -13,6 +13,7 @@
 #include "grindforce/core/random.hpp"
 #include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/loop.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/peer.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
@@ -190,23 +191,23 @@ TEST(System, AtiRdtAndKukaRsiReachDesiredForce) {
   EXPECT_EQ(s.sensor_packets.malformed + s.robot_packets.malformed, 0u);
   // late answers at start-up, and the odd one when a loaded machine delays a cycle: at most 1 % of the
   // robot's messages (it stops after 10 late in a row, checked below)
-  EXPECT_LE(sys.server->robot_late(), s.robot_packets.received / 100);
-  EXPECT_FALSE(sys.server->robot_stopped());
+  EXPECT_LE(kuka_rsi_diagnostics(sys.server->robot()).late, s.robot_packets.received / 100);
+  EXPECT_FALSE(kuka_rsi_diagnostics(sys.server->robot()).stopped);
   const RunTrace run = sys.trace();
   ASSERT_EQ(run.f_measured.size(), 3000u);
   EXPECT_TRUE(std::isnan(run.f_contact.back()));  // RSI does not report the contact force
   // the controller gone, the robot counts its messages late and stops after 10 in a row: within
   // 11 of its 4 ms ticks (fewer when its last messages went unanswered already), not before one
-  const std::uint64_t late = sys.server->robot_late();
+  const std::uint64_t late = kuka_rsi_diagnostics(sys.server->robot()).late;
   int cycles = 0;
-  while (!sys.server->robot_stopped() && cycles < 100) {
+  while (!kuka_rsi_diagnostics(sys.server->robot()).stopped && cycles < 100) {
     sys.server->cycle(monotonic_ns());
     ++cycles;
   }
-  EXPECT_TRUE(sys.server->robot_stopped());
+  EXPECT_TRUE(kuka_rsi_diagnostics(sys.server->robot()).stopped);
   EXPECT_LE(cycles, 44);  // the first tick within 4 cycles, then 10 more
-  EXPECT_GE(sys.server->robot_late() - late, 1u);
-  EXPECT_LE(sys.server->robot_late() - late, 10u);
+  EXPECT_GE(kuka_rsi_diagnostics(sys.server->robot()).late - late, 1u);
+  EXPECT_LE(kuka_rsi_diagnostics(sys.server->robot()).late - late, 10u);
   // stopped, it sends no more and applies no answer
   const std::uint64_t applied = sys.server->commands();
   for (int k = 0; k < 20; ++k) sys.server->cycle(monotonic_ns());

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "grindforce/runtime/loop.hpp"
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 
 namespace grindforce::test {

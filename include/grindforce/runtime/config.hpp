@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "grindforce/core/safety_supervisor.hpp"
+#include "grindforce/runtime/protocol_settings.hpp"
 #include "grindforce/runtime/runtime_params.hpp"
 #include "grindforce/runtime/udp.hpp"
 
@@ -22,14 +23,14 @@ namespace grindforce::runtime {
 
 //! The wire protocol of the force sensor.
 enum class SensorProtocol : std::uint8_t {
-  grindforce,  //!< the grindforce wrench stream (protocol.hpp), pushed by the sensor
-  ati_rdt,     //!< ATI Net F/T RDT (ati_rdt.hpp): a start request, then 36-byte records in counts
+  grindforce,  //!< the grindforce wrench stream (protocols/grindforce/), pushed by the sensor
+  ati_rdt,     //!< ATI Net F/T RDT (protocols/ati_rdt/): a start request, then 36-byte records in counts
 };
 
 //! The wire protocol of the robot.
 enum class RobotProtocol : std::uint8_t {
-  grindforce,  //!< grindforce position commands and robot-state records (protocol.hpp)
-  kuka_rsi,    //!< KUKA RSI XML (kuka_rsi.hpp): the robot sends first, the controller answers with a correction
+  grindforce,  //!< grindforce position commands and robot-state records (protocols/grindforce/)
+  kuka_rsi,    //!< KUKA RSI XML (protocols/kuka_rsi/): the robot sends first, the controller answers with a correction
 };
 
 //! What the controller commands.
@@ -50,13 +51,13 @@ struct SensorLinkConfig {
   SensorProtocol protocol{SensorProtocol::grindforce};  //!< `sensor.protocol`: grindforce | ati-rdt
   Endpoint local{"127.0.0.1", 49200};                   //!< where `run` receives the wrench
   Endpoint remote{"127.0.0.1", 49201};                  //!< the sensor (ATI's RDT port is 49152); only it may send
-  double counts_per_force{1e6};                         //!< ati-rdt: counts per N (the sensor's configuration); > 0
-  double counts_per_torque{1e6};                        //!< ati-rdt: counts per N*m; > 0
   double pressing_sign{-1.0};  //!< the pressing force is pressing_sign * Fz of the sensor's frame; -1 or +1
   //! `sensor.tare_ms`: at the start of each run, in free space at x_start, the pressing force's
   //! mean over this long is taken as the sensor's bias and removed from every reading [ms],
   //! 0..5000; 0: no tare (yesterday's zero stands)
   double tare_ms{0.0};
+  //! the protocols' own blocks of `sensor.*` keys, each read by its row (protocols/<name>/config.hpp)
+  ProtocolSettingsSet settings{};
 };
 
 //! The robot's link (`robot.*`).
@@ -65,18 +66,17 @@ struct RobotLinkConfig {
   CommandMode command{CommandMode::axis};             //!< `robot.command`: axis | pose
   Endpoint local{"127.0.0.1", 49202};                 //!< where `run` receives the robot's state
   Endpoint remote{"127.0.0.1", 49203};                //!< the robot; only it may send (kuka-rsi: its address, any port)
-  Eigen::Vector3d rsi_axis{0.0, 0.0, -1.0};           //!< kuka-rsi: the pressing direction in the RKorr/RIst frame (unit)
-  std::uint16_t rsi_source_port{0};    //!< kuka-rsi: the robot's source port, 0..65535; 0: any (a KR C4 picks its own)
-  std::string rsi_sen_type{"ImFree"};  //!< kuka-rsi: the answer's `<Sen Type>`, the SENTYPE of the robot's RSI config
+  //! the protocols' own blocks of `robot.*` keys, each read by its row (protocols/<name>/config.hpp)
+  ProtocolSettingsSet settings{};
 };
 
 //! The simulated hardware's own settings (`sim_server.*`).
 struct SimServerConfig {
   double idle_timeout{1.0};     //!< stop this long after the last command [s]
   double max_duration{600.0};   //!< stop after this long in any case [s]
-  double rsi_cycle_ms{4.0};     //!< kuka-rsi: the robot's send period [ms]; 4 or 12, as KUKA's two modes
-  int rsi_timeout_count{10};    //!< kuka-rsi: consecutive late answers that stop the robot; >= 1
   std::string calibration_out;  //!< when set, the arm's sensor calibration is written here (YAML) at start
+  //! the simulated protocols' own blocks of `sim_server.*` keys, each read by its row
+  ProtocolSettingsSet settings{};
 };
 
 //! The identification experiment's bounds (`identify.*`, read by `grindforce identify`): every

@@ -1,24 +1,14 @@
 #pragma once
 //! \file hardware_peer.hpp
-//! \brief The hardware's side of each protocol: a sensor or robot as it answers the controller.
-//!
-//! A peer speaks one protocol on its own socket (the config's `sensor.remote` or `robot.remote`) to
-//! the controller at `sensor.local` / `robot.local`, and knows nothing of what it measures: each
-//! cycle the sim-server hands it a PlantSample and takes the PlantCommand it decoded. Peers:
-//! - GrindforceSensorPeer pushes one wrench record per sample;
-//! - AtiRdtSensorPeer streams records in counts while streaming is requested (start, stop, bias),
-//!   taking requests from any source and streaming to the source of the last start request, as a
-//!   Net F/T answers clients that ask from ephemeral ports;
-//! - GrindforceRobotPeer applies the newest axis or pose command and answers each with the state;
-//! - KukaRsiRobotPeer sends `<Rob>` every `sim_server.rsi_cycle_ms`, applies an answer's RKorr
-//!   along `robot.rsi_axis` when it echoes the IPOC in time, counts late answers in `Delay`, and
-//!   stops after `sim_server.rsi_timeout_count` late ones in a row. It does not simulate axis
-//!   corrections: an answer's `<AK>` is counted (ak_ignored()) and never applied.
-//! Every call in the loop is real-time safe: no allocation, no lock, no blocking call.
+//! \brief The hardware's side of a protocol, as the sim-server plays it: the peers' bases. Each
+//! cycle the sim-server hands a peer a PlantSample and takes the PlantCommand it decoded; each
+//! protocol's peer is in protocols/<name>/peer.hpp (docs/runtime.md). Every call in the loop is
+//! real-time safe: no allocation, no lock, no blocking call.
 
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "grindforce/runtime/config.hpp"
 #include "grindforce/runtime/udp.hpp"
@@ -86,99 +76,11 @@ class RobotPeer : public HardwarePeer {
     static_cast<void>(k);
     static_cast<void>(sample);
   }
-  //! Answers that came late (or never): kuka-rsi; 0 for a robot that waits for commands.
-  std::uint64_t late() const noexcept { return late_; }
-  //! The robot stopped for late answers (kuka-rsi).
-  bool stopped() const noexcept { return stopped_; }
-  //! Answers whose axis corrections (`<AK>`, kuka-rsi) were ignored: the simulated robot applies RKorr only.
-  std::uint64_t ak_ignored() const noexcept { return ak_ignored_; }
+  //! The protocol's own counts for the sim-server's closing line (", 3 late answers"); empty: none.
+  virtual std::string summary() const { return {}; }
 
  protected:
   using HardwarePeer::HardwarePeer;
-  std::uint64_t late_{0};        //!< late answers
-  bool stopped_{false};          //!< stopped for late answers
-  std::uint64_t ak_ignored_{0};  //!< answers with axis corrections, not applied
-};
-
-//! The grindforce wrench stream: one 72-byte record pushed per sample.
-class GrindforceSensorPeer final : public SensorPeer {
- public:
-  //! Takes the bound socket and the controller's address, and connects the socket to it.
-  GrindforceSensorPeer(UdpSocket socket, const sockaddr_in& controller) : SensorPeer(std::move(socket), controller) {
-    connect_to_controller();
-  }
-  void serve(std::uint64_t k, const PlantSample& sample) noexcept override;
-
- private:
-  std::uint32_t sequence_{0};
-};
-
-//! ATI Net F/T over RDT: records in counts while streaming is requested.
-class AtiRdtSensorPeer final : public SensorPeer {
- public:
-  //! Takes the bound socket, the controller's address and the counts per N and per N*m.
-  AtiRdtSensorPeer(UdpSocket socket, const sockaddr_in& controller, double counts_per_force, double counts_per_torque)
-      : SensorPeer(std::move(socket), controller),
-        counts_per_force_(counts_per_force),
-        counts_per_torque_(counts_per_torque) {}
-  void serve(std::uint64_t k, const PlantSample& sample) noexcept override;
-
- private:
-  double counts_per_force_{1e6};
-  double counts_per_torque_{1e6};
-  std::uint32_t sequence_{0};
-  bool streaming_{false};
-  std::uint32_t remaining_{0};  // records left to send; 0 while streaming: forever
-  std::array<double, 6> bias_{};
-  sockaddr_in client_{controller_};  // the source of the last start request
-};
-
-//! grindforce position commands, each answered with the robot's state.
-class GrindforceRobotPeer final : public RobotPeer {
- public:
-  //! Takes the bound socket and the controller's address, and connects the socket to it.
-  GrindforceRobotPeer(UdpSocket socket, const sockaddr_in& controller) : RobotPeer(std::move(socket), controller) {
-    connect_to_controller();
-  }
-  std::uint32_t take_commands(const PlantSample& sample, PlantCommand& command) noexcept override;
-  //! Until the first command, the robot's state every sample (command sequence and timestamp 0),
-  //! so the controller knows where the robot is before it commands anything; then the answer to
-  //! the cycle's newest command, with the state after the cycle's step: the position the cycle's
-  //! wrench is measured at, as a real robot's report and its sensor's reading are of one instant.
-  void publish(std::uint64_t k, const PlantSample& sample) noexcept override;
-
- private:
-  // the state record answering command `sequence` sent at `timestamp_ns`
-  void send_state(const PlantSample& sample, std::uint32_t sequence, std::uint64_t timestamp_ns) noexcept;
-
-  bool have_command_{false};
-  std::uint32_t last_sequence_{0};
-  std::uint32_t state_sequence_{0};
-  bool answer_pending_{false};
-  std::uint32_t answer_sequence_{0};
-  std::uint64_t answer_timestamp_{0};
-};
-
-//! A KUKA controller running RSI: it speaks every RSI cycle and takes the answer's RKorr.
-class KukaRsiRobotPeer final : public RobotPeer {
- public:
-  //! Takes the bound socket, the controller's address (the PC that RSI_EthernetConfig.xml names,
-  //! the socket is connected to it), the config (rsi_axis, the RSI cycle, the timeout count), the
-  //! sample time [s] and the start position along the force axis [m].
-  KukaRsiRobotPeer(UdpSocket socket, const sockaddr_in& controller, const RuntimeConfig& config, double ts,
-                   double x_start);
-  std::uint32_t take_commands(const PlantSample& sample, PlantCommand& command) noexcept override;
-  void publish(std::uint64_t k, const PlantSample& sample) noexcept override;
-
- private:
-  Eigen::Vector3d axis_{0.0, 0.0, -1.0};
-  double cycle_ms_{4.0};
-  int timeout_count_{10};
-  double x_start_{0.0};
-  int period_samples_{4};
-  std::uint64_t ipoc_{1000000};
-  bool waiting_{false};
-  int late_in_row_{0};
 };
 
 }  // namespace grindforce::runtime

@@ -1,35 +1,16 @@
 #pragma once
 //! \file sim_server.hpp
-//! \brief The simulated hardware behind the runtime's protocols (`grindforce sim-server`).
-//!
-//! A SimServer plays the sensor and the robot of a scenario on the endpoints the config names as
-//! `sensor.remote` and `robot.remote`, speaking the protocols it names, to the controller at
-//! `sensor.local` and `robot.local` (datagrams from anywhere else are dropped and counted). Its loop
-//! runs on absolute deadlines at the scenario's sample time. Each cycle: take the controller's
-//! newest command (grindforce: answer each with the robot's state), advance the plant one sample
-//! with it, and publish what the sensor reads (grindforce: push a wrench record; ati-rdt: a record in
-//! counts while streaming was requested) and, with kuka-rsi, the robot's message every RSI cycle.
-//!
-//! The plant (SimPlant) is the scenario's row of the plant table with the one sensor chain
-//! (sim/sensor_chain.hpp), as the offline simulation runs it. It rests (its clock stopped, the
-//! sensor repeating its first reading) until the first command arrives; from then on the wrench of
-//! sample k is measured at the position the commands up to sample k-1 produced, so a run reproduces
-//! the offline trace up to the delays the network adds.
-//!
-//! The protocols are the peers of runtime/protocols.hpp's list (hardware_peer.hpp); the server
-//! itself knows none of them. KUKA RSI as simulated: the robot sends `<Rob>` every
-//! `sim_server.rsi_cycle_ms` with IPOC (ms) and `RIst` (the plant's TCP position in mm and the
-//! sensor's orientation as A B C; the 1-D plant's nominal geometry starts at (400, 0, 200) mm and
-//! presses along -z of the base); an answer echoing that IPOC before the next message is on time and
-//! its RKorr is applied (an `<AK>` axis correction is counted and ignored: the simulated robot takes
-//! Cartesian corrections only), a missing one is late (counted in `Delay`); `rsi_timeout_count` late
-//! answers in a row stop the robot: it holds and sends no more.
+//! \brief The simulated hardware behind the runtime's protocols (`grindforce sim-server`): the
+//! scenario's plant (SimPlant, the plant table's row with the one sensor chain) played as the sensor
+//! and the robot on `sensor.remote` and `robot.remote`, through the peers of the protocol table's rows
+//! (it knows no protocol itself), on absolute deadlines at the sample time (docs/runtime.md).
 
 #include <Eigen/Geometry>
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "grindforce/runtime/config.hpp"
 #include "grindforce/runtime/hardware_peer.hpp"
@@ -89,12 +70,10 @@ class SimServer {
   std::uint64_t commands() const noexcept { return commands_; }
   //! Datagrams dropped: from other sources, or malformed.
   std::uint64_t dropped() const noexcept { return sensor_->dropped() + robot_->dropped(); }
-  //! Answers that came late (or never), for a robot that speaks first (kuka-rsi); else 0.
-  std::uint64_t robot_late() const noexcept { return robot_->late(); }
-  //! The robot stopped after `rsi_timeout_count` late answers in a row (kuka-rsi).
-  bool robot_stopped() const noexcept { return robot_->stopped(); }
-  //! Answers whose axis corrections (`<AK>`) the simulated RSI robot ignored (it applies RKorr only).
-  std::uint64_t robot_ak_ignored() const noexcept { return robot_->ak_ignored(); }
+  //! The robot's side of its protocol (its own counters: its protocol's peer.hpp).
+  const runtime::RobotPeer& robot() const noexcept { return *robot_; }
+  //! The robot protocol's own counts for the closing line (RobotPeer::summary()); empty: none.
+  std::string robot_summary() const;
   //! The port the sensor listens on.
   std::uint16_t sensor_port() const noexcept { return sensor_->port(); }
   //! The port the robot listens on.

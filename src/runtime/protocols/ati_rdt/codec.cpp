@@ -1,4 +1,4 @@
-#include "grindforce/runtime/ati_rdt.hpp"
+#include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
 
 #include <cmath>
 #include <limits>

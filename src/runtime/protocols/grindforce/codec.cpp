@@ -1,4 +1,4 @@
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/protocols/grindforce/codec.hpp"
 
 #include <bit>
 #include <cmath>
@@ -66,18 +66,6 @@ DecodeResult check_header(Reader& r, std::size_t size, std::uint32_t magic) noex
 }
 
 }  // namespace
-
-std::string_view to_string(DecodeResult r) noexcept {
-  switch (r) {
-    case DecodeResult::ok: return "ok";
-    case DecodeResult::wrong_size: return "wrong_size";
-    case DecodeResult::bad_magic: return "bad_magic";
-    case DecodeResult::bad_version: return "bad_version";
-    case DecodeResult::bad_field: return "bad_field";
-    case DecodeResult::non_finite: return "non_finite";
-  }
-  return "unknown";
-}
 
 std::uint32_t peek_magic(std::span<const std::uint8_t> bytes) noexcept {
   if (bytes.size() < 4) return 0;

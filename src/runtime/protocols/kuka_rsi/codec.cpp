@@ -1,4 +1,4 @@
-#include "grindforce/runtime/kuka_rsi.hpp"
+#include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 
 #include <algorithm>
 #include <charconv>

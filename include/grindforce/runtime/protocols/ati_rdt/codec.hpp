@@ -1,26 +1,14 @@
 #pragma once
-//! \file ati_rdt.hpp
-//! \brief The ATI Net F/T Raw Data Transfer (RDT) protocol over UDP: pure codecs, no sockets.
-//!
-//! Big-endian, one message per datagram, UDP port 49152 on the sensor.
-//! ```
-//! request (8 bytes, PC -> sensor):  uint16 header (= 0x1234), uint16 command, uint32 sample_count
-//!                                   (0 = stream until stopped)
-//! record (36 bytes, sensor -> PC):  uint32 rdt_sequence, uint32 ft_sequence, uint32 status
-//!                                   (0 = ok), int32 Fx Fy Fz Tx Ty Tz [counts]
-//! ```
-//! Force = counts / counts_per_force [N], torque = counts / counts_per_torque [N*m]; both factors
-//! come from the sensor's configuration (1e6 is common). `rdt_sequence` counts datagrams and shows
-//! lost and reordered ones; a nonzero `status` is a sensor error, which the caller acts on (the
-//! decoder accepts any status). Every function here is real-time safe: no allocation, no
-//! exceptions; decoders never read outside the given bytes and write `out` only on ok.
+//! \file codec.hpp
+//! \brief ATI Net F/T Raw Data Transfer (RDT) over UDP: pure codecs of the 8-byte requests and the
+//! 36-byte big-endian records in counts (the layout: docs/runtime.md).
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
-#include "grindforce/runtime/protocol.hpp"
+#include "grindforce/runtime/decode_result.hpp"
 
 namespace grindforce::runtime {
 

@@ -1,41 +1,17 @@
 #pragma once
-//! \file protocol.hpp
-//! \brief The grindforce UDP protocols: a wrench stream (sensor -> controller), position commands
-//! along the force axis or as a full pose (controller -> robot) and the robot's state (robot -> controller).
-//!
-//! Every record is fixed-size and little-endian, one record per datagram, with a common 8-byte
-//! header: `uint32 magic`, `uint16 version` (= 1), `uint16 flags` (= 0; nonzero is malformed).
-//! ```
-//! wrench  (72 bytes, magic "GFWS"): header, uint32 sequence, uint32 status (0 = ok),
-//!                                   uint64 timestamp_ns, float64 fx fy fz tx ty tz [N, N*m]
-//! command (32 bytes, magic "GFPC"): header, uint32 sequence, uint32 mode (0 = position along the
-//!                                   force axis), uint64 timestamp_ns, float64 x_command [m]
-//! pose    (88 bytes, magic "GFPP"): header, uint32 sequence, uint32 mode (1 = full TCP pose),
-//!                                   uint64 timestamp_ns, float64 x_command [m] (the same command
-//!                                   along the force axis, for logging), float64 px py pz [m],
-//!                                   float64 qw qx qy qz (unit quaternion, TCP in the base frame)
-//! state  (112 bytes, magic "GFRS"): header, uint32 sequence, uint32 status (0 = ok),
-//!                                   uint64 timestamp_ns, uint32 command_sequence, uint32 content
-//!                                   (bit 0: pose valid, bit 1: f_contact valid; others = 0),
-//!                                   uint64 command_timestamp_ns (echoed), float64 x_measured [m],
-//!                                   float64 px py pz [m] (TCP), float64 qw qx qy qz (the F/T
-//!                                   sensor's orientation in the base frame), float64 f_contact [N]
-//! ```
-//! Sequence numbers count up by one per record from any start; timestamps are the sender's
-//! CLOCK_MONOTONIC in ns. The wrench is what the sensor reads in its own frame {S}; the pressing
-//! force is along its z axis (the runtime's `sensor.pressing_sign` says which way). Positions along
-//! the force axis (x_command, x_measured) are pressing-positive, 0 on the workpiece's surface path.
-//! A state's pose lets the controller compensate the tool's weight; `f_contact` is the true
-//! contact force, which only simulated hardware knows (content bit 1 clear from a real robot).
-//! Decoders reject any datagram whose length, magic, version, flags, mode or content fields are
-//! wrong, whose floats are non-finite or whose quaternion (when present) is not unit within 1e-6;
-//! they never read outside the given bytes.
+//! \file codec.hpp
+//! \brief The grindforce UDP records: the wrench stream, axis and pose commands and the robot's
+//! state; fixed-size little-endian, one per datagram, pure codecs (the grammar: docs/runtime.md).
+//! Decoders reject any wrong length, magic, version, field, non-finite float or non-unit
+//! quaternion, and never read outside the given bytes.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string_view>
+
+#include "grindforce/runtime/decode_result.hpp"
 
 namespace grindforce::runtime {
 
@@ -91,19 +67,6 @@ struct RobotStatePacket {
                                            0.0};  //!< F/T sensor in the base frame, qw qx qy qz (kStatePoseValid)
   double f_contact{0.0};  //!< true contact force [N], simulated hardware only (kStateContactValid)
 };
-
-//! Why a datagram was rejected.
-enum class DecodeResult : std::uint8_t {
-  ok = 0,       //!< decoded
-  wrong_size,   //!< too short or too long
-  bad_magic,    //!< not this record's magic
-  bad_version,  //!< an unknown version
-  bad_field,    //!< flags, mode or reserved not as specified
-  non_finite,   //!< a float is NaN or infinite
-};
-
-//! A short lowercase name for a decode result.
-std::string_view to_string(DecodeResult r) noexcept;
 
 //! The magic of a datagram (0 when shorter than 4 bytes), to dispatch on.
 std::uint32_t peek_magic(std::span<const std::uint8_t> bytes) noexcept;
