@@ -40,11 +40,11 @@ void evaluate(const sim::Scenario& cell, const sim::ControllerSpec& spec, double
   ImpedanceParams p = spec.params;
   p.ts = cell.sample_time;
   o.spectral_radius = analyze_stability(p, sim::loop_plant(cell)).spectral_radius;
-  if (!(o.spectral_radius <= 1.0 - margin)) {
-    o.stable = false;
-    o.reason = fmt::format("spectral radius {:.6f} > 1 - margin {:.6f}", o.spectral_radius, 1.0 - margin);
-    return;
-  }
+  o.with_margin = o.spectral_radius <= 1.0 - margin;
+  if (!o.with_margin)
+    o.reason = fmt::format("spectral radius {:.7f} > 1 - margin {:.7f}", o.spectral_radius, 1.0 - margin);
+  // run only a loop that converges
+  if (!(o.spectral_radius < 1.0)) return;
   sim::Simulation simulation(cell, spec);
   sim::Trace trace;
   simulation.run(trace);
@@ -315,8 +315,8 @@ StudyResult run_study(const Family& family, const StudyOptions& options, const S
           o.set = set.set;
           o.evaluations = set.evaluations;
           evaluate(cell, family_specs[l], options.margin, o);
-          if (o.stable && !set.feasible) {
-            o.stable = false;
+          if (o.with_margin && !set.feasible) {
+            o.with_margin = false;
             o.reason = fmt::format("no family-wide set was feasible on the training cells: {}", set.rejection);
           }
         }

@@ -59,7 +59,7 @@ std::vector<std::filesystem::path> plot_study(const StudyResult& r, const std::f
         const sim::Scenario& s = r.cells[c].scenario;
         // a small jitter by the cell's index, so cells of one delay do not hide each other
         const double delay = s.plant.robot.delay_samples + s.sensor.delay_samples + 0.06 * (static_cast<int>(c % 7) - 3);
-        (o->stable ? good : bad) += fmt::format("{:.9g} {:.9g}\n", s.plant.environment.stiffness, delay);
+        (o->with_margin ? good : bad) += fmt::format("{:.9g} {:.9g}\n", s.plant.environment.stiffness, delay);
       }
       commands += fmt::format("$g{0} << EOD\n{1}EOD\n$x{0} << EOD\n{2}EOD\n", l, good.empty() ? "nan nan\n" : good,
                               bad.empty() ? "nan nan\n" : bad);

@@ -48,14 +48,15 @@ std::string study_csv(const StudyResult& r) {
   std::string csv = "protocol,cell,law,controller";
   for (const auto& p : r.family.parameters) csv += "," + p.key;
   csv +=
-      ",stable_with_margin,spectral_radius,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,evaluations,"
+      ",stable_with_margin,stable,spectral_radius,overshoot_pct,settling_time_s,max_abs_error_N,rms_error_N,evaluations,"
       "set,reason\n";
   // one row per outcome
   for (const auto& o : r.outcomes) {
     csv += fmt::format("{},{},{},{}", protocol_letter(o.protocol), o.cell, o.law, o.controller);
     for (const auto& ov : r.cells[o.cell].overrides) csv += "," + ov.value;
     const StepMetrics& m = o.metrics;
-    csv += fmt::format(",{},{}", o.stable ? "true" : "false", exact(o.spectral_radius));
+    csv += fmt::format(",{},{},{}", o.with_margin ? "true" : "false", o.stable ? "true" : "false",
+                       exact(o.spectral_radius));
     if (o.stable)
       csv += fmt::format(",{},{},{},{}", exact(m.overshoot_pct), exact(m.settling_time), exact(m.max_abs_error),
                          exact(m.rms_error));
@@ -91,17 +92,22 @@ std::string study_markdown(const StudyResult& r) {
         md += fmt::format("- {} family-wide set: {} ({}; worst training cost {:.4g})\n", s.law, joined(s.set, ", "),
                           s.feasible ? "feasible on every training cell" : "NOT feasible: " + s.rejection, s.cost);
     if (protocol == Protocol::family) md += "\n";
-    md += "| law | stable with margin |";
+    md += "| law | stable with margin | stable (measured) |";
     for (const auto& m : study_metrics()) md += fmt::format(" {} median / p90 / worst |", title(m));
-    md += "\n|---|---|";
+    md += "\n|---|---|---|";
     for (std::size_t i = 0; i < study_metrics().size(); ++i) md += "---|";
     md += "\n";
     for (const auto& law : opt.laws) {
-      std::size_t stable = 0;
-      for (std::size_t c = 0; c < opt.cells; ++c)
-        if (const Outcome* o = r.find(protocol, c, law); o != nullptr && o->stable) ++stable;
-      md += fmt::format("| {} | {}/{} ({:.0f} %){} |", law, stable, opt.cells,
-                        100.0 * static_cast<double>(stable) / static_cast<double>(opt.cells),
+      std::size_t stable = 0, margin = 0;
+      for (std::size_t c = 0; c < opt.cells; ++c) {
+        const Outcome* o = r.find(protocol, c, law);
+        if (o != nullptr && o->stable) ++stable;
+        if (o != nullptr && o->with_margin) ++margin;
+      }
+      const double cells = static_cast<double>(opt.cells);
+      md += fmt::format("| {} | {}/{} ({:.0f} %){} | {}/{} ({:.0f} %){} |", law, margin, opt.cells,
+                        100.0 * static_cast<double>(margin) / cells, margin == 0 ? " **on no cell**" : "", stable,
+                        opt.cells, 100.0 * static_cast<double>(stable) / cells,
                         stable == 0 ? " **unstable on every cell**" : "");
       for (const auto& m : study_metrics()) {
         std::vector<double> values;

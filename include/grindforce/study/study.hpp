@@ -10,7 +10,8 @@
 //!     (tune::tune_cells), then evaluated on the study's cells, which the training never saw.
 //! A law is "stable with margin" on a cell when the exact verdict (core/stability.hpp) gives a
 //! spectral radius <= 1 - margin on the cell's nominal loop (for (b): the tuned set passed tune's
-//! robust verdict); only then is it simulated and measured. Each cell's work is seeded by its index
+//! robust verdict); it is simulated and measured whenever the radius is below 1 (as `compare` would
+//! run it), so a set refused only by the margin (a slow adaptation mode) is still measured. Each cell's work is seeded by its index
 //! and gathered in order, so the result does not depend on the number of jobs (unless a time budget
 //! stops a tuning).
 
@@ -63,9 +64,14 @@ struct Outcome {
   std::string controller;              //!< the base scenario's controller for it
   //! the set it ran with, as overrides (`controllers.<name>.<key>`, exact); empty for the base's own
   std::vector<sim::Override> set;
-  bool stable{false};           //!< stable with margin (and, tuned, a feasible set was found)
+  //! stable (spectral radius < 1 on the cell's nominal loop, tuned: a feasible set was found): run and
+  //! measured, as `compare` runs it
+  bool stable{false};
+  //! stable with the margin (spectral radius <= 1 - margin; for (c) the set was also feasible on every
+  //! training cell): the fraction the study reports
+  bool with_margin{false};
   double spectral_radius{0.0};  //!< the verdict's radius on the cell's nominal loop [-]
-  std::string reason;           //!< why it is not stable; empty when it is
+  std::string reason;           //!< why it is not stable with margin; empty when it is
   StepMetrics metrics{};        //!< the first step's metrics on f_e; meaningful only when stable
   std::size_t evaluations{0};   //!< candidates its tuning evaluated (0 for (a))
 };
@@ -138,7 +144,7 @@ const sim::ControllerSpec& controller_for(const Family& family, const std::strin
 StudyResult run_study(const Family& family, const StudyOptions& options, const StudyProgress& progress = {});
 
 //! study.csv: one row per cell x law x protocol: protocol, cell, law, controller, every drawn
-//! parameter by its scenario key, stable_with_margin, spectral_radius, overshoot_pct,
+//! parameter by its scenario key, stable_with_margin, stable, spectral_radius, overshoot_pct,
 //! settling_time_s (empty when it never settles), max_abs_error_N, rms_error_N, evaluations, set
 //! (the tuned values as `KEY=VALUE` separated by spaces), reason.
 std::string study_csv(const StudyResult& result);
