@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -273,6 +274,41 @@ TEST(ReportSummary, FindingsFollowTheFigures) {
   EXPECT_FALSE(holds("overshoot CIC > AVIC > DPAVIC"));
   EXPECT_FALSE(holds("DPAVIC stays within ±0.2 N"));
   EXPECT_TRUE(holds("DPAVIC overshoots less than CIC"));
+}
+
+// compare --plot was slow because gnuplot evaluated the unit conversions once per point: the figures
+// now drawn from columns computed beforehand (dx in mm, the removal map in mm and um) are byte for
+// byte the ones gnuplot draws from the run's own files with those expressions, and no staged data
+// file is left behind
+TEST_F(ReportTest, SlowPlotFiguresFromPrecomputedColumnsAreGnuplotsOwn) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  ASSERT_EQ(run("simulate paper-6.4-grinding --controller dpavic --plot --out sim").code, 0);
+  const fs::path sim = dir_ / "sim";
+  // the same figures, by gnuplot's expressions on trace.csv and removal.csv, as PNGs
+  const std::string preamble =
+      "set encoding utf8\nreset\nset datafile separator ','\nset grid\nset key top right box opaque\n"
+      "set terminal pngcairo size 1400,800 enhanced font 'Sans,13'\n";
+  const std::string script =
+      preamble + "set output '" + (dir_ / "dx-ref.png").string() +
+      "'\nset title 'paper-6.4-grinding: compensation displacement' noenhanced\nset xlabel 'time t [s]'\n"
+      "set ylabel 'δx, pressing-positive [mm]'\n\nplot '" +
+      (sim / "trace.csv").string() +
+      "' skip 1 using 1:($8*1000) with lines lw 2 lc rgb '#2ca02c' title 'dpavic' noenhanced\nunset multiplot\n" +
+      preamble.substr(std::string("set encoding utf8\n").size()) + "set output '" + (dir_ / "removal-ref.png").string() +
+      "'\nset title 'paper-6.4-grinding / dpavic: removal map' noenhanced\nset xlabel 'x along the feed [mm]'\n"
+      "set ylabel 'y across [mm]'\nset cblabel 'removed depth [µm]'\nset palette rgbformulae 33,13,10\n"
+      "set size ratio -1\nunset grid\nunset key\nplot '" +
+      (sim / "removal.csv").string() +
+      "' skip 1 using ($1*1000):($2*1000):($3*1e6) with image notitle\nunset multiplot\nunset output\n";
+  {
+    std::ofstream out(dir_ / "ref.gp");
+    out << script;
+  }
+  ASSERT_EQ(std::system(("gnuplot '" + (dir_ / "ref.gp").string() + "'").c_str()), 0);
+  EXPECT_EQ(read_text(sim / "dx.png"), read_text(dir_ / "dx-ref.png"));
+  EXPECT_EQ(read_text(sim / "removal-dpavic.png"), read_text(dir_ / "removal-ref.png"));
+  for (const auto& e : fs::directory_iterator(sim))
+    EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 // RFC 4648's test vectors
