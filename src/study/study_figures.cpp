@@ -36,7 +36,10 @@ std::vector<std::filesystem::path> plot_study(const StudyResult& r, const std::f
         ++block;
       }
     }
-    std::string commands = data + "set style fill solid 0.4 border -1\nset style boxplot outliers pointtype 7\n";
+    // what another figure of the script set is undone first
+    std::string commands = data + fmt::format("unset logscale\nunset label\nset key off\nset xrange [0.3:{}]\n",
+                                              static_cast<double>((opt.protocols.size() - 1) * (laws + 1) + laws) + 0.7);
+    commands += "set style fill solid 0.4 border -1\nset style boxplot outliers pointtype 7\n";
     commands += fmt::format("set title {}\nset ylabel {}\nset xtics ({}) rotate by -30\nset grid ytics\n",
                             gp_string(fmt::format("{}: {} per law and protocol (a given, b tuned per cell, c tuned "
                                                   "for the family), stable cells only",
@@ -59,17 +62,24 @@ std::vector<std::filesystem::path> plot_study(const StudyResult& r, const std::f
         const sim::Scenario& s = r.cells[c].scenario;
         // a small jitter by the cell's index, so cells of one delay do not hide each other
         const double delay = s.plant.robot.delay_samples + s.sensor.delay_samples + 0.06 * (static_cast<int>(c % 7) - 3);
-        (o->with_margin ? good : bad) += fmt::format("{:.9g} {:.9g}\n", s.plant.environment.stiffness, delay);
+        (o->with_margin ? good : bad) += fmt::format("{:.9g},{:.9g}\n", s.plant.environment.stiffness, delay);
       }
-      commands += fmt::format("$g{0} << EOD\n{1}EOD\n$x{0} << EOD\n{2}EOD\n", l, good.empty() ? "nan nan\n" : good,
-                              bad.empty() ? "nan nan\n" : bad);
+      // each kind of point only when there is one, so gnuplot never sees an empty set
+      std::string plot;
+      if (!good.empty()) {
+        commands += fmt::format("$g{} << EOD\n{}EOD\n", l, good);
+        plot += fmt::format("$g{} using 1:2 with points pt 6 lc rgb '#1a9850'", l);
+      }
+      if (!bad.empty()) {
+        commands += fmt::format("$x{} << EOD\n{}EOD\n", l, bad);
+        plot += fmt::format("{}$x{} using 1:2 with points pt 2 lc rgb '#d73027'", plot.empty() ? "" : ", ", l);
+      }
       commands += fmt::format(
-          "set title {}\nset logscale x\nset xlabel 'contact stiffness [N/m]'\nset ylabel 'loop delay, robot + "
-          "sensor [samples]'\nset key off\nplot $g{} using 1:2 with points pt 6 lc rgb '#1a9850', $x{} using 1:2 "
-          "with points pt 2 lc rgb '#d73027'\n",
-          gp_string(opt.laws[l]), l, l);
+          "set title {}\nset autoscale xy\nset logscale x\nset xlabel 'contact stiffness [N/m]'\nset ylabel 'loop delay, robot + "
+          "sensor [samples]'\nset key off\nplot {}\n",
+          gp_string(opt.laws[l]), plot);
     }
-    commands += "unset multiplot\n";
+    commands += "unset multiplot\nunset logscale\n";
     figures.push_back(
         GpFigure{"study-failures-" + protocol_letter(protocol), 700 * static_cast<int>(laws), 700, commands});
   }
