@@ -150,6 +150,5 @@ grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserv
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 
-
 # grindforce study: the protocols against compare and tune, the paired statistics, held-out cells (issue 25)
 grindforce_add_test(test_study study/test_study.cpp LIBS grindforce::study)
