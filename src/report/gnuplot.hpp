@@ -21,8 +21,8 @@ std::string gp_quote(const std::filesystem::path& p);
 std::string gp_string(std::string_view text);
 // throws, saying what to install, when gnuplot is missing
 void require_gnuplot();
-// renders figures through one gnuplot script: each to a staged PNG and SVG, moved into place only
-// when gnuplot succeeds, removed otherwise; the files written
+// renders figures through one gnuplot script per processor, run at once: each to a staged PNG and
+// SVG, all moved into place only when every gnuplot succeeds, removed otherwise; the files written
 std::vector<std::filesystem::path> render(const std::filesystem::path& out_dir, const std::vector<GpFigure>& figures);
 
 }  // namespace grindforce::report::detail
