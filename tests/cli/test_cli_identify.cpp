@@ -208,7 +208,7 @@ TEST_F(IdentifyCli, RefusesATraceThatDroppedSamples) {
 }
 
 // the whole workflow on loopback: identify paper-6.1-flat's plant through the runtime, tune DPAVIC on
-// the identified cell (a short search), run the tuned set on the true plant; the identified values
+// the identified cell, run the tuned set on the true plant; the identified values
 // within the targets, the tuned run without a fault and at 5 N; the tuned.yaml with a key
 // the config does not have is refused, naming it
 TEST_F(IdentifyCli, IdentifyTuneRunOnLoopback) {
@@ -223,9 +223,9 @@ TEST_F(IdentifyCli, IdentifyTuneRunOnLoopback) {
   EXPECT_NEAR(cell.plant.environment.stiffness, 298.15, 29.8);
   EXPECT_NEAR(cell.plant.gap, 0.002371, 1e-4);
   EXPECT_TRUE(fs::is_regular_file(at("id/identify-trace.csv")));
-  // a short search on the identified twin, within the run's rate limit
+  // the search on the identified twin (its default 1500 candidates, at most 30 s), within the run's rate limit
   const Result tune = grindforce(
-      "tune id/cell.yaml --controller dpavic --evaluations 400 --displacement-rate-limit 0.5 --out tune");
+      "tune id/cell.yaml --controller dpavic --budget 30 --displacement-rate-limit 0.5 --out tune");
   ASSERT_EQ(tune.code, 0) << tune.out << tune.err;
   ASSERT_TRUE(fs::is_regular_file(at("tune/tuned.yaml")));
   // the tuned set on the true plant
