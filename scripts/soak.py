@@ -209,7 +209,7 @@ def run_segment(args, index, seg_dir, duration):
 
 
 def classify(seg, args):
-    """Every stall of the segment, and its fault's explanation (injected, vm_stall, unexplained)."""
+    """Every stall of the segment, and its fault's explanation (injected, overload, vm_stall, unexplained)."""
     trace, events, stats = seg["trace"], seg["events"], seg["stats"]
     stall_ns = args.stall_ms * 1e6
     # the trace's cycles on the proxy's clock: the run's first command is the robot link's first
@@ -249,9 +249,24 @@ def classify(seg, args):
     gaps = ("lost", "burst", "truncated", "corrupted", "delayed", "reordered")
     drops = [t for t, d, kind, _ in events if kind in gaps and (direction is None or d == direction) and
              t_fault is not None and t_fault - args.drop_window_ms * 1e6 <= t <= t_fault + 5e6]
+    # overload: a deadline_overrun whose budget the trace's own periods spend (each period of n
+    # sample times missed n - 1 deadlines; the supervisor's leaky count, a tenth drained per cycle
+    # on time, recomputed from them up to the fault)
+    overload = None
+    if stats["fault"] == "deadline_overrun" and trace and trace["period_ns"]:
+        period_ns = 1e9 * (trace["t"][1] - trace["t"][0]) if len(trace["t"]) > 1 else 1e6
+        level, missed_total = 0, 0
+        for p in trace["period_ns"][1:min(k, len(trace["period_ns"])) + 1]:
+            missed = max(0, int(round(p / period_ns)) - 1)
+            missed_total += missed
+            level = level + 10 * missed if missed > 0 else max(0, level - 1)
+        if level > 10 * 50:
+            overload = missed_total
     if len(drops) >= args.burst_drops:
         where = direction or "any link"
         result["explanation"] = f"injected ({len(drops)} gaps on {where} within {args.drop_window_ms} ms)"
+    elif overload is not None:
+        result["explanation"] = f"overload (the loop's own periods missed {overload} deadlines before it)"
     elif loop_near or server_near or proxy_near:
         what = [n for n, b in (("loop", loop_near), ("sim-server", server_near), ("proxy", proxy_near)) if b]
         result["explanation"] = "vm_stall (" + ", ".join(what) + ")"
