@@ -75,8 +75,8 @@ std::vector<std::filesystem::path> plot_study(const StudyResult& r, const std::f
         plot += fmt::format("{}$x{} using 1:2 with points pt 2 lc rgb '#d73027'", plot.empty() ? "" : ", ", l);
       }
       commands += fmt::format(
-          "set title {}\nset autoscale xy\nset logscale x\nset xlabel 'contact stiffness [N/m]'\nset ylabel 'loop delay, robot + "
-          "sensor [samples]'\nset key off\nplot {}\n",
+          "set title {}\nset autoscale xy\nset logscale x\nset xlabel 'contact stiffness [N/m]'\n"
+          "set ylabel 'loop delay, robot + sensor [samples]'\nset key off\nplot {}\n",
           gp_string(opt.laws[l]), plot);
     }
     commands += "unset multiplot\nunset logscale\n";

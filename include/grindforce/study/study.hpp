@@ -11,9 +11,9 @@
 //! A law is "stable with margin" on a cell when the exact verdict (core/stability.hpp) gives a
 //! spectral radius <= 1 - margin on the cell's nominal loop (for (b): the tuned set passed tune's
 //! robust verdict); it is simulated and measured whenever the radius is below 1 (as `compare` would
-//! run it), so a set refused only by the margin (a slow adaptation mode) is still measured. Each cell's work is seeded by its index
-//! and gathered in order, so the result does not depend on the number of jobs (unless a time budget
-//! stops a tuning).
+//! run it), so a set refused only by the margin (a slow adaptation mode) is still measured. Each
+//! cell's work is seeded by its index and gathered in order, so the result does not depend on the
+//! number of jobs (unless a time budget stops a tuning).
 
 #include <cstddef>
 #include <cstdint>
