@@ -34,15 +34,15 @@ constexpr std::array<DrawableKey, 15> kKeys{{
     {"plant.environment.surface.amplitude", ranges::kLength, false, "m"},
     {"plant.environment.surface.wavelength", ranges::kLength, false, "m"},
     {"plant.robot.natural_frequency_hz", ranges::kFrequency, false, "Hz"},
-    {"plant.robot.damping_ratio", ranges::kDampingRatio, false, "-"},
+    {"plant.robot.damping_ratio", ranges::kDampingRatio, false, ""},
     {"plant.robot.delay_samples", {0.0, static_cast<double>(sim::PositionLoopParams::kMaxDelay)}, true, "samples"},
     {"plant.pad.stiffness", ranges::kStiffness, false, "N/m"},
     {"plant.pad.damping", ranges::kContactDamping, false, "N*s/m"},
-    {"plant.panda.friction_ratio", {0.0, 1.0}, false, "-"},
+    {"plant.panda.friction_ratio", {0.0, 1.0}, false, ""},
     {"sensor.cutoff_hz", ranges::kFrequency, false, "Hz"},
     {"sensor.delay_samples", {0.0, static_cast<double>(sim::SensorParams::kMaxDelay)}, true, "samples"},
     {"sensor.noise_std", {0.0, ranges::kSensorRange.hi}, false, "N"},
-    {"seed", {0.0, kMaxSeed}, true, "-"},
+    {"seed", {0.0, kMaxSeed}, true, ""},
 }};
 
 const DrawableKey* drawable(std::string_view key) {
@@ -122,8 +122,8 @@ ParameterDistribution read_parameter(const std::string& source, const std::strin
          fmt::format("the range [{:g}, {:g}] is empty or reversed: give lo < hi (or a fixed value)", p.lo, p.hi));
   if (p.lo < k->range.lo || p.hi > k->range.hi)
     fail(source, node, key,
-         fmt::format("[{:g}, {:g}] {} is outside the physical range [{:g}, {:g}] {}", p.lo, p.hi, k->unit, k->range.lo,
-                     k->range.hi, k->unit));
+         fmt::format("[{:g}, {:g}]{}{} is outside the physical range [{:g}, {:g}]{}{}", p.lo, p.hi,
+                     k->unit.empty() ? "" : " ", k->unit, k->range.lo, k->range.hi, k->unit.empty() ? "" : " ", k->unit));
   if (p.distribution == Distribution::log_uniform && !(p.lo > 0.0))
     fail(source, node, key, fmt::format("a log_uniform range needs lo > 0, got lo = {:g}", p.lo));
   if (p.distribution == Distribution::integer && !k->whole)

@@ -218,6 +218,9 @@ std::optional<double> metric_of(const Outcome& outcome, const std::string& metri
 }
 
 const sim::ControllerSpec& controller_for(const Family& family, const std::string& law) {
+  // a law at all, then the base's controller of it
+  if (!law_from_name(law))
+    throw std::invalid_argument(fmt::format("--laws {}: '{}' is not a law (laws: {})", law, law, law_names(", ")));
   const auto& controllers = family.base_scenario.controllers;
   if (const sim::ControllerSpec* named = family.base_scenario.find_controller(law);
       named != nullptr && to_string(named->params.law) == law)

@@ -239,6 +239,12 @@ TEST(Family, RefusesBadFamiliesNamingTheKey) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("admittance"), std::string::npos);
   }
+  try {
+    controller_for(f, "foo");
+    FAIL() << "took 'foo' for a law";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'foo' is not a law"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Family, BuiltInFamiliesLoad) {
