@@ -58,7 +58,7 @@ int run_study(StudyCommandOptions o) {
   // the output directory first
   namespace fs = std::filesystem;
   const fs::path dir(o.out);
-  const std::vector<fs::path> results{dir / "study.csv", dir / "study.md", dir / "base.yaml"};
+  const std::vector<fs::path> results{dir / "study.csv", dir / "study.md", dir / "study.html", dir / "base.yaml"};
   std::vector<fs::path> outputs = results;
   outputs.push_back(dir / io::kManifestName);
   io::prepare_output_directory(dir, outputs);
@@ -81,15 +81,22 @@ int run_study(StudyCommandOptions o) {
     io::OutputBatch batch;
     batch.add(results[0], study::study_csv(result));
     batch.add(results[1], markdown);
-    batch.add(results[2], family.base_yaml);
+    batch.add(results[2], study::study_html(result, false));
+    batch.add(results[3], family.base_yaml);
     batch.commit();
   }
   io::replace_outputs(dir, results);
-  fmt::print("{}\nwrote {}/study.csv, study.md and base.yaml ({:.1f} s on {} thread(s))\n", markdown, o.out,
+  fmt::print("{}\nwrote {}/study.csv, study.md, study.html and base.yaml ({:.1f} s on {} thread(s))\n", markdown, o.out,
              result.elapsed_s, result.jobs);
   // the figures
   if (o.plot) {
     io::add_outputs(dir, study::plot_study(result, dir));
+    // the page again, with the figures inline
+    {
+      io::OutputBatch batch;
+      batch.add(results[2], study::study_html(result, true));
+      batch.commit();
+    }
     fmt::print("drew study-<metric> and study-failures-<protocol> (.png, .svg) in {}\n", o.out);
   }
   return 0;
@@ -126,9 +133,10 @@ Command add_study(CLI::App& app) {
   cmd->footer(
       "Writes DIR/study.csv (one row per cell x law x protocol, the cell's parameters as columns named by their\n"
       "scenario keys), DIR/study.md (per law and protocol: fraction stable with margin, median / p90 / worst of\n"
-      "overshoot, settling time and steady max error, paired win rates and bootstrap 95 % intervals) and\n"
-      "DIR/base.yaml: any row reproduces with grindforce simulate DIR/base.yaml --set KEY=VALUE ... (its\n"
-      "parameters and its set). Deterministic for a seed whatever --jobs (without --budget).");
+      "overshoot, settling time and steady max error, paired win rates and bootstrap 95 % intervals),\n"
+      "DIR/study.html (the same, with the figures) and DIR/base.yaml: any row reproduces with\n"
+      "grindforce simulate DIR/base.yaml --set KEY=VALUE ... (its parameters and its set).\n"
+      "Deterministic for a seed whatever --jobs (without --budget).");
   return [options] { return run_study(*options); };
 }
 

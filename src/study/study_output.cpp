@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "grindforce/study/study.hpp"
@@ -39,6 +40,38 @@ std::string title(const std::string& metric) {
   if (metric == "overshoot_pct") return "overshoot";
   if (metric == "settling_time_s") return "settling time";
   return "steady max |error|";
+}
+
+// text for HTML: &, <, > and " escaped, `code` as <code>
+std::string escaped(const std::string& text) {
+  std::string out;
+  bool code = false;
+  for (const char c : text) {
+    if (c == '&') out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else if (c == '`')
+      out += (code = !code) ? "<code>" : "</code>";
+    else
+      out += c;
+  }
+  return out;
+}
+
+// a Markdown table row's cells ("| a | b |"), split on " | " so a cell may hold "|error|"
+std::vector<std::string> cells_of(const std::string& line) {
+  std::vector<std::string> out;
+  const std::string inner = line.substr(2, line.size() >= 4 ? line.size() - 4 : 0);
+  for (std::size_t start = 0;;) {
+    const auto bar = inner.find(" | ", start);
+    out.push_back(inner.substr(start, bar == std::string::npos ? std::string::npos : bar - start));
+    if (bar == std::string::npos) return out;
+    start = bar + 3;
+  }
 }
 
 }  // namespace
@@ -150,6 +183,49 @@ std::string study_markdown(const StudyResult& r) {
       "Every row of study.csv reproduces with `grindforce simulate DIR/base.yaml --set KEY=VALUE ...`: the cell's "
       "parameters (its columns, by their scenario keys) and, for (b) and (c), the row's `set`.\n";
   return md;
+}
+
+std::string study_html(const StudyResult& result, bool figures) {
+  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Study: " + escaped(result.family.name) +
+                     "</title><style>body{font-family:sans-serif;max-width:1400px;margin:auto}table{border-collapse:"
+                     "collapse}td,th{border:1px solid #ccc;padding:2px 6px}img{max-width:100%}</style></head><body>\n";
+  // study.md, line by line: headings, list items, tables, paragraphs
+  std::istringstream md(study_markdown(result));
+  std::string line;
+  bool table = false, header = false, list = false;
+  while (std::getline(md, line)) {
+    const bool row = line.rfind("|", 0) == 0;
+    if (table && !row) html += "</table>\n", table = false;
+    if (list && line.rfind("- ", 0) != 0) html += "</ul>\n", list = false;
+    if (row) {
+      if (line.rfind("|---", 0) == 0) continue;
+      if (!table) html += "<table>\n", table = true, header = true;
+      html += "<tr>";
+      for (const auto& cell : cells_of(line))
+        html += (header ? "<th>" : "<td>") + escaped(cell) + (header ? "</th>" : "</td>");
+      html += "</tr>\n";
+      header = false;
+    } else if (line.rfind("## ", 0) == 0) {
+      html += "<h2>" + escaped(line.substr(3)) + "</h2>\n";
+    } else if (line.rfind("# ", 0) == 0) {
+      html += "<h1>" + escaped(line.substr(2)) + "</h1>\n";
+    } else if (line.rfind("- ", 0) == 0) {
+      if (!list) html += "<ul>\n", list = true;
+      html += "<li>" + escaped(line.substr(2)) + "</li>\n";
+    } else if (!line.empty()) {
+      html += "<p>" + escaped(line) + "</p>\n";
+    }
+  }
+  if (table) html += "</table>\n";
+  if (list) html += "</ul>\n";
+  // the figures, inline
+  if (figures) {
+    html += "<h2>Figures</h2>\n";
+    for (const auto& metric : study_metrics()) html += "<p><img src=\"study-" + metric + ".svg\"></p>\n";
+    for (const Protocol protocol : result.options.protocols)
+      html += "<p><img src=\"study-failures-" + protocol_letter(protocol) + ".svg\"></p>\n";
+  }
+  return html + "</body></html>\n";
 }
 
 }  // namespace grindforce::study

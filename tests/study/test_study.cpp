@@ -204,6 +204,8 @@ TEST(Study, ReportsALawUnstableEverywhere) {
       << md;
   EXPECT_NE(md.find("| avic | 0/3 (0 %) **on no cell** | 0/3 (0 %) **unstable on every cell** |"), std::string::npos)
       << md;
+  const std::string html = study_html(r, false);
+  EXPECT_NE(html.find("<td>cic</td><td>0/3 (0 %) **on no cell**</td>"), std::string::npos) << html;
   const std::string csv = study_csv(r);
   EXPECT_NE(csv.find("a,2,avic,avic,"), std::string::npos) << csv;
 }

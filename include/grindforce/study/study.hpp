@@ -153,6 +153,10 @@ std::string study_csv(const StudyResult& result);
 //! each metric, the paired comparisons with their intervals, and how to reproduce a row.
 std::string study_markdown(const StudyResult& result);
 
+//! study.html: study.md as one HTML page (headings, lists, tables; text escaped) and, when `figures`,
+//! the --plot figures (study-<metric>.svg, study-failures-<protocol>.svg) inline after it.
+std::string study_html(const StudyResult& result, bool figures);
+
 //! The metrics the study compares: overshoot_pct [%], settling_time_s [s], max_abs_error_N [N].
 std::vector<std::string> study_metrics();
 
