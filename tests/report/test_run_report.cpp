@@ -88,7 +88,8 @@ TEST(RunReport, FiguresAndReportOfARun) {
   for (const char* stem : {"run-force", "run-position", "run-state", "run-timing"})
     for (const char* ext : {".png", ".svg"}) EXPECT_GT(fs::file_size(dir.path() / (std::string(stem) + ext)), 1000u);
   const std::string html = test::read_text(dir.path() / "report.html");
-  EXPECT_TRUE(test::has_all(html, {"sensor_timeout", "hold", "90.13 %", "data:image/png;base64,", "&quot;received&quot;"}))
+  EXPECT_TRUE(
+      test::has_all(html, {"sensor_timeout", "hold", "90.13 %", "data:image/png;base64,", "&quot;received&quot;"}))
       << html.substr(0, 600);
 }
 
