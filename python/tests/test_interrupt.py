@@ -1,4 +1,4 @@
-"""Ctrl-C (SIGINT) stops a long call within a bound and leaves every object usable (issue 22, item 21)."""
+"""Ctrl-C (SIGINT) stops a long call within a bound and leaves every object usable."""
 
 import os
 import signal
@@ -12,6 +12,16 @@ import grindforce as g
 
 # how late a KeyboardInterrupt may come after SIGINT [s]: the module checks every 20 ms of work
 BOUND = 0.2
+
+
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    """Python's own SIGINT handler, as an interactive Python has it: a process started in the
+    background by a non-interactive shell (a CI script's `&`, nohup) inherits SIGINT ignored, and
+    Python then installs no handler, so no KeyboardInterrupt could come whatever the module does."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
 
 
 def seconds_to_interrupt(call, delay=0.2):
