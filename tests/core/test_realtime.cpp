@@ -22,6 +22,8 @@
 #include "grindforce/runtime/loop.hpp"
 #include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
 #include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "grindforce/runtime/protocols/grindforce/link.hpp"
+#include "grindforce/runtime/protocols/grindforce/peer.hpp"
 #include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
 #include "grindforce/runtime/trace_writer.hpp"
 #include "grindforce/sim/scenario.hpp"
@@ -34,8 +36,6 @@
 #ifdef GRINDFORCE_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
-#include "grindforce/runtime/protocols/grindforce/link.hpp"
-#include "grindforce/runtime/protocols/grindforce/peer.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #endif
 
