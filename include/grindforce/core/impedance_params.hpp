@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "grindforce/core/impedance_law.hpp"
+#include "grindforce/core/physical_ranges.hpp"
 
 namespace grindforce {
 
@@ -32,33 +33,34 @@ enum class DampingAdaptation : std::uint8_t {
   literal_lambda,
 };
 
-//! Parameters of an impedance controller. Plain values with defaults, checked once by validate().
+//! Parameters of an impedance controller. Plain values with defaults, checked once by validate(); each
+//! numeric field's unit, allowed range, description and tunable bounds are in kImpedanceParameters.
 struct ImpedanceParams {
   ImpedanceLaw law{ImpedanceLaw::dpavic};  //!< which law runs
-  double m{1.0};                           //!< target mass [kg]; 1e-3..1e4
-  double b{5.0};                           //!< target damping [N*s/m]; 1e-3..1e6
-  double k{0.0};                           //!< target stiffness [N/m]; 0..1e9
-  double sigma{0.003};                     //!< damping update rate [-]; 0 < sigma < 1 (AVIC, DPAVIC)
-  double kp{0.4};                          //!< proportional gain on the force error [-]; 0 < kp <= 1e4 (DPAVIC)
-  double kd{0.1};                          //!< derivative gain on the force error [s]; 0..1e4 (DPAVIC)
-  double ki{0.001};                        //!< integral gain of the damping update [1/s]; 0..1e4 (DPAVIC)
+  double m{1.0};                           //!< target mass [kg]
+  double b{5.0};                           //!< target damping [N*s/m]
+  double k{0.0};                           //!< target stiffness [N/m]
+  double sigma{0.003};                     //!< damping update rate [-] (AVIC, DPAVIC)
+  double kp{0.4};                          //!< proportional gain on the force error [-] (DPAVIC)
+  double kd{0.1};                          //!< derivative gain on the force error [s] (DPAVIC)
+  double ki{0.001};                        //!< integral gain of the damping update [1/s] (DPAVIC)
   bool use_ntd{true};                      //!< smooth the desired force through the tracking differentiator
-  double r{100.0};                         //!< NTD acceleration bound [N/s^2]; > 0 (when use_ntd)
-  double h{0.01};                          //!< NTD filter factor [s]; >= ts (when use_ntd)
-  //! admittance: feed-forward compliance c_ff, the estimated 1/k_e of the contact [m/N]; >= 0
+  double r{100.0};                         //!< NTD acceleration bound [N/s^2] (when use_ntd)
+  double h{0.01};                          //!< NTD filter factor [s] (when use_ntd)
+  //! admittance: feed-forward compliance c_ff, the estimated 1/k_e of the contact [m/N]
   double feedforward_compliance{0.0};
-  //! sample time [s]; 1e-5..0.1. The one sample time of the law: the stability analysis of these
+  //! sample time [s]. The one sample time of the law: the stability analysis of these
   //! parameters runs at it too.
   double ts{0.001};
-  double lambda{0.1};  //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]; > 0
+  double lambda{0.1};  //!< regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda) [m/s]
   DampingAdaptation adaptation{DampingAdaptation::product};  //!< product (default) or the literal form
   //! The contact transition's gate (adaptive laws): hold Gamma, the integral I and the PID memory
   //! that feeds Gamma at 0 until contact, then run the adaptation as from its own first sample.
   bool adapt_from_contact{false};
-  //! The measured force that marks contact: the first sample above it ends free space [N]; > 0
+  //! The measured force that marks contact: the first sample above it ends free space [N]
   double contact_threshold{0.05};
   //! Guarded approach: in free space the command offset moves toward the surface at this speed,
-  //! and the NTD restarts from the measured force at contact [m/s]; 0 (default) = off, else <= 1
+  //! and the NTD restarts from the measured force at contact [m/s]; 0 (default) = off
   double approach_speed{0.0};
   //! Anti-windup bound on |Gamma| [m/s]; infinity (the default) means off.
   double gamma_limit{std::numeric_limits<double>::infinity()};
@@ -105,33 +107,70 @@ constexpr LawGains law_gains(const ImpedanceParams& p) noexcept {
   return g;
 }
 
-//! One numeric field of ImpedanceParams as a scenario names it (`controllers.<name>.<key>`).
+//! One numeric field of ImpedanceParams as a scenario names it (`controllers.<name>.<key>`), and its
+//! schema: validate(), the tuner, the Python docstrings and docs/parameters.md read it from here.
 struct LawParameter {
   std::string_view key;            //!< the YAML key, which is the field's name
   double ImpedanceParams::*field;  //!< the field
   LawParameterGroup group;         //!< read by the laws that read this group
   bool required;                   //!< a scenario must give it when the group is read
+  std::string_view unit{};         //!< SI unit; empty when dimensionless
+  ranges::Allowed allowed{};       //!< the values validate() accepts
+  std::string_view description{};  //!< one line, lowercase, no unit
+  ranges::Tunable tunable{};       //!< what `tune` searches, where it searches this parameter
+  bool checked_always{false};      //!< validate() checks it whatever the law, not only where the group is read
+
+  //! The ImpedanceParams in-class default.
+  constexpr double default_value() const noexcept { return ImpedanceParams{}.*field; }
 };
 
 //! Every numeric field a scenario sets, in the order a scenario lists them.
 inline constexpr std::array<LawParameter, 17> kImpedanceParameters{{
-    {"m", &ImpedanceParams::m, LawParameterGroup::impedance, true},
-    {"b", &ImpedanceParams::b, LawParameterGroup::impedance, true},
-    {"k", &ImpedanceParams::k, LawParameterGroup::impedance, false},
-    {"sigma", &ImpedanceParams::sigma, LawParameterGroup::adaptation, true},
-    {"gamma_limit", &ImpedanceParams::gamma_limit, LawParameterGroup::adaptation, false},
-    {"kp", &ImpedanceParams::kp, LawParameterGroup::pid, true},
-    {"kd", &ImpedanceParams::kd, LawParameterGroup::pid, true},
-    {"ki", &ImpedanceParams::ki, LawParameterGroup::pid, true},
-    {"integral_limit", &ImpedanceParams::integral_limit, LawParameterGroup::pid, false},
-    {"feedforward_compliance", &ImpedanceParams::feedforward_compliance, LawParameterGroup::feedforward, true},
-    {"r", &ImpedanceParams::r, LawParameterGroup::ntd, true},
-    {"h", &ImpedanceParams::h, LawParameterGroup::ntd, true},
-    {"lambda", &ImpedanceParams::lambda, LawParameterGroup::common, false},
-    {"force_limit", &ImpedanceParams::force_limit, LawParameterGroup::common, false},
-    {"displacement_limit", &ImpedanceParams::displacement_limit, LawParameterGroup::common, false},
-    {"contact_threshold", &ImpedanceParams::contact_threshold, LawParameterGroup::common, false},
-    {"approach_speed", &ImpedanceParams::approach_speed, LawParameterGroup::common, false},
+    {"m", &ImpedanceParams::m, LawParameterGroup::impedance, true, "kg", ranges::within(ranges::kMass), "target mass",
+     ranges::Tunable{0.05, 20.0}},
+    {"b", &ImpedanceParams::b, LawParameterGroup::impedance, true, "N*s/m", ranges::within(ranges::kDamping),
+     "target damping", ranges::Tunable{0.2, 200.0}},
+    {"k", &ImpedanceParams::k, LawParameterGroup::impedance, false, "N/m", ranges::within(ranges::kTargetStiffness),
+     "target stiffness"},
+    {"sigma", &ImpedanceParams::sigma, LawParameterGroup::adaptation, true, "", ranges::open(0.0, 1.0),
+     "damping update rate", ranges::Tunable{1e-4, 0.5}},
+    {"gamma_limit", &ImpedanceParams::gamma_limit, LawParameterGroup::adaptation, false, "m/s", ranges::limit(),
+     "anti-windup bound on |Gamma|", ranges::Tunable{}, true},
+    {"kp", &ImpedanceParams::kp, LawParameterGroup::pid, true, "", ranges::above_up_to(0.0, ranges::kGain.hi),
+     "proportional gain on the force error", ranges::Tunable{0.01, 5.0}},
+    {"kd", &ImpedanceParams::kd, LawParameterGroup::pid, true, "s", ranges::within(ranges::kGain),
+     "derivative gain on the force error", ranges::Tunable{1e-4, 1.0}},
+    {"ki", &ImpedanceParams::ki, LawParameterGroup::pid, true, "1/s", ranges::within(ranges::kGain),
+     "integral gain of the damping update", ranges::Tunable{1e-5, 0.1}},
+    {"integral_limit", &ImpedanceParams::integral_limit, LawParameterGroup::pid, false, "N*s", ranges::limit(),
+     "anti-windup bound on |I|, the integral of the force error", ranges::Tunable{}, true},
+    {"feedforward_compliance", &ImpedanceParams::feedforward_compliance, LawParameterGroup::feedforward, true, "m/N",
+     ranges::at_least(0.0), "feed-forward compliance c_ff, the estimated 1/k_e of the contact",
+     ranges::Tunable{1e-5, 0.1}},
+    {"r", &ImpedanceParams::r, LawParameterGroup::ntd, true, "N/s^2", ranges::above(0.0),
+     "acceleration bound of the tracking differentiator", ranges::Tunable{1.0, 2000.0}},
+    {"h", &ImpedanceParams::h, LawParameterGroup::ntd, true, "s", ranges::at_least_field("ts"),
+     "filter factor of the tracking differentiator", ranges::Tunable{0.001, 0.1}},
+    {"lambda", &ImpedanceParams::lambda, LawParameterGroup::common, false, "m/s", ranges::above(0.0),
+     "regulariser of the logged Delta b = b*Gamma/(|dxdot| + lambda)"},
+    {"force_limit", &ImpedanceParams::force_limit, LawParameterGroup::common, false, "N", ranges::limit(),
+     "largest accepted |f_d| and |f_m| (the sensor's measuring range)"},
+    {"displacement_limit", &ImpedanceParams::displacement_limit, LawParameterGroup::common, false, "m", ranges::limit(),
+     "largest accepted |dx| (above it the step holds the last valid command)"},
+    {"contact_threshold", &ImpedanceParams::contact_threshold, LawParameterGroup::common, false, "N", ranges::above(0.0),
+     "measured force that marks contact", ranges::Tunable{0.05, 1.0}},
+    {"approach_speed", &ImpedanceParams::approach_speed, LawParameterGroup::common, false, "m/s",
+     ranges::closed(0.0, 1.0), "guarded approach speed toward the surface in free space (0: off)"},
 }};
+
+//! The sample time ts, which a scenario sets as `sample_time`, not in the law's block; h's lower end.
+inline constexpr LawParameter kSampleTimeParameter{
+    "ts",
+    &ImpedanceParams::ts,
+    LawParameterGroup::common,
+    false,
+    "s",
+    ranges::within(ranges::kSampleTime),
+    "sample time of the law, and of the stability analysis of its parameters"};
 
 }  // namespace grindforce
