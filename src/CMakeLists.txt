@@ -32,7 +32,7 @@ grindforce_install(grindforce_core core)
 
 # io: the project's files (calibration YAML and pose CSV, JSON primitives, whole-or-nothing writes)
 add_library(grindforce_io io/calibration_io.cpp io/json.cpp io/output_batch.cpp io/output_manifest.cpp
-  io/directory_lock.cpp io/text_file.cpp)
+  io/directory_lock.cpp io/text_file.cpp io/key_reader.cpp)
 add_library(grindforce::io ALIAS grindforce_io)
 set_target_properties(grindforce_io PROPERTIES EXPORT_NAME io OUTPUT_NAME grindforce_io)
 target_link_libraries(grindforce_io PUBLIC grindforce_core PRIVATE yaml-cpp fmt::fmt)
