@@ -37,6 +37,9 @@ Command add_identify(CLI::App& app);
 //! Adds `study` (the laws compared over a family of cells, each tuned) and returns its body.
 Command add_study(CLI::App& app);
 
+//! Adds `params` (every parameter's unit, range, default and description, from the schema) and returns its body.
+Command add_params(CLI::App& app);
+
 //! Adds `run` (the 1 kHz loop over UDP) and returns its body.
 Command add_run(CLI::App& app);
 //! Adds `sim-server` (the simulated sensor and robot over UDP) and returns its body.
