@@ -25,7 +25,8 @@ endif()
 option(GRINDFORCE_BUILD_PYTHON "Build the Python module grindforce (pybind11, NumPy)" ${grindforce_python_default})
 if(GRINDFORCE_BUILD_PYTHON)
   if(NOT Python_FOUND OR NOT pybind11_FOUND)
-    message(FATAL_ERROR "GRINDFORCE_BUILD_PYTHON needs python3-dev, python3-numpy and pybind11-dev (scripts/install-deps.sh)")
+    message(FATAL_ERROR
+      "GRINDFORCE_BUILD_PYTHON needs python3-dev, python3-numpy and pybind11-dev (scripts/install-deps.sh)")
   endif()
   # the module is a shared object linking the static parts, so they are position-independent
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)

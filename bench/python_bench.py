@@ -80,7 +80,8 @@ def main():
     def ratio(key):
         return statistics.median(r[key] / r["cpp"] for r in rounds)
 
-    cpp_10s, reused_10s, python_10s, checked_10s, overhead = med("cpp"), med("reused"), med("new"), med("checked"), med("short")
+    cpp_10s, reused_10s, python_10s = med("cpp"), med("reused"), med("new")
+    checked_10s, overhead = med("checked"), med("short")
     per_call = statistics.median(r["new"] - r["reused"] for r in rounds)
 
     # 2. the law over 10^6 samples: run() against a loop over step()
@@ -149,16 +150,20 @@ def main():
     print(f"10 s 1-D simulation (paper-6.1-flat / dpavic, 10000 samples): {len(rounds)} rounds, each the median "
           "of 11 calls of each and of 5 repetitions of the C++ benchmark (20 ms each); medians over the rounds:")
     print(f"  C++ BM_Simulate10s (one Simulation, its trace reused)  {cpp_10s * 1e3:8.3f} ms")
-    print(f"  Python Simulation.run(trace), the same work            {reused_10s * 1e3:8.3f} ms  ({ratio('reused'):.3f} x C++)")
-    print(f"  Python simulate(allow_unstable=True): a new Simulation {python_10s * 1e3:8.3f} ms  ({ratio('new'):.3f} x C++)")
+    print(f"  Python Simulation.run(trace), the same work            {reused_10s * 1e3:8.3f} ms  "
+          f"({ratio('reused'):.3f} x C++)")
+    print(f"  Python simulate(allow_unstable=True): a new Simulation {python_10s * 1e3:8.3f} ms  "
+          f"({ratio('new'):.3f} x C++)")
     print(f"    its per-call overhead over the reused run            {per_call * 1e3:8.3f} ms "
           "(a new trace's memory, first touched, and the objects)")
     print(f"    fixed cost of a call (a 1-sample run)                {overhead * 1e3:8.3f} ms")
-    print(f"  Python simulate() with the stability check             {checked_10s * 1e3:8.3f} ms  ({ratio('checked'):.3f} x C++)")
+    print(f"  Python simulate() with the stability check             {checked_10s * 1e3:8.3f} ms  "
+          f"({ratio('checked'):.3f} x C++)")
     print("ImpedanceController over 10^6 samples (DPAVIC), medians of 3 interleaved rounds:")
     print(f"  run() (vectorised, all seven series)      {run_1m * 1e3:8.3f} ms")
     print(f"  run(outputs=['dx'])                       {run_dx_1m * 1e3:8.3f} ms")
-    print(f"  Python loop over step()                   {loop_1m * 1e3:8.3f} ms  ({law_ratio('loop', 'run'):.1f} x run(), "
+    print(f"  Python loop over step()                   {loop_1m * 1e3:8.3f} ms  "
+          f"({law_ratio('loop', 'run'):.1f} x run(), "
           f"{law_ratio('loop', 'run_dx'):.1f} x run(outputs=['dx']))")
     print(f"  the loop also storing dx and the status   {loop_collecting_1m * 1e3:8.3f} ms  "
           f"({law_ratio('collecting', 'run_dx'):.1f} x run(outputs=['dx']), which returns the same)")

@@ -1,5 +1,6 @@
 # The parts may only include the parts below them (docs/style.md):
-#   core <- io <- sim <- report;  core, io, sim <- process;  core, io, sim <- tune;  core, io, sim <- identify;  core, io <- runtime;  runtime, sim <- simserver;  core, io, sim, tune, report <- study
+#   core <- io <- sim <- report;  core, io, sim <- process;  core, io, sim <- tune;  core, io, sim <- identify;
+#   core, io <- runtime;  runtime, sim <- simserver;  core, io, sim, tune, report <- study
 # Run as `cmake -DSOURCE_DIR=<repo> -P cmake/CheckLayering.cmake` (a CTest test); fails naming the
 # file, the line and the include that crosses a layer.
 cmake_minimum_required(VERSION 3.25)
@@ -30,4 +31,5 @@ endforeach()
 if(violations)
   message(FATAL_ERROR "layering: an include crosses a layer:${violations}")
 endif()
-message(STATUS "layering: every include of core, io, sim, process, report, tune, identify, runtime, simserver and study stays in its layer")
+message(STATUS "layering: every include of core, io, sim, process, report, tune, identify, runtime, simserver "
+               "and study stays in its layer")

@@ -39,6 +39,10 @@ grindforce_add_test(test_core
   core/test_impedance_law.cpp
   core/test_contact_transition.cpp)
 
+# the safety supervisor (core): every fault, its reaction, the latch and the command's rate limit; a
+# program of its own so that the sanitizer build compiles it with nothing else of core's tests
+grindforce_add_test(test_safety core/test_safety_supervisor.cpp LIBS grindforce::core)
+
 # the allocation counter replaces global operator new, so it gets a program of its own
 grindforce_add_test(test_realtime core/test_realtime.cpp LIBS grindforce::simserver)
 # with the arm: MuJoCo's allocator is counted too
@@ -55,17 +59,18 @@ grindforce_add_test(test_sim
   sim/test_admittance_scenario.cpp
   sim/test_section6.cpp)
 
-# what the grinding leaves: Preston removal, the Gaussian filter, the process section (issue 16)
+# what the grinding leaves: Preston removal, the Gaussian filter, the process section
 grindforce_add_test(test_process process/test_removal.cpp process/test_profile_filter.cpp
   process/test_process_params.cpp)
 
-# bounded reads of the files a user names (issue 22)
-grindforce_add_test(test_io io/test_text_file.cpp LIBS grindforce::sim)
+# io: bounded reads of the files a user names; the atomic output batch, the output directory's checks,
+# the manifest's clean-up and the runtime's own files (lock, trace) refusing links and FIFOs
+grindforce_add_test(test_io io/test_text_file.cpp io/test_output_batch.cpp LIBS grindforce::runtime grindforce::sim)
 
-# grindforce tune: the search, its robustness, determinism and budget (issue 13)
+# grindforce tune: the search, its robustness, determinism and budget
 grindforce_add_test(test_tune tune/test_tuner.cpp)
 
-# grindforce identify: the fit of the 1-D plant's model, its intervals and refusals (issue 24)
+# grindforce identify: the fit of the 1-D plant's model, its intervals and refusals
 grindforce_add_test(test_identify identify/test_identify.cpp)
 
 if(TARGET grindforce_cli)
@@ -73,7 +78,7 @@ if(TARGET grindforce_cli)
   add_dependencies(test_cli grindforce_cli)
 endif()
 
-# gravity and zero-drift identification and compensation (issue 3)
+# gravity and zero-drift identification and compensation
 grindforce_add_test(test_gravity
   core/test_gravity_compensation.cpp
   core/test_gravity_identification.cpp)
@@ -90,24 +95,24 @@ if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_calibrate cli/test_cli_calibrate.cpp CLI)
   add_dependencies(test_cli_calibrate grindforce_cli)
 endif()
-# grindforce identify --trace: the identified cell as a scenario, the refusals, tune's ranges (issue 24)
+# grindforce identify --trace: the identified cell as a scenario, the refusals, tune's ranges
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_identify cli/test_cli_identify.cpp CLI LOCK free_udp_ports)
   add_dependencies(test_cli_identify grindforce_cli)
 endif()
-# every input a user names: bounded reads, devices and directories refused (issue 22)
+# every input a user names: bounded reads, devices and directories refused
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_inputs cli/test_cli_inputs.cpp CLI)
   add_dependencies(test_cli_inputs grindforce_cli)
 endif()
 # what the commands write, and only there: no non-regular output replaced, no link followed, the
-# output directory checked first, no temporary left by a signal (issue 22); `run` takes free ports
+# output directory checked first, no temporary left by a signal; `run` takes free ports
 if(TARGET grindforce_cli)
   grindforce_add_test(test_cli_outputs cli/test_cli_outputs.cpp CLI LOCK free_udp_ports)
   add_dependencies(test_cli_outputs grindforce_cli)
 endif()
 
-# the Panda arm in MuJoCo (issue 5): KDL, when present, is the independent inverse dynamics
+# the Panda arm in MuJoCo: KDL, when present, is the independent inverse dynamics
 if(GRINDFORCE_WITH_MUJOCO)
   grindforce_add_test(test_panda sim/test_panda.cpp)
   find_package(orocos_kdl QUIET)
@@ -118,16 +123,14 @@ if(GRINDFORCE_WITH_MUJOCO)
   endif()
 endif()
 
-# the real-time runtime (issue 7): protocols, ring buffer, supervisor, the loop over loopback UDP
+# the real-time runtime: protocols, ring buffer, the loop over loopback UDP, config, runner
 grindforce_add_test(test_runtime
   runtime/test_protocol.cpp
   runtime/test_protocol_ati.cpp
   runtime/test_protocol_rsi.cpp
   runtime/test_ring.cpp
-  runtime/test_safety.cpp
   runtime/test_loop.cpp
   runtime/test_links.cpp
-  runtime/test_system.cpp
   runtime/test_config.cpp
   runtime/test_interop.cpp
   runtime/test_runner.cpp
@@ -138,17 +141,20 @@ if(TARGET grindforce_cli)
   add_dependencies(test_cli_runtime grindforce_cli)
 endif()
 
+# the sim-server: the runtime against it in threads, 1-D and Panda, both protocol pairs, compensation
+grindforce_add_test(test_simserver simserver/test_system.cpp LIBS grindforce::simserver)
+
 # a robot protocol added through its own folder and one registered row (the echo robot, test-only):
 # run-level and sim-server code take it unedited; a program of its own, as the row is process-wide
 grindforce_add_test(test_echo_robot runtime/echo_robot/echo_robot.cpp runtime/echo_robot/test_echo_robot.cpp
   LIBS grindforce::simserver)
 target_link_libraries(test_echo_robot PRIVATE fmt::fmt)
 
-# network faults through the seeded UDP fault proxy, on ephemeral loopback ports (issue 22)
+# network faults through the seeded UDP fault proxy, on ephemeral loopback ports
 grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserver)
 
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 
-# grindforce study: the protocols against compare and tune, the paired statistics, held-out cells (issue 25)
+# grindforce study: the protocols against compare and tune, the paired statistics, held-out cells
 grindforce_add_test(test_study study/test_study.cpp LIBS grindforce::study)

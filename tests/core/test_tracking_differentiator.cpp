@@ -5,6 +5,7 @@
 
 #include "grindforce/core/random.hpp"
 #include "grindforce/core/tracking_differentiator.hpp"
+#include "support/property.hpp"
 
 namespace grindforce {
 namespace {
@@ -32,7 +33,7 @@ TEST(TrackingDifferentiator, MatchesReferenceValuesR100) {
 // |fhan| <= r for arbitrary states, parameters and inputs
 TEST(TrackingDifferentiator, FhanIsBoundedByR) {
   RandomEngine rng(20231);
-  for (int i = 0; i < 100000; ++i) {
+  for (int i = 0; i < grindforce::test::property_cases(100000); ++i) {
     const double r = 1.0 + 1000.0 * uniform_open01(rng);
     const double h = 0.001 + 0.05 * uniform_open01(rng);
     const double x1 = 200.0 * (uniform_open01(rng) - 0.5);

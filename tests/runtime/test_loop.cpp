@@ -67,8 +67,9 @@ TEST(RuntimeLoop, SensorStopsHoldThenRetract) {
   EXPECT_EQ(b.loop->supervisor().cause(), FaultCause::sensor_timeout);
 }
 
-// the robot stops answering (the displacement limits opened: the open loop drifts): with states every cycle nothing happens; 100 cycles without one are
-// tolerated (robot_timeout_ms), the 101st latches robot_timeout in hold
+// the robot stops answering (the displacement limits opened: the open loop drifts): with states every
+// cycle nothing happens; 100 cycles without one are tolerated (robot_timeout_ms), the 101st latches
+// robot_timeout in hold
 TEST(RuntimeLoop, RobotStopsAnswering) {
   RuntimeConfig c = test::cycle_config();
   c.safety.displacement_limit = 1e3;

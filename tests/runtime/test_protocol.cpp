@@ -10,6 +10,7 @@
 
 #include "grindforce/core/random.hpp"
 #include "grindforce/runtime/protocols/grindforce/codec.hpp"
+#include "support/property.hpp"
 
 namespace grindforce::runtime {
 namespace {
@@ -209,7 +210,8 @@ TEST(Protocol, RandomBytesProperty) {
   RandomEngine rng(20261213);
   const auto next = [&](std::uint64_t n) { return rng() % n; };
   std::size_t accepted = 0, mutated_rejected = 0;
-  for (int i = 0; i < 200000; ++i) {
+  const int cases = grindforce::test::property_cases(200000);
+  for (int i = 0; i < cases; ++i) {
     // half pure garbage of any length, half a valid record with a few bytes changed
     std::vector<std::uint8_t> b;
     const auto kind = next(4);
@@ -247,8 +249,8 @@ TEST(Protocol, RandomBytesProperty) {
     }
   }
   // mutations of the payload are accepted (they are valid records), of the header are not
-  EXPECT_GT(accepted, 1000u);
-  EXPECT_GT(mutated_rejected, 1000u);
+  EXPECT_GT(accepted, static_cast<std::size_t>(cases / 200));
+  EXPECT_GT(mutated_rejected, static_cast<std::size_t>(cases / 200));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "grindforce/core/random.hpp"
 #include "grindforce/runtime/protocols/ati_rdt/codec.hpp"
+#include "support/property.hpp"
 
 namespace grindforce::runtime {
 namespace {
@@ -194,7 +195,7 @@ TEST(AtiRdt, WrenchToCountsNonFinite) {
 // counts -> wrench -> counts gives the same counts for any int32 (fixed seed)
 TEST(AtiRdt, CountsRoundTripThroughTheWrench) {
   RandomEngine rng(777);
-  for (int i = 0; i < 10000; ++i) {
+  for (int i = 0; i < grindforce::test::property_cases(10000); ++i) {
     RdtRecord r;
     for (auto& c : r.counts) c = static_cast<std::int32_t>(static_cast<std::uint32_t>(rng()));
     EXPECT_EQ(rdt_counts(rdt_to_wrench(r, 1e6, 1e6), 1e6, 1e6), r.counts);
@@ -208,7 +209,8 @@ TEST(AtiRdt, RandomBytesProperty) {
   RandomEngine rng(20261214);
   const auto next = [&](std::uint64_t n) { return rng() % n; };
   std::size_t requests = 0, records = 0, mutated_rejected = 0;
-  for (int i = 0; i < 100000; ++i) {
+  const int cases = grindforce::test::property_cases(100000);
+  for (int i = 0; i < cases; ++i) {
     std::vector<std::uint8_t> b;
     if (i % 2 == 0) {
       b.resize(next(48));
@@ -231,9 +233,9 @@ TEST(AtiRdt, RandomBytesProperty) {
     }
   }
   // mutated requests: payload changes are accepted, header and command changes are not
-  EXPECT_GT(requests, 5000u);
-  EXPECT_GT(mutated_rejected, 5000u);
-  EXPECT_GT(records, 20000u);
+  EXPECT_GT(requests, static_cast<std::size_t>(cases / 20));
+  EXPECT_GT(mutated_rejected, static_cast<std::size_t>(cases / 20));
+  EXPECT_GT(records, static_cast<std::size_t>(cases / 5));
 }
 
 }  // namespace

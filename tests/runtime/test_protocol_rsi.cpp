@@ -14,6 +14,7 @@
 
 #include "grindforce/core/random.hpp"
 #include "grindforce/runtime/protocols/kuka_rsi/codec.hpp"
+#include "support/property.hpp"
 #include "support/rsi_messages.hpp"
 
 namespace grindforce::runtime {
@@ -535,7 +536,8 @@ TEST(KukaRsi, RandomAndMutatedMessagesProperty) {
   const auto next = [&](std::uint64_t n) { return static_cast<std::size_t>(rng() % n); };
   constexpr std::string_view alphabet = "<>/=\"' \n\t?!-0123456789.eEnaif+RIstPOCASenKorbD";
   std::size_t robots = 0, sensors = 0, rejected = 0;
-  for (int i = 0; i < 100000; ++i) {
+  const int cases = grindforce::test::property_cases(100000);
+  for (int i = 0; i < cases; ++i) {
     std::string s;
     if (i % 10 == 0) {
       // random text from the XML-ish alphabet
@@ -582,9 +584,9 @@ TEST(KukaRsi, RandomAndMutatedMessagesProperty) {
     }
     if (dr != DecodeResult::ok && dq != DecodeResult::ok) ++rejected;
   }
-  EXPECT_GT(robots, 10000u);
-  EXPECT_GT(sensors, 5000u);
-  EXPECT_GT(rejected, 10000u);
+  EXPECT_GT(robots, static_cast<std::size_t>(cases / 10));
+  EXPECT_GT(sensors, static_cast<std::size_t>(cases / 20));
+  EXPECT_GT(rejected, static_cast<std::size_t>(cases / 10));
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/stability_report.hpp"
+#include "support/property.hpp"
 
 namespace grindforce::sim {
 namespace {
@@ -87,7 +88,8 @@ bool settles(const Scenario& s) {
 void expect_agreement(std::uint64_t seed, bool transition) {
   RandomEngine rng(seed);
   int compared = 0, stable = 0, unstable = 0, skipped = 0;
-  for (int i = 0; i < 400 && compared < 200; ++i) {
+  const int sets = grindforce::test::property_cases(200);
+  for (int i = 0; i < 2 * sets && compared < sets; ++i) {
     Scenario s = random_scenario(rng);
     if (transition) {
       ImpedanceParams& q = s.controllers.front().params;
@@ -110,10 +112,10 @@ void expect_agreement(std::uint64_t seed, bool transition) {
                                     << " ki=" << p.ki << " k_e=" << s.plant.environment.stiffness
                                     << " rho=" << v.spectral_radius;
   }
-  EXPECT_EQ(compared, 200);
+  EXPECT_EQ(compared, sets);
   // both verdicts are well represented
-  EXPECT_GT(stable, 40);
-  EXPECT_GT(unstable, 40);
+  EXPECT_GT(stable, sets / 5);
+  EXPECT_GT(unstable, sets / 5);
   std::printf("compared %d sets (%d stable, %d unstable), skipped %d near the unit circle\n", compared, stable, unstable,
               skipped);
 }
