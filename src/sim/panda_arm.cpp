@@ -69,15 +69,6 @@ double Workpiece::path_position(const Eigen::Vector3d& p) const noexcept {
 // ---------------------------------------------------------------------------------------------
 // the arm in MuJoCo
 
-namespace {
-
-// the mjData scratch stack [mjtNums]: a step of this model uses about 0.2 % of it
-constexpr int kStackNumbers = 1 << 16;
-// constraint rows and contacts beyond the most this model can use
-constexpr int kSpareRows = 8;
-
-}  // namespace
-
 struct PandaArm::Impl {
   mjModel* m{nullptr};
   mjData* d{nullptr};
@@ -111,14 +102,7 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   impl_->m = mj_loadXML("panda.xml", vfs.get(), error, static_cast<int>(sizeof error));
   mj_deleteVFS(vfs.get());
   if (impl_->m == nullptr) throw std::runtime_error(std::string("MuJoCo: the Panda model does not load: ") + error);
-  // capacities sized for this arm, not MuJoCo's defaults: 500 constraint rows (whose njmax^2
-  // arrays, about 3 MB, mj_makeData zeroes, page-faulting, for each mjData) where contacts are off
-  // and a row per joint limit side and per dof's friction loss is the most; a 10 MB scratch stack
-  // where a step uses a few kB
-  mjModel& model = *impl_->m;
-  model.njmax = std::min(model.njmax, 2 * model.njnt + model.nv + kSpareRows);
-  model.nconmax = std::min(model.nconmax, kSpareRows);
-  model.nstack = std::min(model.nstack, kStackNumbers);
+  // the state, and the joint targets' kinematics, each in the capacities the MJCF sizes for this arm
   impl_->d = mj_makeData(impl_->m);
   impl_->ik = mj_makeData(impl_->m);
   // the names the model defines

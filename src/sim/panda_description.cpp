@@ -9,6 +9,12 @@ namespace grindforce::sim {
 namespace {
 
 constexpr double kHalfPi = std::numbers::pi / 2.0;
+// the capacities the model asks MuJoCo for: with contacts off a row per joint limit side and per
+// dof's friction loss is the most it can use, and 8 to spare; no contact is made, 8 to spare; a
+// scratch stack of mjtNums [8 bytes each] of which a step uses about 0.2 %
+constexpr int kConstraintRows = 3 * kPandaJoints + 8;
+constexpr int kContacts = 8;
+constexpr int kStackNumbers = 1 << 16;
 
 // a number MuJoCo reads back to the same double
 std::string num(double x) { return fmt::format("{:.17g}", x); }
@@ -59,17 +65,20 @@ std::string panda_mjcf(const PandaToolParams& tool, double timestep, const Panda
   const auto links = panda_gaz_inertia();
   const PandaLimits lim = panda_limits();
   std::string xml;
-  // header: Euler integration (implicit in joint damping), gravity, no native contact
+  // header: Euler integration (implicit in joint damping), gravity, no native contact; the
+  // capacities this arm can use, so the compiler's mjData and every mjData made from the model
+  // take about 0.5 MB, not MuJoCo's defaults of about 10 MB that are zeroed, page by page
   xml += fmt::format(
       "<mujoco model=\"grindforce-panda\">\n"
       "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
+      "  <size njmax=\"{}\" nconmax=\"{}\" nstack=\"{}\"/>\n"
       "  <option timestep=\"{}\" integrator=\"Euler\" gravity=\"0 0 {}\">\n"
       "    <flag contact=\"disable\"/>\n"
       "  </option>\n"
       "  <worldbody>\n"
       "    <body name=\"link0\">\n"
       "      <inertial pos=\"-0.041018 -0.00014 0.049974\" mass=\"0.629769\" diaginertia=\"0.003 0.003 0.003\"/>\n",
-      num(timestep), num(-tool.gravity));
+      kConstraintRows, kContacts, kStackNumbers, num(timestep), num(-tool.gravity));
   // the chain: one body per MDH frame, each with its hinge and Gaz's inertia
   std::string indent = "      ";
   for (int i = 0; i < kPandaJoints; ++i) {

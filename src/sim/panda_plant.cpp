@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
 
@@ -116,8 +117,9 @@ void PandaPlant::step_pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& R
   // the robot: one differential-IK step to joint targets, then the joint loop at the physics rate
   arm_->ik_step(p, R.toRotationMatrix(), sample_time_);
   for (int j = 0; j < substeps_; ++j) {
-    // the contact at the disc centre: the normal force from the wall's model, plus the friction
-    const Contact c = contact_now();
+    // the contact at the disc centre (the first from the state observe() left, the same contact_now()
+    // computed there): the normal force from the wall's model, plus the friction
+    const Contact c = j == 0 ? contact_ : contact_now();
     const double ke = environment_.stiffness_at(t, c.path);
     const double fn = wall_.advance(ke, environment_.damping, c.penetration, c.rate, dt);
     Eigen::Vector3d F = Eigen::Vector3d::Zero();
@@ -145,7 +147,8 @@ void PandaPlant::observe(PandaPlantSample& out, bool noisy) noexcept {
   }
   out.sensor_orientation = arm_->sensor_orientation();
   // the tool along the pressing axis, and the true contact force at this state
-  const Contact c = contact_now();
+  contact_ = contact_now();
+  const Contact& c = contact_;
   path_ = c.path;
   stiffness_ = environment_.stiffness_at(time(), c.path);
   out.tcp_position = c.position;
@@ -218,7 +221,12 @@ class PandaArmPlant final : public Plant {
     plant_.command_pose(t, x_command, p, q);
     return true;
   }
+  // the arm's samples, a few MB zeroed at first: in huge pages where the kernel grants them
   void begin_trace(Trace& trace, std::size_t n) const override {
+    if (trace.arm.capacity() < n) {
+      trace.arm.reserve(n);
+      advise_huge_pages(trace.arm.data(), trace.arm.capacity() * sizeof(ArmSample));
+    }
     if (trace.arm.size() != n) trace.arm.resize(n);
   }
   bool records() const noexcept override { return true; }

@@ -4,18 +4,38 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iterator>
 #include <map>
 #include <stdexcept>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace grindforce::sim {
+
+void advise_huge_pages(const void* data, std::size_t bytes) noexcept {
+#if defined(MADV_HUGEPAGE)
+  // the whole huge pages inside the range (a buffer this process owns); a failed hint changes nothing
+  constexpr std::uintptr_t huge = std::uintptr_t{1} << 21;
+  const auto begin = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t first = (begin + huge - 1) & ~(huge - 1);
+  const std::uintptr_t last = (begin + bytes) & ~(huge - 1);
+  if (last > first) (void)::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 void append_trace_csv(const Trace& tr, std::string& out) {
   // std::to_chars gives the shortest round-trip decimal of each double, without locale or format
   // parsing; a row of nine values fits in kTraceCsvRowBytes, formatted on the stack and appended
-  // (the string reserved, never zero-filled, so only the bytes written are touched)
+  // (the string reserved, never zero-filled, so only the bytes written are touched, in huge pages)
   out.reserve(out.size() + kTraceCsvHeader.size() + 1 + tr.size() * kTraceCsvRowBytes);
+  advise_huge_pages(out.data(), out.capacity());
   out.append(kTraceCsvHeader).push_back('\n');
   const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired, &tr.f_reference, &tr.f_measured, &tr.f_contact,
                                           &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
@@ -39,8 +59,9 @@ void append_joints_csv(const Trace& tr, std::string& out) {
     for (int j = 1; j <= kPandaJoints; ++j) header.append(",").append(name).append(std::to_string(j));
   header += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz\n";
   // one row per sample, shortest round-trip decimals, formatted on the stack and appended (the
-  // string reserved, never zero-filled, so only the bytes written are touched)
+  // string reserved, never zero-filled, so only the bytes written are touched, in huge pages)
   out.reserve(out.size() + header.size() + tr.arm.size() * kJointsCsvRowBytes);
+  advise_huge_pages(out.data(), out.capacity());
   out += header;
   char row[kJointsCsvRowBytes];
   char* const end = row + sizeof row;

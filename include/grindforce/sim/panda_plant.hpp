@@ -120,6 +120,9 @@ class PandaPlant {
   RandomEngine rng_{};
   NormalDistribution noise_{};
   std::uint64_t steps_{0};
+  // the contact at the arm's state as observe() last computed it: the next step's first physics
+  // step starts from that state, so it reads this instead of computing it again
+  Contact contact_{};
   double path_{0.0};
   double stiffness_{0.0};
 };
