@@ -8,38 +8,15 @@ namespace grindforce {
 
 void ImpedanceParams::validate(std::string_view prefix) const {
   const std::string p = std::string(prefix) + ".";
-  namespace v = validation;
-  // the impedance and the sample time, used by every law
-  v::require_in(p + "m", m, ranges::kMass);
-  v::require_in(p + "b", b, ranges::kDamping);
-  v::require_in(p + "k", k, ranges::kTargetStiffness);
-  v::require_in(p + "ts", ts, ranges::kSampleTime);
-  v::require_greater(p + "lambda", lambda, 0.0);
-  // the adaptation rate, for the adaptive laws
-  const LawTraits& traits = law_traits(law);
-  if (traits.adaptive) v::require_open_interval(p + "sigma", sigma, 0.0, 1.0);
-  // the PID gains, for the PID laws
-  if (traits.pid) {
-    v::require_greater(p + "kp", kp, 0.0);
-    v::require_in(p + "kp", kp, ranges::kGain);
-    v::require_in(p + "kd", kd, ranges::kGain);
-    v::require_in(p + "ki", ki, ranges::kGain);
+  // the sample time, which every law runs at, and h's lower end
+  const LawParameter& t = kSampleTimeParameter;
+  validation::require_allowed(p + std::string(t.key), ts, t.allowed, t.allowed.lo, t.allowed.hi, t.unit);
+  // every field of a group the law reads, and those checked whatever the law
+  for (const LawParameter& f : kImpedanceParameters) {
+    if (!f.checked_always && !law_reads(law, f.group, use_ntd)) continue;
+    const double lo = f.allowed.lo_ref == t.key ? ts : f.allowed.lo;
+    validation::require_allowed(p + std::string(f.key), this->*f.field, f.allowed, lo, f.allowed.hi, f.unit);
   }
-  // the feed-forward compliance, for the feed-forward laws
-  if (traits.feedforward) v::require_at_least(p + "feedforward_compliance", feedforward_compliance, 0.0);
-  // the tracking differentiator, when it is used
-  if (use_ntd) {
-    v::require_greater(p + "r", r, 0.0);
-    v::require_at_least(p + "h", h, ts);
-  }
-  // the contact transition
-  v::require_greater(p + "contact_threshold", contact_threshold, 0.0);
-  v::require_closed_interval(p + "approach_speed", approach_speed, 0.0, 1.0);
-  // the optional bounds (infinity = off)
-  v::require_positive_limit(p + "gamma_limit", gamma_limit);
-  v::require_positive_limit(p + "integral_limit", integral_limit);
-  v::require_positive_limit(p + "force_limit", force_limit);
-  v::require_positive_limit(p + "displacement_limit", displacement_limit);
 }
 
 ImpedanceParams ImpedanceParams::cic(double m, double b, double k) {

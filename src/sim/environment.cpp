@@ -12,17 +12,7 @@ namespace grindforce::sim {
 
 namespace v = grindforce::validation;
 
-void SurfaceParams::validate(std::string_view prefix) const {
-  const std::string p = std::string(prefix) + ".";
-  v::require_in(p + "feed_speed", feed_speed, ranges::kFeedSpeed);
-  v::require_closed_interval(p + "angle_deg", angle_deg, -80.0, 80.0);
-  v::require_greater(p + "radius", radius, 0.0);
-  v::require_in(p + "radius", radius, ranges::kLength);
-  v::require_in(p + "center", center, {-ranges::kLength.hi, ranges::kLength.hi});
-  v::require_in(p + "amplitude", amplitude, {-ranges::kLength.hi, ranges::kLength.hi});
-  v::require_greater(p + "wavelength", wavelength, 0.0);
-  v::require_in(p + "wavelength", wavelength, ranges::kLength);
-}
+void SurfaceParams::validate(std::string_view prefix) const { v::require_fields(prefix, *this, kSurfaceParameters); }
 
 double SurfaceParams::position(double s) const noexcept {
   switch (profile) {
@@ -42,26 +32,21 @@ double SurfaceParams::position(double s) const noexcept {
 
 void EnvironmentParams::validate(std::string_view prefix) const {
   const std::string p = std::string(prefix) + ".";
-  v::require_in(p + "stiffness", stiffness, ranges::kStiffness);
-  v::require_in(p + "damping", damping, ranges::kContactDamping);
+  // the contact, then each part's schema
+  v::require_fields(prefix, *this, kEnvironmentParameters);
   surface.validate(p + "surface");
-  const std::string d = p + "disturbance.";
-  v::require_at_least(d + "start", disturbance.start, 0.0);
-  v::require_finite(d + "delta", disturbance.delta);
-  v::require_finite(d + "amplitude", disturbance.amplitude);
-  v::require_in(d + "frequency_hz", disturbance.frequency_hz, ranges::kFrequency);
-  const std::string q = p + "patch.";
-  v::require_in(q + "start", patch.start, {-ranges::kLength.hi, ranges::kLength.hi});
-  v::require_greater(q + "length", patch.length, 0.0);
-  v::require_in(q + "length", patch.length, ranges::kLength);
-  v::require_in(q + "stiffness", patch.stiffness, ranges::kStiffness);
-  v::require_closed_interval(q + "edge", patch.edge, 0.0, patch.length);
+  const std::string d = p + "disturbance";
+  v::require_fields(d, disturbance, kDisturbanceParameters);
+  v::require_fields(p + "patch", patch, kPatchParameters);
   thin_wall.validate(p + "thin_wall");
   // the disturbed stiffness must stay within the physical range
   const double room = std::min(stiffness - ranges::kStiffness.lo, ranges::kStiffness.hi - stiffness);
+  const ranges::Allowed step = ranges::closed(ranges::kStiffness.lo - stiffness, ranges::kStiffness.hi - stiffness);
+  const ranges::Allowed swing = ranges::closed(-room, room);
   if (disturbance.kind == DisturbanceKind::step)
-    v::require_in(d + "delta", disturbance.delta, {ranges::kStiffness.lo - stiffness, ranges::kStiffness.hi - stiffness});
-  if (disturbance.kind == DisturbanceKind::sinusoid) v::require_in(d + "amplitude", disturbance.amplitude, {-room, room});
+    v::require_allowed(d + ".delta", disturbance.delta, step, step.lo, step.hi, "N/m");
+  if (disturbance.kind == DisturbanceKind::sinusoid)
+    v::require_allowed(d + ".amplitude", disturbance.amplitude, swing, swing.lo, swing.hi, "N/m");
 }
 
 double EnvironmentParams::stiffness_at(double t) const noexcept {

@@ -11,15 +11,7 @@ namespace grindforce::sim {
 
 namespace v = grindforce::validation;
 
-void SensorParams::validate(std::string_view prefix) const {
-  const std::string p = std::string(prefix) + ".";
-  v::require_in(p + "range", range, ranges::kSensorRange);
-  v::require_in(p + "noise_std", noise_std, {0.0, range});
-  v::require_in(p + "bias", bias, {-range, range});
-  if (bits != 0) v::require_closed_interval(p + "bits", bits, 4.0, 24.0);
-  if (cutoff_hz != 0.0) v::require_in(p + "cutoff_hz", cutoff_hz, ranges::kFrequency);
-  v::require_closed_interval(p + "delay_samples", delay_samples, 0.0, kMaxDelay);
-}
+void SensorParams::validate(std::string_view prefix) const { v::require_fields(prefix, *this, kSensorParameters); }
 
 void ForceSensor::configure(const SensorParams& params, double ts) {
   params.validate();

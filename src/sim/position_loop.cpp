@@ -7,12 +7,7 @@
 namespace grindforce::sim {
 
 void PositionLoopParams::validate(std::string_view prefix) const {
-  const std::string p = std::string(prefix) + ".";
-  if (model == PositionLoopKind::second_order) {
-    validation::require_in(p + "natural_frequency_hz", natural_frequency_hz, ranges::kFrequency);
-    validation::require_in(p + "damping_ratio", damping_ratio, ranges::kDampingRatio);
-  }
-  validation::require_closed_interval(p + "delay_samples", delay_samples, 0.0, kMaxDelay);
+  validation::require_fields(prefix, *this, kPositionLoopParameters);
 }
 
 void PositionLoop::configure(const PositionLoopParams& params, double ts) {

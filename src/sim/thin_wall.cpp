@@ -6,17 +6,13 @@
 #include <string>
 
 #include "grindforce/core/validation.hpp"
+#include "grindforce/sim/environment.hpp"
 
 namespace grindforce::sim {
 
 namespace v = grindforce::validation;
 
-void ThinWallParams::validate(std::string_view prefix) const {
-  const std::string p = std::string(prefix) + ".";
-  v::require_in(p + "stiffness", stiffness, ranges::kStiffness);
-  v::require_closed_interval(p + "frequency_hz", frequency_hz, 1.0, 10000.0);
-  v::require_closed_interval(p + "damping_ratio", damping_ratio, 0.0, 1.0);
-}
+void ThinWallParams::validate(std::string_view prefix) const { v::require_fields(prefix, *this, kThinWallParameters); }
 
 double ThinWallParams::modal_mass() const noexcept {
   const double omega = 2.0 * std::numbers::pi * frequency_hz;

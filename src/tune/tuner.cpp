@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -31,42 +30,25 @@ constexpr std::size_t kLocalSearches = 4;
 // the uniform sample's size at most: the rest of a large budget goes to the local searches
 constexpr int kMaxSamples = 1000;
 
-// the search interval of each tunable key [the parameter's unit]
-struct KeyBounds {
-  std::string_view key;
-  double lo;
-  double hi;
-};
-constexpr std::array<KeyBounds, 10> kBounds{{
-    {"m", 0.05, 20.0},
-    {"b", 0.2, 200.0},
-    {"sigma", 1e-4, 0.5},
-    {"kp", 0.01, 5.0},
-    {"kd", 1e-4, 1.0},
-    {"ki", 1e-5, 0.1},
-    {"r", 1.0, 2000.0},
-    {"h", 0.001, 0.1},
-    {"feedforward_compliance", 1e-5, 0.1},
-    {"contact_threshold", 0.05, 1.0},
-}};
-
 double* field_of(ImpedanceParams& p, std::string_view key) {
   for (const auto& f : kImpedanceParameters)
     if (f.key == key) return &(p.*f.field);
   return nullptr;
 }
 
-// the interval of `key` on this scenario: h no shorter than a sample, the contact threshold above the noise
+// the interval of `key` on this scenario, from the schema's tunable bounds: h no shorter than a
+// sample, the contact threshold above the noise
 SearchDimension dimension(const sim::Scenario& scenario, std::string_view key) {
-  for (const auto& b : kBounds) {
-    if (b.key != key) continue;
-    SearchDimension d{std::string(key), b.lo, b.hi};
+  for (const auto& f : kImpedanceParameters) {
+    if (f.key != key || !f.tunable.tunable()) continue;
+    SearchDimension d{std::string(key), f.tunable.lo, f.tunable.hi};
     if (key == "h") d.lo = std::max(d.lo, scenario.sample_time);
     if (key == "contact_threshold") d.lo = std::max(d.lo, 3.0 * scenario.sensor.noise_std);
     return d;
   }
   std::string keys;
-  for (const auto& b : kBounds) keys += (keys.empty() ? "" : ", ") + std::string(b.key);
+  for (const auto& f : kImpedanceParameters)
+    if (f.tunable.tunable()) keys += (keys.empty() ? "" : ", ") + std::string(f.key);
   throw std::invalid_argument(fmt::format("tune: '{}' is not a tunable parameter (tunable: {})", key, keys));
 }
 

@@ -94,7 +94,7 @@ struct ParameterSpec {
   std::string_view unit;         //!< SI unit, e.g. `N*s/m`; empty when dimensionless
   Allowed allowed;               //!< the values validate() accepts
   std::string_view description;  //!< one line, lowercase, no unit
-  std::string_view when{};       //!< when it is read and checked, e.g. `second_order`; empty: always
+  std::string_view when{};       //!< the case it is read in, e.g. `second_order`; empty: always
 };
 
 //! A parameter of the struct S in its schema table: the spec and the member (a double or an int).
@@ -108,7 +108,10 @@ struct Field {
   //! The member's value in `s`.
   constexpr double value(const S& s) const noexcept { return real != nullptr ? s.*real : static_cast<double>(s.*whole); }
   //! The member's in-class default.
-  constexpr double default_value() const noexcept { return value(S{}); }
+  double default_value() const {
+    static const S defaults{};
+    return value(defaults);
+  }
 };
 
 }  // namespace grindforce::ranges

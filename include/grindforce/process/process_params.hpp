@@ -7,10 +7,12 @@
 //! estimated in docs/process.md (no measured value for 7050-T6 under grit 100 is published that we
 //! could find); every result is also given relative to the mean removal, which does not depend on it.
 
+#include <array>
 #include <cstddef>
 #include <optional>
 #include <string_view>
 
+#include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::process {
@@ -36,6 +38,31 @@ struct ProcessParams {
   //! The patch's area A = pi a^2 [m^2].
   double contact_area() const noexcept;
 };
+
+//! The schema of `process.*`: what validate() checks and docs/parameters.md lists. validate() also
+//! keeps profile_step <= cutoff / 4 (a few points per cut-off).
+inline constexpr std::array<ranges::Field<ProcessParams>, 11> kProcessParameters{{
+    {{"tool_diameter", "m", ranges::closed(1e-3, 1.0), "the disc's diameter"}, &ProcessParams::tool_diameter},
+    {{"contact_diameter",
+      "m",
+      {.lo = 0.0, .lo_open = true, .hi_ref = "tool_diameter"},
+      "the uniform-pressure patch's diameter, under the disc"},
+     &ProcessParams::contact_diameter},
+    {{"spindle_rpm", "rpm", ranges::closed(0.0, 1e5), "the disc's speed"}, &ProcessParams::spindle_rpm},
+    {{"grit", "", ranges::closed(16.0, 5000.0), "the abrasive's grit number (FEPA P), recorded only"},
+     nullptr,
+     &ProcessParams::grit},
+    {{"preston_coefficient", "1/Pa", ranges::closed(1e-18, 1e-6), "Preston's coefficient K_p"},
+     &ProcessParams::preston_coefficient},
+    {{"passes", "", ranges::closed(1.0, 1000.0), "parallel strokes of the raster"}, nullptr, &ProcessParams::passes},
+    {{"step_over", "m", ranges::closed(1e-6, 1.0), "distance between neighbouring strokes"}, &ProcessParams::step_over},
+    {{"grid", "m", ranges::closed(1e-6, 1e-2), "cell of the removal map"}, &ProcessParams::grid},
+    {{"profile_step", "m", ranges::closed(1e-7, 1e-3), "sampling of the centre-line profile"},
+     &ProcessParams::profile_step},
+    {{"cutoff", "m", ranges::closed(1e-6, 1.0), "the Gaussian filter's cut-off lambda_c"}, &ProcessParams::cutoff},
+    {{"form_cutoff", "m", {.hi = 10.0, .lo_open = true, .lo_ref = "cutoff"}, "the long-wave (form) cut-off lambda_f"},
+     &ProcessParams::form_cutoff},
+}};
 
 //! Most cells a removal map may have (2.5e7 doubles, 200 MB).
 inline constexpr double kMaxRemovalCells = 2.5e7;

@@ -7,9 +7,11 @@
 //! feeds along the surface at a constant speed, so a surface profile over the path length s
 //! becomes x_e(t) = profile(feed_speed * t).
 
+#include <array>
 #include <cstdint>
 #include <string_view>
 
+#include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/sim/thin_wall.hpp"
 
 namespace grindforce::sim {
@@ -93,6 +95,60 @@ struct EnvironmentParams {
   //! path within its tracking lag, so it meets the patch within that lag of this time.
   double disturbance_onset() const noexcept;
 };
+
+//! The schema of `plant.environment.*`'s own numbers: what validate() checks and docs/parameters.md lists.
+inline constexpr std::array<ranges::Field<EnvironmentParams>, 2> kEnvironmentParameters{{
+    {{"stiffness", "N/m", ranges::within(ranges::kStiffness), "contact stiffness k_e"}, &EnvironmentParams::stiffness},
+    {{"damping", "N*s/m", ranges::within(ranges::kContactDamping), "contact damping c_e"}, &EnvironmentParams::damping},
+}};
+
+//! The schema of `plant.environment.surface.*`.
+inline constexpr std::array<ranges::Field<SurfaceParams>, 6> kSurfaceParameters{{
+    {{"feed_speed", "m/s", ranges::within(ranges::kFeedSpeed), "tool speed along the surface"},
+     &SurfaceParams::feed_speed},
+    {{"angle_deg", "deg", ranges::closed(-80.0, 80.0), "slope angle, positive receding from the tool", "slope"},
+     &SurfaceParams::angle_deg},
+    {{"radius", "m", ranges::above_up_to(0.0, ranges::kLength.hi),
+      "arc radius, larger than the path's distance to center", "arc"},
+     &SurfaceParams::radius},
+    {{"center", "m", ranges::closed(-ranges::kLength.hi, ranges::kLength.hi), "path position of the arc's apex", "arc"},
+     &SurfaceParams::center},
+    {{"amplitude", "m", ranges::closed(-ranges::kLength.hi, ranges::kLength.hi), "sinusoid amplitude", "sinusoid"},
+     &SurfaceParams::amplitude},
+    {{"wavelength", "m", ranges::above_up_to(0.0, ranges::kLength.hi), "sinusoid wavelength", "sinusoid"},
+     &SurfaceParams::wavelength},
+}};
+
+//! The schema of `plant.environment.disturbance.*`; validate() also keeps the disturbed stiffness
+//! within the physical range.
+inline constexpr std::array<ranges::Field<StiffnessDisturbance>, 4> kDisturbanceParameters{{
+    {{"start", "s", ranges::at_least(0.0), "time the disturbance begins"}, &StiffnessDisturbance::start},
+    {{"delta", "N/m", {}, "stiffness change of a step", "step"}, &StiffnessDisturbance::delta},
+    {{"amplitude", "N/m", {}, "stiffness amplitude of a sinusoid", "sinusoid"}, &StiffnessDisturbance::amplitude},
+    {{"frequency_hz", "Hz", ranges::within(ranges::kFrequency), "frequency of a sinusoid", "sinusoid"},
+     &StiffnessDisturbance::frequency_hz},
+}};
+
+//! The schema of `plant.environment.patch.*`.
+inline constexpr std::array<ranges::Field<StiffnessPatch>, 4> kPatchParameters{{
+    {{"start", "m", ranges::closed(-ranges::kLength.hi, ranges::kLength.hi), "path length where the patch begins"},
+     &StiffnessPatch::start},
+    {{"length", "m", ranges::above_up_to(0.0, ranges::kLength.hi), "the patch's extent along the path"},
+     &StiffnessPatch::length},
+    {{"stiffness", "N/m", ranges::within(ranges::kStiffness), "contact stiffness on the patch"},
+     &StiffnessPatch::stiffness},
+    {{"edge", "m", {.lo = 0.0, .hi_ref = "length"}, "width of the smooth blend at each end (0: a sharp edge)"},
+     &StiffnessPatch::edge},
+}};
+
+//! The schema of `plant.environment.thin_wall.*`.
+inline constexpr std::array<ranges::Field<ThinWallParams>, 3> kThinWallParameters{{
+    {{"stiffness", "N/m", ranges::within(ranges::kStiffness), "modal stiffness k_w at the tool"},
+     &ThinWallParams::stiffness},
+    {{"frequency_hz", "Hz", ranges::closed(1.0, 10000.0), "undamped resonance f_w of the mode"},
+     &ThinWallParams::frequency_hz},
+    {{"damping_ratio", "", ranges::closed(0.0, 1.0), "modal damping ratio zeta"}, &ThinWallParams::damping_ratio},
+}};
 
 //! The environment's contact state; contact_force() is real-time safe. The tool's path length is
 //! feed_speed * t (the 1-D plant follows its reference path exactly), so the patch is met at

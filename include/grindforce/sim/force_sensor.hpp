@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/core/random.hpp"
 #include "grindforce/sim/sensor_gravity.hpp"
 
@@ -37,6 +38,28 @@ struct SensorParams {
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "sensor") const;
 };
+
+//! The schema of `sensor.*`'s numbers: what validate() checks and docs/parameters.md lists. The
+//! range comes first: the noise and the bias are bounded by it.
+inline constexpr std::array<ranges::Field<SensorParams>, 6> kSensorParameters{{
+    {{"range", "N", ranges::within(ranges::kSensorRange), "measuring range +-range"}, &SensorParams::range},
+    {{"noise_std", "N", {.lo = 0.0, .hi_ref = "range"}, "standard deviation of the Gaussian noise", "realistic"},
+     &SensorParams::noise_std},
+    {{"bias", "N", {.lo_ref = "-range", .hi_ref = "range"}, "constant offset (zero drift)", "realistic"},
+     &SensorParams::bias},
+    {{"bits", "bit", {.lo = 4.0, .hi = 24.0, .zero_off = true}, "ADC resolution (0: no quantisation)", "realistic"},
+     nullptr,
+     &SensorParams::bits},
+    {{"cutoff_hz",
+      "Hz",
+      {.lo = ranges::kFrequency.lo, .hi = ranges::kFrequency.hi, .zero_off = true},
+      "low-pass cutoff (0: no filter), below the Nyquist frequency 0.5 / sample_time",
+      "realistic"},
+     &SensorParams::cutoff_hz},
+    {{"delay_samples", "samples", ranges::closed(0.0, SensorParams::kMaxDelay), "transport delay", "realistic"},
+     nullptr,
+     &SensorParams::delay_samples},
+}};
 
 //! The sensor; measure() is real-time safe and deterministic for a given seed.
 class ForceSensor {

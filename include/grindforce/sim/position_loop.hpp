@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/core/second_order_lag.hpp"
 
 namespace grindforce::sim {
@@ -28,6 +29,22 @@ struct PositionLoopParams {
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "plant.robot") const;
 };
+
+//! The schema of `plant.robot.*`'s numbers: what validate() checks and docs/parameters.md lists.
+inline constexpr std::array<ranges::Field<PositionLoopParams>, 3> kPositionLoopParameters{{
+    {{"natural_frequency_hz", "Hz", ranges::within(ranges::kFrequency), "position-loop natural frequency",
+      "second_order"},
+     &PositionLoopParams::natural_frequency_hz,
+     nullptr,
+     [](const PositionLoopParams& p) noexcept { return p.model == PositionLoopKind::second_order; }},
+    {{"damping_ratio", "", ranges::within(ranges::kDampingRatio), "position-loop damping ratio", "second_order"},
+     &PositionLoopParams::damping_ratio,
+     nullptr,
+     [](const PositionLoopParams& p) noexcept { return p.model == PositionLoopKind::second_order; }},
+    {{"delay_samples", "samples", ranges::closed(0.0, PositionLoopParams::kMaxDelay), "transport delay of the command"},
+     nullptr,
+     &PositionLoopParams::delay_samples},
+}};
 
 //! The robot's position loop driven by commanded positions; real-time safe after configure().
 class PositionLoop {
