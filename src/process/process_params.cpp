@@ -68,29 +68,21 @@ double ProcessParams::contact_area() const noexcept { return std::numbers::pi * 
 void ProcessParams::validate(std::string_view prefix) const {
   namespace v = grindforce::validation;
   const std::string p = std::string(prefix) + ".";
-  v::require_closed_interval(p + "tool_diameter", tool_diameter, 1e-3, 1.0);
-  v::require_greater(p + "contact_diameter", contact_diameter, 0.0);
+  // the two rules between fields, each with its reason
   if (contact_diameter > tool_diameter)
-    throw std::invalid_argument(p + "contact_diameter = " + std::to_string(contact_diameter) +
+    throw std::invalid_argument(p + "contact_diameter = " + v::show(contact_diameter) +
                                 " is out of range: the patch lies under the disc, so it must be <= tool_diameter = " +
-                                std::to_string(tool_diameter));
-  v::require_closed_interval(p + "spindle_rpm", spindle_rpm, 0.0, 1e5);
-  v::require_closed_interval(p + "grit", grit, 16.0, 5000.0);
-  v::require_closed_interval(p + "preston_coefficient", preston_coefficient, 1e-18, 1e-6);
-  v::require_closed_interval(p + "passes", passes, 1.0, 1000.0);
-  v::require_closed_interval(p + "step_over", step_over, 1e-6, 1.0);
-  v::require_closed_interval(p + "grid", grid, 1e-6, 1e-2);
-  v::require_closed_interval(p + "profile_step", profile_step, 1e-7, 1e-3);
-  v::require_closed_interval(p + "cutoff", cutoff, 1e-6, 1.0);
-  v::require_closed_interval(p + "form_cutoff", form_cutoff, 0.0, 10.0);
+                                v::show(tool_diameter) + " m");
   if (!(form_cutoff > cutoff))
     throw std::invalid_argument(
-        p + "form_cutoff = " + std::to_string(form_cutoff) +
-        " is out of range: the long-wave cut-off must be longer than cutoff = " + std::to_string(cutoff));
+        p + "form_cutoff = " + v::show(form_cutoff) +
+        " is out of range: the long-wave cut-off must be longer than cutoff = " + v::show(cutoff) + " m");
+  // every field's range
+  v::require_fields(prefix, *this, kProcessParameters);
   // the filter needs a few points per cut-off
   if (profile_step > cutoff / 4.0)
-    throw std::invalid_argument(p + "profile_step = " + std::to_string(profile_step) +
-                                " is out of range: must be <= cutoff / 4 = " + std::to_string(cutoff / 4.0));
+    throw std::invalid_argument(p + "profile_step = " + v::show(profile_step) +
+                                " is out of range: must be <= cutoff / 4 = " + v::show(cutoff / 4.0) + " m");
 }
 
 double ProcessPlan::form_cutoff_limit(double profile_step) const noexcept {
