@@ -37,6 +37,7 @@ grindforce_add_test(test_core
   core/test_random.cpp
   core/test_stability.cpp
   core/test_impedance_law.cpp
+  core/test_schema.cpp
   core/test_contact_transition.cpp)
 
 # the safety supervisor (core): every fault, its reaction, the latch and the command's rate limit; a
