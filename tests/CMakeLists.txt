@@ -22,6 +22,8 @@ function(grindforce_add_test name)
   target_link_libraries(${name} PRIVATE ${arg_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   grindforce_set_warnings(${name})
+  # the test code itself at -O1 (a third less compile time); the library it tests keeps its own flags
+  target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
   if(props)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
   else()
