@@ -1,12 +1,20 @@
 // `grindforce run` against `grindforce sim-server` as two processes on loopback, and the config's checks
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <poll.h>
+#include <pty.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <iterator>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -399,6 +407,106 @@ TEST(CliRuntime, NoServerTimesOut) {
   const auto r = test::run_grindforce(dir.path(), dir.path(), "run a.yaml");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("no wrench from 127.0.0.1:"), std::string::npos) << r.err;
+}
+
+// `sim-server SERVER` in the background, then `run ARGS` in `dir` with its stdout and stderr on a
+// pseudo terminal (forkpty); what the terminal showed, and run's exit status in `status`
+std::string run_on_a_terminal(const std::filesystem::path& dir, const std::string& server,
+                              const std::vector<std::string>& args, int& status) {
+  const std::string exe = test::exe();
+  // the server, its output in server.txt
+  const pid_t server_pid = ::fork();
+  if (server_pid == 0) {
+    const int out = ::open((dir / "server.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(out, 1);
+    ::dup2(out, 2);
+    ::execl(exe.c_str(), exe.c_str(), "sim-server", (dir / server).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // run on the terminal's slave side
+  int master = -1;
+  const pid_t run_pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (run_pid == 0) {
+    if (::chdir(dir.c_str()) != 0) ::_exit(127);
+    std::vector<char*> argv{const_cast<char*>(exe.c_str()), const_cast<char*>("run")};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(exe.c_str(), argv.data());
+    ::_exit(127);
+  }
+  // everything the terminal shows until run closes it (EIO), for at most 60 s
+  std::string shown;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd p{master, POLLIN, 0};
+    if (::poll(&p, 1, 200) <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = ::read(master, buffer, sizeof buffer);
+    if (n <= 0) break;
+    shown.append(buffer, static_cast<std::size_t>(n));
+  }
+  if (std::chrono::steady_clock::now() >= deadline) ::kill(run_pid, SIGKILL);
+  ::close(master);
+  ::waitpid(run_pid, &status, 0);
+  int server_status = 0;
+  ::waitpid(server_pid, &server_status, 0);
+  return shown;
+}
+
+// the status lines in what a terminal showed: "f FORCE N (f_d 5.000 N)  STATE  faults ..." with a
+// finite force and the supervisor's state
+std::vector<std::string> status_lines(const std::string& shown) {
+  static const std::regex line(R"(f +(-?[0-9]+\.[0-9]+) N \(f_d 5\.000 N\)  (active|hold|retract)  faults [0-9]+)");
+  std::vector<std::string> found;
+  for (auto it = std::sregex_iterator(shown.begin(), shown.end(), line); it != std::sregex_iterator(); ++it)
+    found.push_back(it->str());
+  return found;
+}
+
+// on a terminal, `run` shows its status line a few times a second (2 s: about 9 of them), each
+// with a force and the state, rewritten in place with '\r', and cleared before the statistics
+TEST(CliRuntime, RunShowsAStatusLineOnATerminal) {
+  test::TempDir dir("gf-cli-status-");
+  test::write_bytes(dir.path() / "loop.yaml", config(2.0));
+  int status = -1;
+  const std::string shown = run_on_a_terminal(dir.path(), "loop.yaml", {"loop.yaml"}, status);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << shown << test::read_text(dir.path() / "server.txt");
+  const std::vector<std::string> lines = status_lines(shown);
+  EXPECT_GE(lines.size(), 2u) << shown;
+  EXPECT_LE(lines.size(), 20u) << shown;
+  EXPECT_NE(shown.find("\rf "), std::string::npos) << shown;
+  EXPECT_NE(shown.find("s left"), std::string::npos) << shown;
+  // the last status line cleared (spaces over it, back to the line's start), then the statistics
+  const std::size_t stats = shown.find("paper-6.1-flat / dpavic over UDP");
+  ASSERT_NE(stats, std::string::npos) << shown;
+  EXPECT_TRUE(std::regex_search(shown.substr(0, stats), std::regex(R"(s left\r {20,}\r$)"))) << shown;
+  EXPECT_EQ(shown.find("s left", stats), std::string::npos) << shown;
+  EXPECT_TRUE(test::has_all(shown, {"cycles 2000", "fault none"})) << shown;
+}
+
+// `--no-status` on a terminal shows no status line; the statistics are as without a terminal
+TEST(CliRuntime, NoStatusFlagShowsNoStatusLine) {
+  test::TempDir dir("gf-cli-status-");
+  test::write_bytes(dir.path() / "loop.yaml", config(1.0));
+  int status = -1;
+  const std::string shown = run_on_a_terminal(dir.path(), "loop.yaml", {"loop.yaml", "--no-status"}, status);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << shown << test::read_text(dir.path() / "server.txt");
+  EXPECT_TRUE(status_lines(shown).empty()) << shown;
+  EXPECT_EQ(shown.find("s left"), std::string::npos) << shown;
+  EXPECT_TRUE(test::has_all(shown, {"cycles 1000", "fault none"})) << shown;
+}
+
+// with stdout and stderr to a file (no terminal), no status line and no '\r' reach the output
+TEST(CliRuntime, NoStatusLineWithoutATerminal) {
+  test::TempDir dir("gf-cli-status-");
+  test::write_bytes(dir.path() / "loop.yaml", config(1.0));
+  const int status = run_against_server(dir.path(), "loop.yaml", "loop.yaml");
+  const std::string run = test::read_text(dir.path() / "run.txt");
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << run << test::read_text(dir.path() / "server.txt");
+  EXPECT_TRUE(status_lines(run).empty()) << run;
+  EXPECT_EQ(run.find('\r'), std::string::npos) << run;
+  EXPECT_EQ(run.find("s left"), std::string::npos) << run;
+  EXPECT_TRUE(test::has_all(run, {"cycles 1000", "fault none"})) << run;
 }
 
 }  // namespace
