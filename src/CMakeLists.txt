@@ -50,9 +50,10 @@ foreach(name IN LISTS GRINDFORCE_SCENARIOS)
 endforeach()
 set(builtin_cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp)
 add_custom_command(OUTPUT ${builtin_cpp}
-  COMMAND ${CMAKE_COMMAND} "-DSCENARIOS=${scenario_files}" -DOUTPUT=${builtin_cpp}
-          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedScenarios.cmake
-  DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedScenarios.cmake
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${scenario_files}" -DOUTPUT=${builtin_cpp} -DNAMESPACE=grindforce::sim
+          -DHEADER=grindforce/sim/scenario.hpp -DNAMES_FUNCTION=builtin_scenario_names
+          -DTEXT_FUNCTION=builtin_scenario_text "-DWHAT=scenarios/*.yaml" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedYaml.cmake
+  DEPENDS ${scenario_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedYaml.cmake
   COMMENT "Embedding the built-in scenarios" VERBATIM)
 
 # sim: 1-D plant, the Panda arm, sensor, scenarios, runs, their output
@@ -183,9 +184,10 @@ foreach(name IN LISTS GRINDFORCE_FAMILIES)
 endforeach()
 set(families_cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_families.cpp)
 add_custom_command(OUTPUT ${families_cpp}
-  COMMAND ${CMAKE_COMMAND} "-DFAMILIES=${family_files}" -DOUTPUT=${families_cpp}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/study/EmbedFamilies.cmake
-  DEPENDS ${family_files} ${CMAKE_CURRENT_SOURCE_DIR}/study/EmbedFamilies.cmake
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${family_files}" -DOUTPUT=${families_cpp} -DNAMESPACE=grindforce::study
+          -DHEADER=grindforce/study/family.hpp -DNAMES_FUNCTION=builtin_family_names
+          -DTEXT_FUNCTION=builtin_family_text "-DWHAT=families/*.yaml" -P ${PROJECT_SOURCE_DIR}/cmake/EmbedYaml.cmake
+  DEPENDS ${family_files} ${PROJECT_SOURCE_DIR}/cmake/EmbedYaml.cmake
   COMMENT "Embedding the built-in families" VERBATIM)
 add_library(grindforce_study study/family.cpp study/study.cpp study/study_output.cpp study/study_figures.cpp
   ${families_cpp})
