@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   const auto sim_server = grindforce::cli::add_sim_server(app);
   const auto fault_proxy = grindforce::cli::add_fault_proxy(app);
   const auto study = grindforce::cli::add_study(app);
+  const auto params = grindforce::cli::add_params(app);
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("sim-server")) return sim_server();
     if (app.got_subcommand("fault-proxy")) return fault_proxy();
     if (app.got_subcommand("study")) return study();
+    if (app.got_subcommand("params")) return params();
   } catch (const std::exception& e) {
     fmt::print(stderr, "grindforce: error: {}\n", e.what());
     return 1;
