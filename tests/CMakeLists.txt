@@ -158,6 +158,10 @@ grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserv
 
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
+# docs/parameters.md is what `grindforce params --markdown` prints from the schema, so it cannot go stale
+if(TARGET grindforce_cli)
+  add_test(NAME parameters_doc COMMAND grindforce_cli params --markdown --check ${PROJECT_SOURCE_DIR}/docs/parameters.md)
+endif()
 
 # grindforce study: the protocols against compare and tune, the paired statistics, held-out cells
 grindforce_add_test(test_study study/test_study.cpp LIBS grindforce::study)
