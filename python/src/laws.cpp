@@ -7,11 +7,15 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <array>
 #include <complex>
 #include <cstdint>
+#include <initializer_list>
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <tuple>
 
@@ -20,6 +24,10 @@
 #include "grindforce/core/metrics.hpp"
 #include "grindforce/core/stability.hpp"
 #include "grindforce/core/tracking_differentiator.hpp"
+#include "grindforce/core/validation.hpp"
+#include "grindforce/sim/environment.hpp"
+#include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/position_loop.hpp"
 
 namespace grindforce::python {
 namespace {
@@ -71,6 +79,52 @@ std::string params_repr(const ImpedanceParams& p) {
   return s + ")";
 }
 
+// a schema parameter's docstring: description [unit]; allowed values (who reads it)
+std::string parameter_doc(const ranges::ParameterSpec& spec, std::string_view readers) {
+  std::string doc = fmt::format("{} [{}]; {}", spec.description, spec.unit.empty() ? "-" : spec.unit,
+                                validation::describe(spec));
+  if (!readers.empty()) doc += fmt::format(" ({})", readers);
+  return doc;
+}
+
+// the docstring of the plant table's field `key`, as a LoopPlant field
+template <class S, std::size_t N>
+std::string plant_doc(const std::array<ranges::Field<S>, N>& table, std::string_view key) {
+  for (const auto& f : table)
+    if (f.spec.key == key) return parameter_doc(f.spec, "");
+  throw std::logic_error("no plant parameter " + std::string(key));
+}
+
+// the law parameter called `key`
+const LawParameter& law_parameter(std::string_view key) {
+  for (const LawParameter& f : kImpedanceParameters)
+    if (f.key == key) return f;
+  throw std::logic_error("no law parameter " + std::string(key));
+}
+
+// a law parameter's spec, as the docstrings read it
+ranges::ParameterSpec spec_of(const LawParameter& f) { return {f.key, f.unit, f.allowed, f.description}; }
+
+// "m [kg], b [N*s/m], k [N/m]": the keys with their units from the schema
+std::string with_units(std::initializer_list<std::string_view> keys) {
+  std::string out;
+  for (const std::string_view key : keys) {
+    const std::string_view unit = law_parameter(key).unit;
+    out += fmt::format("{}{} [{}]", out.empty() ? "" : ", ", key, unit.empty() ? "-" : unit);
+  }
+  return out;
+}
+
+// the laws that read `group`, for a docstring: empty for every law
+std::string law_readers(LawParameterGroup group) {
+  if (group == LawParameterGroup::impedance || group == LawParameterGroup::common) return "";
+  if (group == LawParameterGroup::ntd) return "when use_ntd";
+  std::string out;
+  for (const LawTraits& t : kImpedanceLaws)
+    if (law_reads(t.law, group, true)) out += (out.empty() ? "" : ", ") + std::string(t.name);
+  return out;
+}
+
 void bind_params(py::module_& m) {
   py::class_<ImpedanceParams> c(m, "ImpedanceParams",
                                 "Parameters of an impedance controller (CIC, AVIC, DPAVIC or admittance by `law`).\n\n"
@@ -79,53 +133,42 @@ void bind_params(py::module_& m) {
                                 "the allowed range (the C++ message). Fields a law does not read are not checked.");
   c.def(kwargs_init<ImpedanceParams>("ImpedanceParams"),
         "Sets the fields given by keyword (e.g. law=ImpedanceLaw.cic, m=1.0, b=10.0) and validates them.");
-  // every field, its unit and range in the docstring
+  // the fields that are no numbers
   c.def_readwrite("law", &ImpedanceParams::law, "which law runs (ImpedanceLaw)")
-      .def_readwrite("m", &ImpedanceParams::m, "target mass [kg]; 1e-3..1e4")
-      .def_readwrite("b", &ImpedanceParams::b, "target damping [N*s/m]; 1e-3..1e6")
-      .def_readwrite("k", &ImpedanceParams::k, "target stiffness [N/m]; 0..1e9")
-      .def_readwrite("sigma", &ImpedanceParams::sigma, "damping update rate [-]; 0 < sigma < 1 (AVIC, DPAVIC)")
-      .def_readwrite("kp", &ImpedanceParams::kp, "proportional gain on the force error [-]; 0 < kp <= 1e4 (DPAVIC)")
-      .def_readwrite("kd", &ImpedanceParams::kd, "derivative gain on the force error [s]; 0..1e4 (DPAVIC)")
-      .def_readwrite("ki", &ImpedanceParams::ki, "integral gain of the damping update [1/s]; 0..1e4 (DPAVIC)")
       .def_readwrite("use_ntd", &ImpedanceParams::use_ntd, "smooth the desired force through the NTD [bool]")
-      .def_readwrite("r", &ImpedanceParams::r, "NTD acceleration bound [N/s^2]; > 0 (when use_ntd)")
-      .def_readwrite("h", &ImpedanceParams::h, "NTD filter factor [s]; >= ts (when use_ntd)")
-      .def_readwrite("feedforward_compliance", &ImpedanceParams::feedforward_compliance,
-                     "admittance: feed-forward compliance c_ff, the estimated 1/k_e [m/N]; >= 0")
-      .def_readwrite("ts", &ImpedanceParams::ts, "sample time [s]; 1e-5..0.1")
-      .def_readwrite("lambda_", &ImpedanceParams::lambda,
-                     "regulariser of the logged Delta b (the C++ and scenario name `lambda`) [m/s]; > 0")
       .def_readwrite("adaptation", &ImpedanceParams::adaptation, "product (default) or literal_lambda")
       .def_readwrite("adapt_from_contact", &ImpedanceParams::adapt_from_contact,
-                     "hold the adaptation at 0 until contact, then start it [bool]")
-      .def_readwrite("contact_threshold", &ImpedanceParams::contact_threshold,
-                     "measured force that marks contact [N]; > 0")
-      .def_readwrite("approach_speed", &ImpedanceParams::approach_speed,
-                     "guarded approach speed in free space [m/s]; 0 (off)..1")
-      .def_readwrite("gamma_limit", &ImpedanceParams::gamma_limit, "anti-windup bound on |Gamma| [m/s]; inf = off")
-      .def_readwrite("integral_limit", &ImpedanceParams::integral_limit, "anti-windup bound on |I| [N*s]; inf = off")
-      .def_readwrite("displacement_limit", &ImpedanceParams::displacement_limit,
-                     "largest accepted |dx| [m]; inf = off (above it: output_out_of_range, command held)")
-      .def_readwrite("force_limit", &ImpedanceParams::force_limit,
-                     "largest accepted |f_d|, |f_m| [N]; inf = off (set it to the sensor's range)");
+                     "hold the adaptation at 0 until contact, then start it [bool]");
+  // every number, its docstring from the schema (lambda is `lambda_`: a Python keyword)
+  const auto number = [&c](const LawParameter& f, std::string_view readers) {
+    const std::string name = f.key == "lambda" ? "lambda_" : std::string(f.key);
+    c.def_readwrite(name.c_str(), f.field, parameter_doc(spec_of(f), readers).c_str());
+  };
+  for (const LawParameter& f : kImpedanceParameters) number(f, law_readers(f.group));
+  number(kSampleTimeParameter, "");
   c.def(
        "validate", [](const ImpedanceParams& p) { p.validate(); },
        "Raises ValueError naming `ImpedanceParams.<field>`, the value and the range (after changing fields).")
       .def("__repr__", &params_repr)
       .def("__copy__", [](const ImpedanceParams& p) { return p; })
       .def_static("cic", &ImpedanceParams::cic, py::arg("m"), py::arg("b"), py::arg("k"),
-                  "CIC with m [kg], b [N*s/m], k [N/m]; no NTD.")
+                  fmt::format("CIC with {}; no NTD.", with_units({"m", "b", "k"})).c_str())
       .def_static("avic", &ImpedanceParams::avic, py::arg("m"), py::arg("b"), py::arg("k"), py::arg("sigma"),
-                  "AVIC with m [kg], b [N*s/m], k [N/m] and update rate sigma [-]; no NTD.")
+                  fmt::format("AVIC with {} and update rate {}; no NTD.", with_units({"m", "b", "k"}),
+                              with_units({"sigma"}))
+                      .c_str())
       .def_static("dpavic", &ImpedanceParams::dpavic, py::arg("m"), py::arg("b"), py::arg("k"), py::arg("sigma"),
                   py::arg("kp"), py::arg("kd"), py::arg("ki"), py::arg("r"), py::arg("h"),
-                  "DPAVIC with m [kg], b [N*s/m], k [N/m], sigma [-], kp [-], kd [s], ki [1/s] and the NTD's "
-                  "r [N/s^2], h [s].")
+                  fmt::format("DPAVIC with {} and the NTD's {}.", with_units({"m", "b", "k", "sigma", "kp", "kd", "ki"}),
+                              with_units({"r", "h"}))
+                      .c_str())
       .def_static("admittance", &ImpedanceParams::admittance, py::arg("m"), py::arg("b"), py::arg("k"),
                   py::arg("compliance"), py::arg("r"), py::arg("h"),
-                  "Admittance with force feed-forward: m [kg], b [N*s/m], k [N/m] on the force error, the "
-                  "feed-forward compliance c_ff [m/N] (feedforward_compliance) and the NTD's r [N/s^2], h [s].");
+                  fmt::format("Admittance with force feed-forward: {} on the force error, the feed-forward compliance "
+                              "c_ff [{}] (feedforward_compliance) and the NTD's {}.",
+                              with_units({"m", "b", "k"}), law_parameter("feedforward_compliance").unit,
+                              with_units({"r", "h"}))
+                      .c_str());
 }
 
 void bind_controller(py::module_& m) {
@@ -222,6 +265,10 @@ void bind_controller(py::module_& m) {
 }
 
 void bind_ntd(py::module_& m) {
+  // r and h as the law's schema gives them; the differentiator alone takes any ts > 0
+  const std::string ntd_doc =
+      fmt::format("r: {}; h: {}; ts: sample time [s], > 0.\nRaises ValueError naming the field on a bad one.",
+                  parameter_doc(spec_of(law_parameter("r")), ""), parameter_doc(spec_of(law_parameter("h")), ""));
   py::class_<TrackingDifferentiator>(m, "TrackingDifferentiator",
                                      "Han's nonlinear tracking differentiator (paper Eq. 1-4): smooths a step in the\n"
                                      "desired force into a time-optimal, overshoot-free reference.")
@@ -230,9 +277,9 @@ void bind_ntd(py::module_& m) {
              t.configure({r, h, ts});
              return t;
            }),
-           py::kw_only(), py::arg("r") = 100.0, py::arg("h") = 0.01, py::arg("ts") = 0.001,
-           "r: acceleration bound [N/s^2], > 0; h: filter factor [s], >= ts; ts: sample time [s], > 0.\n"
-           "Raises ValueError naming the field on a bad one.")
+           py::kw_only(), py::arg("r") = law_parameter("r").default_value(),
+           py::arg("h") = law_parameter("h").default_value(), py::arg("ts") = kSampleTimeParameter.default_value(),
+           ntd_doc.c_str())
       .def("reset", &TrackingDifferentiator::reset, py::arg("x1") = 0.0, "Restarts at rest at x1 [N].")
       .def("update", &TrackingDifferentiator::update, py::arg("v0"),
            "Advances one sample towards v0 [N]; a non-finite v0 leaves the state and returns non_finite_input.")
@@ -341,19 +388,22 @@ std::optional<std::pair<double, double>> interval(const std::optional<StiffnessI
 
 void bind_stability(py::module_& m) {
   // the loop around the controller
-  py::class_<LoopPlant>(m, "LoopPlant",
-                        "The loop around the controller, as the stability analysis sees it; LoopPlant(**fields).")
-      .def(kwargs_init<LoopPlant>("LoopPlant"),
+  py::class_<LoopPlant> loop(m, "LoopPlant",
+                             "The loop around the controller, as the stability analysis sees it; LoopPlant(**fields).");
+  loop.def(kwargs_init<LoopPlant>("LoopPlant"),
            "Sets the fields given by keyword and validates them (ValueError with the C++ message).")
-      .def_readwrite("stiffness", &LoopPlant::stiffness, "contact stiffness k_e [N/m]; 1..1e9")
-      .def_readwrite("damping", &LoopPlant::damping, "contact damping c_e [N*s/m]; 0..1e5")
       .def_readwrite("robot_second_order", &LoopPlant::robot_second_order, "robot: ideal or second-order lag")
-      .def_readwrite("robot_natural_frequency_hz", &LoopPlant::robot_natural_frequency_hz,
-                     "lag natural frequency [Hz]; 0.1..1e4")
-      .def_readwrite("robot_damping_ratio", &LoopPlant::robot_damping_ratio, "lag damping ratio [-]; 0.01..10")
       .def_readwrite("robot_delay_samples", &LoopPlant::robot_delay_samples, "command delay [samples]; >= 0")
-      .def_readwrite("sensor_cutoff_hz", &LoopPlant::sensor_cutoff_hz, "sensor low-pass cutoff [Hz]; 0 = none")
       .def_readwrite("sensor_delay_samples", &LoopPlant::sensor_delay_samples, "sensor delay [samples]; >= 0");
+  // the fields the plant's schema describes: their docstrings from it
+  loop.def_readwrite("stiffness", &LoopPlant::stiffness, plant_doc(sim::kEnvironmentParameters, "stiffness").c_str())
+      .def_readwrite("damping", &LoopPlant::damping, plant_doc(sim::kEnvironmentParameters, "damping").c_str())
+      .def_readwrite("robot_natural_frequency_hz", &LoopPlant::robot_natural_frequency_hz,
+                     plant_doc(sim::kPositionLoopParameters, "natural_frequency_hz").c_str())
+      .def_readwrite("robot_damping_ratio", &LoopPlant::robot_damping_ratio,
+                     plant_doc(sim::kPositionLoopParameters, "damping_ratio").c_str())
+      .def_readwrite("sensor_cutoff_hz", &LoopPlant::sensor_cutoff_hz,
+                     plant_doc(sim::kSensorParameters, "cutoff_hz").c_str());
 
   py::class_<StabilityVerdict>(m, "StabilityVerdict", "The exact discrete verdict on one configuration.")
       .def_readonly("stable", &StabilityVerdict::stable, "spectral radius < 1")

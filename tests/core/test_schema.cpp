@@ -62,11 +62,16 @@ TEST(ParameterSchema, TunableBoundsAreTheTunersAndLieInTheAllowedRange) {
     double lo;
     double hi;
   };
-  const Bound bounds[] = {{"m", 0.05, 20.0},         {"b", 0.2, 200.0},
-                          {"sigma", 1e-4, 0.5},      {"kp", 0.01, 5.0},
-                          {"kd", 1e-4, 1.0},         {"ki", 1e-5, 0.1},
-                          {"r", 1.0, 2000.0},        {"h", 0.001, 0.1},
-                          {"feedforward_compliance", 1e-5, 0.1}, {"contact_threshold", 0.05, 1.0}};
+  const Bound bounds[] = {{"m", 0.05, 20.0},
+                          {"b", 0.2, 200.0},
+                          {"sigma", 1e-4, 0.5},
+                          {"kp", 0.01, 5.0},
+                          {"kd", 1e-4, 1.0},
+                          {"ki", 1e-5, 0.1},
+                          {"r", 1.0, 2000.0},
+                          {"h", 0.001, 0.1},
+                          {"feedforward_compliance", 1e-5, 0.1},
+                          {"contact_threshold", 0.05, 1.0}};
   std::size_t tunable = 0;
   for (const LawParameter& f : kImpedanceParameters) tunable += f.tunable.tunable() ? 1 : 0;
   EXPECT_EQ(tunable, std::size(bounds));
@@ -114,13 +119,32 @@ TEST(ParameterSchema, EndsAreOpenOrClosedAsBefore) {
     bool accepted;
   };
   const Case cases[] = {
-      {"m", 1e-3, true},        {"m", 1e4, true},       {"m", 1.0001e4, false},    {"b", 1e-3, true},
-      {"b", 9.99e-4, false},    {"k", 0.0, true},       {"k", -1e-9, false},       {"k", 1e9, true},
-      {"sigma", 0.0, false},    {"sigma", 1.0, false},  {"sigma", 0.999, true},    {"kp", 1e4, true},
-      {"kp", 1e-9, true},       {"kd", 0.0, true},      {"ki", 1e4, true},         {"ki", 1.0001e4, false},
-      {"r", 0.0, false},        {"r", kInf, false},     {"h", 0.001, true},        {"lambda", 0.0, false},
-      {"approach_speed", 1.0, true}, {"approach_speed", 1.0001, false}, {"contact_threshold", 0.0, false},
-      {"force_limit", kInf, true}, {"force_limit", -kInf, false}, {"integral_limit", std::nan(""), false},
+      {"m", 1e-3, true},
+      {"m", 1e4, true},
+      {"m", 1.0001e4, false},
+      {"b", 1e-3, true},
+      {"b", 9.99e-4, false},
+      {"k", 0.0, true},
+      {"k", -1e-9, false},
+      {"k", 1e9, true},
+      {"sigma", 0.0, false},
+      {"sigma", 1.0, false},
+      {"sigma", 0.999, true},
+      {"kp", 1e4, true},
+      {"kp", 1e-9, true},
+      {"kd", 0.0, true},
+      {"ki", 1e4, true},
+      {"ki", 1.0001e4, false},
+      {"r", 0.0, false},
+      {"r", kInf, false},
+      {"h", 0.001, true},
+      {"lambda", 0.0, false},
+      {"approach_speed", 1.0, true},
+      {"approach_speed", 1.0001, false},
+      {"contact_threshold", 0.0, false},
+      {"force_limit", kInf, true},
+      {"force_limit", -kInf, false},
+      {"integral_limit", std::nan(""), false},
       {"displacement_limit", 1e-9, true},
   };
   for (const Case& c : cases) {
@@ -187,8 +211,7 @@ TEST(ParameterSchema, DefaultsAreAllowedAndRulesNameTheirKeys) {
   EXPECT_EQ(validation::describe(sim::kSensorParameters[2].spec), "-range <= bias <= range");
   EXPECT_EQ(validation::describe(sim::kSensorParameters[3].spec), "4 <= bits <= 24, or be 0 (off)");
   EXPECT_EQ(validation::describe({"h", "s", entry("h").allowed, ""}), "h >= ts");
-  EXPECT_EQ(validation::describe({"gamma_limit", "m/s", entry("gamma_limit").allowed, ""}),
-            "> 0 (use inf for no limit)");
+  EXPECT_EQ(validation::describe({"gamma_limit", "m/s", entry("gamma_limit").allowed, ""}), "> 0 (use inf for no limit)");
 }
 
 }  // namespace
