@@ -1,15 +1,15 @@
 #include "grindforce/io/calibration_io.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <numbers>
-#include <set>
 #include <stdexcept>
+
+#include "grindforce/io/key_reader.hpp"
 
 namespace grindforce::io {
 namespace {
@@ -88,24 +88,17 @@ std::string list(const V& v) {
   return out + "]";
 }
 
-// a YAML list of exactly n finite numbers under `key`
-Eigen::VectorXd yaml_numbers(const YAML::Node& root, const std::string& key, Eigen::Index n, const std::string& src) {
-  const YAML::Node node = root[key];
-  const std::string where = fmt::format("{}: key '{}'", src, key);
-  if (!node) throw std::invalid_argument(where + ": missing (required)");
-  if (n == 1 ? !node.IsScalar() : !(node.IsSequence() && node.size() == static_cast<std::size_t>(n)))
-    throw std::invalid_argument(where + ": expected " +
-                                (n == 1 ? std::string("a number") : fmt::format("a list of {} numbers", n)));
+// exactly n finite numbers at `key` (a number when n is 1, else a list of n)
+Eigen::VectorXd finite_numbers(KeyReader& in, const std::string& key, Eigen::Index n) {
+  if (!in.has(key)) in.fail(key, "missing (required)" + in.near_miss(key));
+  // one number, or a list of exactly n
+  const std::vector<double> v = n == 1 ? std::vector<double>{in.number(key)} : in.numbers(key);
+  if (static_cast<Eigen::Index>(v.size()) != n) in.fail(key, fmt::format("expected a list of {} numbers", n));
+  // each finite
   Eigen::VectorXd out(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const YAML::Node item = n == 1 ? node : node[static_cast<std::size_t>(i)];
-    try {
-      out[i] = item.as<double>();
-    } catch (const YAML::Exception&) {
-      throw std::invalid_argument(
-          fmt::format("{}: expected a number, got '{}'", where, item.IsScalar() ? item.Scalar() : "a list"));
-    }
-    if (!std::isfinite(out[i])) throw std::invalid_argument(where + ": expected a finite number");
+    out[i] = v[static_cast<std::size_t>(i)];
+    if (!std::isfinite(out[i])) in.fail(key, "expected a finite number");
   }
   return out;
 }
@@ -201,29 +194,19 @@ std::string calibration_yaml(const GravityIdentification& c) {
 }
 
 GravityParams parse_calibration_yaml(std::string_view text, std::string_view source) {
-  const std::string src(source);
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::ParserException& e) {
-    throw std::invalid_argument(src + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  if (!root.IsMap()) throw std::invalid_argument(src + ": a calibration must be a YAML mapping");
-  // only the keys calibration_yaml writes
-  const std::set<std::string> known{"weight_N",     "com_m",     "tilt_deg", "force_bias_N", "torque_bias_Nm",
-                                    "residual_rms", "condition", "poses",    "outliers"};
-  for (const auto& kv : root)
-    if (!known.contains(kv.first.Scalar()))
-      throw std::invalid_argument(src + ": key '" + kv.first.Scalar() + "': unknown key");
+  KeyReader in(std::string(source), text, {.document = "calibration"});
   GravityParams p;
-  p.weight = yaml_numbers(root, "weight_N", 1, src)[0];
-  p.com = yaml_numbers(root, "com_m", 3, src);
-  const Eigen::VectorXd tilt = yaml_numbers(root, "tilt_deg", 2, src);
+  p.weight = finite_numbers(in, "weight_N", 1)[0];
+  p.com = finite_numbers(in, "com_m", 3);
+  const Eigen::VectorXd tilt = finite_numbers(in, "tilt_deg", 2);
   p.tilt_x = tilt[0] * kDeg;
   p.tilt_y = tilt[1] * kDeg;
-  p.force_bias = yaml_numbers(root, "force_bias_N", 3, src);
-  p.torque_bias = yaml_numbers(root, "torque_bias_Nm", 3, src);
-  p.validate(src);
+  p.force_bias = finite_numbers(in, "force_bias_N", 3);
+  p.torque_bias = finite_numbers(in, "torque_bias_Nm", 3);
+  // what calibration_yaml writes besides the parameters is allowed and ignored; nothing else is
+  for (const char* written : {"residual_rms", "condition", "poses", "outliers"}) in.ignore(written);
+  in.finish();
+  p.validate(std::string(source));
   return p;
 }
 

@@ -287,7 +287,9 @@ double KeyReader::number(const std::string& key, double fallback, double lo, dou
   const double value = number(key, fallback);
   // the range, worded as validate() words it
   try {
-    validation::require_closed_interval(key, value, lo, hi);
+    if (hi == std::numeric_limits<double>::infinity()) validation::require_at_least(key, value, lo);
+    else
+      validation::require_closed_interval(key, value, lo, hi);
   } catch (const std::invalid_argument& e) {
     fail(key, std::string(e.what()) + (note.empty() ? "" : " " + std::string(note)));
   }

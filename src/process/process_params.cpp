@@ -3,13 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
 #include "grindforce/core/validation.hpp"
+#include "grindforce/io/key_reader.hpp"
 #include "grindforce/process/removal.hpp"
 
 namespace grindforce::process {
@@ -37,29 +37,6 @@ struct IntegerField {
 };
 constexpr IntegerField kIntegers[] = {{"grit", &ProcessParams::grit, 16, 5000},
                                       {"passes", &ProcessParams::passes, 1, 1000}};
-
-[[noreturn]] void fail(const sim::SectionValue& v, const std::string& problem) {
-  throw std::invalid_argument(v.where + ": " + problem);
-}
-
-double parse_number(const sim::SectionValue& v) {
-  double out = 0.0;
-  const char* end = v.value.data() + v.value.size();
-  const auto [ptr, ec] = std::from_chars(v.value.data(), end, out);
-  if (ec != std::errc() || ptr != end || v.value.empty()) fail(v, "expected a number, got '" + v.value + "'");
-  return out;
-}
-
-long long parse_integer(const sim::SectionValue& v, long long lo, long long hi) {
-  long long out = 0;
-  const char* end = v.value.data() + v.value.size();
-  const auto [ptr, ec] = std::from_chars(v.value.data(), end, out);
-  if (ec != std::errc() || ptr != end || v.value.empty()) fail(v, "expected an integer, got '" + v.value + "'");
-  if (out < lo || out > hi)
-    fail(v, v.key + " = " + v.value + " is out of range: must satisfy " + std::to_string(lo) +
-                " <= " + v.key.substr(v.key.rfind('.') + 1) + " <= " + std::to_string(hi));
-  return out;
-}
 
 }  // namespace
 
@@ -171,25 +148,16 @@ void require_process_fits(const ProcessParams& params, const ProcessPlan& plan) 
 std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario) {
   if (!scenario.process) return std::nullopt;
   ProcessParams out;
-  // every value of the section, by its name below `process.`
-  for (const sim::SectionValue& v : *scenario.process) {
-    const std::string name = v.key.rfind("process.", 0) == 0 ? v.key.substr(8) : v.key;
-    bool known = false;
-    for (const auto& f : kNumbers)
-      if (name == f.key) out.*f.field = parse_number(v), known = true;
-    for (const auto& f : kIntegers)
-      if (name == f.key) out.*f.field = static_cast<int>(parse_integer(v, f.lo, f.hi)), known = true;
-    if (!known) {
-      std::string names;
-      for (const auto& f : kNumbers) names += std::string(names.empty() ? "" : ", ") + f.key;
-      for (const auto& f : kIntegers) names += std::string(", ") + f.key;
-      fail(v, "unknown key (process: has " + names + ")");
-    }
-  }
+  // every value of the section, as the scenario's file or an override gave it, then nothing else
+  std::vector<io::KeyEntry> entries;
+  for (const sim::SectionValue& v : *scenario.process) entries.push_back(io::KeyEntry{v.key, v.value, v.where});
+  io::KeyReader in(scenario.source == "built-in" ? scenario.name : scenario.source, entries, {.document = "scenario"});
+  for (const auto& f : kNumbers) out.*f.field = in.number(std::string("process.") + f.key, out.*f.field);
+  for (const auto& f : kIntegers)
+    out.*f.field = static_cast<int>(in.integer(std::string("process.") + f.key, out.*f.field, f.lo, f.hi));
+  in.finish();
   // the contact patch is the disc's face unless given
-  const bool patch_given = std::any_of(scenario.process->begin(), scenario.process->end(),
-                                       [](const sim::SectionValue& v) { return v.key == "process.contact_diameter"; });
-  if (!patch_given) out.contact_diameter = out.tool_diameter;
+  if (!in.has("process.contact_diameter")) out.contact_diameter = out.tool_diameter;
   // then every range, and a stroke to grind along
   try {
     out.validate();
@@ -200,11 +168,7 @@ std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario) 
                                            scenario.samples(), scenario.metrics.steady_after));
   } catch (const std::invalid_argument& e) {
     // named by where the first field it names came from (the file's line, an override file or --set)
-    const std::string message = e.what();
-    const std::string key = message.substr(0, message.find(' '));
-    for (const sim::SectionValue& v : *scenario.process)
-      if (v.key == key) throw std::invalid_argument(v.where + ": " + message);
-    throw std::invalid_argument((scenario.source == "built-in" ? scenario.name : scenario.source) + ": " + message);
+    throw std::invalid_argument(in.located(e.what()));
   }
   return out;
 }

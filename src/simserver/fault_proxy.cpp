@@ -6,7 +6,6 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -14,9 +13,9 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <set>
 #include <stdexcept>
 
+#include "grindforce/io/key_reader.hpp"
 #include "grindforce/runtime/clock.hpp"
 #include "grindforce/runtime/realtime.hpp"
 
@@ -139,115 +138,49 @@ struct Slot {
   std::array<std::uint8_t, kSlotBytes> bytes{};
 };
 
-// the strict reader of one YAML map: every key known, none twice, values range-checked by the caller
-class Keys {
- public:
-  Keys(const std::string& source, const YAML::Node& node, std::string prefix)
-      : source_(source), node_(node), prefix_(std::move(prefix)) {
-    if (node_ && !node_.IsMap() && !node_.IsNull()) fail("", "must be a map");
-    if (!node_ || !node_.IsMap()) return;
-    std::set<std::string> seen;
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      const int line = kv.first.Mark().line + 1;
-      if (!seen.insert(key).second) fail(key, fmt::format("given twice (line {} repeats it)", line));
-    }
-  }
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::invalid_argument(fmt::format("{}: key '{}{}': {}", source_, prefix_, key, what));
-  }
-  // reads `key` into `out` when given
-  template <class T>
-  void read(const std::string& key, T& out) {
-    known_.insert(key);
-    if (!node_ || !node_.IsMap() || !node_[key]) return;
-    try {
-      out = node_[key].template as<T>();
-    } catch (const YAML::Exception&) {
-      fail(key, "has the wrong type");
-    }
-  }
-  // reads a finite number within [lo, hi] (in `unit`)
-  void number(const std::string& key, double& out, double lo, double hi, const char* unit) {
-    read(key, out);
-    if (!std::isfinite(out) || out < lo || out > hi)
-      fail(key, fmt::format("{} is outside [{}, {}] {}", out, lo, hi, unit));
-  }
-  // reads an integer within [lo, hi]
-  template <class T>
-  void integer(const std::string& key, T& out, long long lo, long long hi) {
-    long long v = static_cast<long long>(out);
-    read(key, v);
-    if (v < lo || v > hi) fail(key, fmt::format("{} is outside [{}, {}]", v, lo, hi));
-    out = static_cast<T>(v);
-  }
-  // reads "A.B.C.D:PORT"
-  void endpoint(const std::string& key, Endpoint& out) {
-    std::string text = fmt::format("{}:{}", out.address, out.port);
-    read(key, text);
-    try {
-      out = Endpoint::parse(text);
-    } catch (const std::invalid_argument& e) {
-      fail(key, e.what());
-    }
-  }
-  // a sub-map (marks it known)
-  YAML::Node child(const std::string& key) {
-    known_.insert(key);
-    return node_ && node_.IsMap() ? node_[key] : YAML::Node();
-  }
-  // throws on a key not read
-  void finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const auto key = kv.first.as<std::string>();
-      if (!known_.count(key)) fail(key, "is not a known key");
-    }
-  }
-
- private:
-  std::string source_;
-  YAML::Node node_;
-  std::string prefix_;
-  std::set<std::string> known_;
-};
-
-// a fault map over `rates` (the defaults it starts from)
-void read_faults(const std::string& source, const YAML::Node& node, const std::string& prefix, FaultRates& r) {
-  Keys in(source, node, prefix);
-  in.number("loss", r.loss, 0.0, 1.0, "(a probability per datagram)");
-  in.number("burst_probability", r.burst_probability, 0.0, 1.0, "(a probability per datagram)");
-  in.number("burst_every", r.burst_every, 0.0, 86400.0, "s (0: no periodic bursts)");
-  in.integer("burst_length", r.burst_length, 1, 1000000);
-  in.number("delay", r.delay, 0.0, 1.0, "(a probability per datagram)");
-  in.number("delay_ms", r.delay_ms, 0.0, 1000.0, "ms");
-  in.number("jitter_ms", r.jitter_ms, 0.0, 1000.0, "ms");
-  in.number("duplicate", r.duplicate, 0.0, 1.0, "(a probability per datagram)");
-  in.number("reorder", r.reorder, 0.0, 1.0, "(a probability per datagram)");
-  in.number("reorder_hold_ms", r.reorder_hold_ms, 0.01, 1000.0, "ms");
-  in.number("truncate", r.truncate, 0.0, 1.0, "(a probability per datagram)");
-  in.number("corrupt", r.corrupt, 0.0, 1.0, "(a probability per datagram)");
-  in.integer("corrupt_first", r.corrupt_first, 0, 65535);
-  in.integer("corrupt_last", r.corrupt_last, 0, 65535);
-  in.finish();
+// a fault map at `prefix` ("faults.", "sensor.to_controller.") over `r` (the defaults it starts from)
+void read_faults(io::KeyReader& in, const std::string& prefix, FaultRates& r) {
+  constexpr std::string_view per_datagram = "(a probability per datagram)";
+  r.loss = in.number(prefix + "loss", r.loss, 0.0, 1.0, per_datagram);
+  r.burst_probability = in.number(prefix + "burst_probability", r.burst_probability, 0.0, 1.0, per_datagram);
+  r.burst_every = in.number(prefix + "burst_every", r.burst_every, 0.0, 86400.0, "[s] (0: no periodic bursts)");
+  r.burst_length = static_cast<decltype(r.burst_length)>(in.integer(prefix + "burst_length", r.burst_length, 1, 1000000));
+  r.delay = in.number(prefix + "delay", r.delay, 0.0, 1.0, per_datagram);
+  r.delay_ms = in.number(prefix + "delay_ms", r.delay_ms, 0.0, 1000.0, "[ms]");
+  r.jitter_ms = in.number(prefix + "jitter_ms", r.jitter_ms, 0.0, 1000.0, "[ms]");
+  r.duplicate = in.number(prefix + "duplicate", r.duplicate, 0.0, 1.0, per_datagram);
+  r.reorder = in.number(prefix + "reorder", r.reorder, 0.0, 1.0, per_datagram);
+  r.reorder_hold_ms = in.number(prefix + "reorder_hold_ms", r.reorder_hold_ms, 0.01, 1000.0, "[ms]");
+  r.truncate = in.number(prefix + "truncate", r.truncate, 0.0, 1.0, per_datagram);
+  r.corrupt = in.number(prefix + "corrupt", r.corrupt, 0.0, 1.0, per_datagram);
+  r.corrupt_first = static_cast<decltype(r.corrupt_first)>(
+      in.integer(prefix + "corrupt_first", r.corrupt_first, 0, 65535));
+  r.corrupt_last = static_cast<decltype(r.corrupt_last)>(in.integer(prefix + "corrupt_last", r.corrupt_last, 0, 65535));
   if (r.corrupt_last < r.corrupt_first)
-    in.fail("corrupt_last", fmt::format("{} is before corrupt_first ({})", r.corrupt_last, r.corrupt_first));
+    in.fail(prefix + "corrupt_last", fmt::format("{} is before corrupt_first ({})", r.corrupt_last, r.corrupt_first));
+}
+
+// an endpoint "A.B.C.D:PORT" at `key`, or `fallback` when not given
+Endpoint endpoint(io::KeyReader& in, const std::string& key, const Endpoint& fallback) {
+  const std::string text = in.text(key, fmt::format("{}:{}", fallback.address, fallback.port));
+  try {
+    return Endpoint::parse(text);
+  } catch (const std::invalid_argument& e) {
+    in.fail(key, e.what());
+  }
 }
 
 // one link's endpoints and its two directions' faults, each starting from `defaults`
-void read_link(const std::string& source, const YAML::Node& node, const std::string& name, const FaultRates& defaults,
-               ProxyLinkConfig& link) {
-  Keys in(source, node, name + ".");
-  if (!node) in.fail("", "missing (the link's four endpoints)");
-  in.endpoint("controller", link.controller);
-  in.endpoint("controller_side", link.controller_side);
-  in.endpoint("hardware_side", link.hardware_side);
-  in.endpoint("hardware", link.hardware);
+void read_link(io::KeyReader& in, const std::string& name, const FaultRates& defaults, ProxyLinkConfig& link) {
+  if (!in.has_section(name)) in.fail(name, "missing (the link's four endpoints)");
+  link.controller = endpoint(in, name + ".controller", link.controller);
+  link.controller_side = endpoint(in, name + ".controller_side", link.controller_side);
+  link.hardware_side = endpoint(in, name + ".hardware_side", link.hardware_side);
+  link.hardware = endpoint(in, name + ".hardware", link.hardware);
   link.to_controller = defaults;
   link.to_hardware = defaults;
-  read_faults(source, in.child("to_controller"), name + ".to_controller.", link.to_controller);
-  read_faults(source, in.child("to_hardware"), name + ".to_hardware.", link.to_hardware);
-  in.finish();
+  read_faults(in, name + ".to_controller.", link.to_controller);
+  read_faults(in, name + ".to_hardware.", link.to_hardware);
 }
 
 // a value of a JSON object's member
@@ -364,32 +297,24 @@ const char* to_string(ProxyEvent::Kind k) noexcept {
 }
 
 FaultProxyConfig parse_fault_proxy_config(const std::string& yaml, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw std::invalid_argument(source + ": " + e.what());
-  }
-  if (!root || root.IsNull())
-    throw std::invalid_argument(source + ": empty (the proxy needs its sensor: and robot: links)");
+  io::KeyReader in(source, yaml, {.document = "proxy config", .empty_is_mapping = true});
+  if (in.empty()) throw std::invalid_argument(source + ": empty (the proxy needs its sensor: and robot: links)");
   FaultProxyConfig c;
-  Keys top(source, root, "");
-  long long seed = static_cast<long long>(c.seed);
-  top.read("seed", seed);
-  if (seed < 0) top.fail("seed", fmt::format("{} is outside [0, {}]", seed, std::numeric_limits<long long>::max()));
-  c.seed = static_cast<std::uint64_t>(seed);
-  top.number("duration", c.duration, 0.0, 86400.0 * 7, "s (0: until SIGINT or SIGTERM)");
-  top.integer("priority", c.priority, 0, 99);
-  top.number("silence_ms", c.silence_ms, 0.1, 10000.0, "ms");
-  top.number("stall_ms", c.stall_ms, 0.1, 10000.0, "ms");
-  top.integer("ring_slots", c.ring_slots, 1, 65536);
-  top.integer("event_capacity", c.event_capacity, 0, 1 << 24);
+  // the top level
+  c.seed = static_cast<std::uint64_t>(
+      in.integer("seed", static_cast<long long>(c.seed), 0, std::numeric_limits<long long>::max()));
+  c.duration = in.number("duration", c.duration, 0.0, 86400.0 * 7, "[s] (0: until SIGINT or SIGTERM)");
+  c.priority = static_cast<decltype(c.priority)>(in.integer("priority", c.priority, 0, 99));
+  c.silence_ms = in.number("silence_ms", c.silence_ms, 0.1, 10000.0, "[ms]");
+  c.stall_ms = in.number("stall_ms", c.stall_ms, 0.1, 10000.0, "[ms]");
+  c.ring_slots = static_cast<decltype(c.ring_slots)>(in.integer("ring_slots", c.ring_slots, 1, 65536));
+  c.event_capacity = static_cast<decltype(c.event_capacity)>(in.integer("event_capacity", c.event_capacity, 0, 1 << 24));
   // the default faults, then each link's directions over them
   FaultRates defaults;
-  read_faults(source, top.child("faults"), "faults.", defaults);
-  read_link(source, top.child("sensor"), "sensor", defaults, c.sensor);
-  read_link(source, top.child("robot"), "robot", defaults, c.robot);
-  top.finish();
+  read_faults(in, "faults.", defaults);
+  read_link(in, "sensor", defaults, c.sensor);
+  read_link(in, "robot", defaults, c.robot);
+  in.finish();
   return c;
 }
 

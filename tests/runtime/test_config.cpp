@@ -87,13 +87,12 @@ TEST(RuntimeControl, BadSectionsNameTheKey) {
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "  kp: 0.4\n", "")), {"cell.yaml", "control.kp", "missing"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: pid")),
                       {"control.law", "'pid' is not one of cic | avic | dpavic | admittance"}));
-  EXPECT_TRUE(
-      has_all(refusal(test::replaced(kControl, "law: dpavic", "law: cic")), {"control.sigma", "not a known key"}));
+  EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "law: dpavic", "law: cic")), {"control.sigma", "unknown key"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "sigma: 0.003", "sigma: 3")),
                       {"cell.yaml", "control.law.sigma = 3", "0 < sigma < 1"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "x_start: -0.002371", "x_start: 5")), {"control.x_start = 5"}));
   EXPECT_TRUE(has_all(refusal(test::replaced(kControl, "{desired: 5.0}", "{desired: 5.0, step: 1}")),
-                      {"control.force.step", "not a known key"}));
+                      {"control.force.step", "unknown key"}));
 }
 
 // every protocol is one row: its name read back, its link and its peer of the right kind
@@ -135,7 +134,7 @@ TEST(ProtocolList, EveryRowIsItsEnumeratorsAndBuildsItsLinkAndPeer) {
 // silently take the first force_limit of two)
 TEST(RuntimeConfigKeys, DuplicateKeysAreRefused) {
   EXPECT_TRUE(has_all(refusal("safety:\n  force_limit: 10\n  force_limit: 150\n"),
-                      {"cell.yaml", "key 'safety.force_limit'", "given twice", "line 3"}));
+                      {"cell.yaml:3:", "key 'safety.force_limit'", "given twice (first on line 2)"}));
   EXPECT_TRUE(has_all(refusal("duration: 1\nduration: 2\n"), {"key 'duration'", "given twice"}));
   EXPECT_TRUE(has_all(refusal("safety:\n  hold_ms: 10\nsafety:\n  force_limit: 10\n"), {"key 'safety'", "given twice"}));
   EXPECT_TRUE(has_all(refusal(kControl + "  kp: 0.5\n"), {"key 'control.kp'", "given twice"}));
@@ -165,7 +164,7 @@ TEST(RuntimeConfigKeys, RealtimeSpinAndCpus) {
   EXPECT_EQ(c.spin_us, 150.0);
   EXPECT_EQ(c.cpu, 1);
   EXPECT_EQ(c.writer_cpu, 0);
-  EXPECT_TRUE(has_all(refusal("realtime: {spin_us: 1000}\n"), {"realtime.spin_us", "1000", "[0, 900]"}));
+  EXPECT_TRUE(has_all(refusal("realtime: {spin_us: 1000}\n"), {"realtime.spin_us", "1000", "0 <= spin_us <= 900"}));
   EXPECT_TRUE(has_all(refusal("realtime: {cpu: -2}\n"), {"realtime.cpu", "-2"}));
 }
 
@@ -262,9 +261,9 @@ TEST(RuntimeControl, OverridesAndTunedKeysApplyToTheControlSection) {
     return std::string();
   };
   EXPECT_TRUE(has_all(refused({{"controllers.dpavic_tuned.bogus", "1", "tuned.yaml:5"}}),
-                      {"key 'control.bogus'", "not a known key", "given by tuned.yaml:5"}));
+                      {"tuned.yaml:5: key 'control.bogus'", "no such key"}));
   EXPECT_TRUE(has_all(refused({{"control.force.desired", "80", ""}}),
-                      {"control.force.desired: 80 N", "given by --set control.force.desired"}));
+                      {"--set control.force.desired", "control.force.desired: 80 N"}));
   EXPECT_TRUE(has_all(refused({{"control.b", "[1", ""}}), {"--set control.b", "not YAML"}));
   EXPECT_TRUE(has_all(refused({{"control.b.c", "1", ""}}), {"'control.b' is a value, not a map"}));
 }

@@ -304,15 +304,18 @@ TEST(FaultProxyConfig, ReadsStrictlyNamingTheKey) {
     return std::string("accepted");
   };
   EXPECT_EQ(refusal("faults: {loss: 1.5}\n" + links),
-            "p.yaml: key 'faults.loss': 1.5 is outside [0, 1] (a probability per datagram)");
-  EXPECT_EQ(refusal("faults: {los: 0.1}\n" + links), "p.yaml: key 'faults.los': is not a known key");
-  EXPECT_EQ(refusal("seed: 1\nseed: 2\n" + links), "p.yaml: key 'seed': given twice (line 2 repeats it)");
+            "p.yaml:1: key 'faults.loss': faults.loss = 1.5 is out of range: must satisfy 0 <= loss <= 1 (a "
+            "probability per datagram)");
+  EXPECT_EQ(refusal("faults: {los: 0.1}\n" + links),
+            "p.yaml:1: key 'faults.los': unknown key; did you mean 'faults.loss'?");
+  EXPECT_EQ(refusal("seed: 1\nseed: 2\n" + links), "p.yaml:2: key 'seed': given twice (first on line 1)");
   EXPECT_EQ(refusal("faults: {burst_length: 0}\n" + links),
-            "p.yaml: key 'faults.burst_length': 0 is outside [1, 1000000]");
+            "p.yaml:1: key 'faults.burst_length': faults.burst_length = 0 is out of range: must satisfy 1 <= "
+            "burst_length <= 1000000");
   EXPECT_EQ(refusal("faults: {corrupt_first: 9, corrupt_last: 3}\n" + links),
-            "p.yaml: key 'faults.corrupt_last': 3 is before corrupt_first (9)");
+            "p.yaml:1: key 'faults.corrupt_last': 3 is before corrupt_first (9)");
   EXPECT_NE(refusal("sensor: {controller: 1.2.3:4}\n").find("key 'sensor.controller'"), std::string::npos);
-  EXPECT_EQ(refusal(links.substr(0, links.find("robot"))), "p.yaml: key 'robot.': missing (the link's four endpoints)");
+  EXPECT_EQ(refusal(links.substr(0, links.find("robot"))), "p.yaml: key 'robot': missing (the link's four endpoints)");
 }
 
 // the forwarding loop allocates nothing per datagram: 2000 datagrams through the sensor link with

@@ -963,7 +963,8 @@ TEST(OverrideFile, ErrorsNameTheFileAndLineNotSet) {
   EXPECT_EQ(in_file("seed: 1\nplant:\n  environment:\n    stiffness: stiff\n"),
             "out/tuned.yaml:4: key 'plant.environment.stiffness': expected a number, got 'stiff'");
   EXPECT_EQ(in_file("plant.environment.stifness: 5000\n"),
-            "out/tuned.yaml:1: key 'plant.environment.stifness': no such key in this scenario");
+            "out/tuned.yaml:1: key 'plant.environment.stifness': no such key in this scenario; did you mean "
+            "'plant.environment.stiffness'?");
   const std::string range = in_file("\nplant.environment.stiffness: -5\n");
   EXPECT_EQ(range.rfind("out/tuned.yaml:2: key 'plant.environment.stiffness': plant.environment.stiffness = -5", 0), 0u)
       << range;

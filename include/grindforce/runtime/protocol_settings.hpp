@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace grindforce::io {
+class KeyReader;
+}  // namespace grindforce::io
+
 namespace grindforce::runtime {
 
 //! The base of a protocol's settings block; a protocol derives its own through SettingsBlock.
@@ -68,24 +72,29 @@ class ProtocolSettingsSet {
   std::vector<std::unique_ptr<ProtocolSettings>> blocks_;
 };
 
-//! One map of the config (`robot.*`, `sim_server.*`, ...) as a protocol's hook reads it: every key
-//! read is known to it, and every error names the source, the section's prefix and the key.
+//! One map of the config (`robot.*`, `sim_server.*`, ...) as a protocol's hook reads it, through the
+//! config's key reader: every key read is known to it, and every error names where the key was given
+//! (the file and line, or the override) and the key with the section's prefix.
 class ConfigSection {
  public:
-  //! Frees the section.
-  virtual ~ConfigSection() = default;
-  //! Reads `key` into `out` when present; a value of another type throws naming the key.
-  virtual void read(const std::string& key, int& out) = 0;
-  //! Reads `key` into `out` when present; a value of another type throws naming the key.
-  virtual void read(const std::string& key, double& out) = 0;
-  //! Reads `key` into `out` when present; a value of another type throws naming the key.
-  virtual void read(const std::string& key, std::string& out) = 0;
-  //! Reads `key` into `out` when present; a value of another type throws naming the key.
-  virtual void read(const std::string& key, std::vector<double>& out) = 0;
-  //! Reads a finite number within [lo, hi] (else throws naming the key, the value and the range).
-  virtual void number(const std::string& key, double& out, double lo, double hi) = 0;
-  //! Throws std::invalid_argument naming the source and the section's `key`.
-  [[noreturn]] virtual void fail(const std::string& key, const std::string& what) const = 0;
+  //! The keys of `in` below `prefix` ("robot.").
+  ConfigSection(io::KeyReader& in, std::string prefix);
+  //! Reads an integer `key` into `out` when given; another value throws naming the key.
+  void read(const std::string& key, int& out);
+  //! Reads a number `key` into `out` when given; another value throws naming the key.
+  void read(const std::string& key, double& out);
+  //! Reads a scalar `key` as text into `out` when given; another value throws naming the key.
+  void read(const std::string& key, std::string& out);
+  //! Reads a number or a list of numbers `key` into `out` when given; another value throws naming the key.
+  void read(const std::string& key, std::vector<double>& out);
+  //! Reads a finite number within [lo, hi] when given (else throws naming the key, the value and the range).
+  void number(const std::string& key, double& out, double lo, double hi);
+  //! Throws std::invalid_argument naming where the section's `key` was given.
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+
+ private:
+  io::KeyReader& in_;
+  std::string prefix_;
 };
 
 }  // namespace grindforce::runtime
