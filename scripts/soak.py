@@ -26,6 +26,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import socket
@@ -47,6 +48,21 @@ def free_ports(n):
     return ports
 
 
+def supervisor_drain_cycles():
+    """The supervisor's kDeadlineMissDrainCycles, read from its header: on-time cycles that drain one
+    missed deadline from its leaky count (the overload rule recomputes that count)."""
+    header = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "include", "grindforce", "core",
+                          "safety_supervisor.hpp")
+    with open(header, encoding="utf-8") as f:
+        m = re.search(r"kDeadlineMissDrainCycles = (\d+);", f.read())
+    if m is None:
+        sys.exit(f"soak.py: no kDeadlineMissDrainCycles in {header}")
+    return int(m.group(1))
+
+
+DEADLINE_MISS_DRAIN_CYCLES = supervisor_drain_cycles()
+
+
 def runtime_yaml(args, out_dir, sensor_local, sensor_remote, robot_local, robot_remote, duration):
     """The runtime config `run` or `sim-server` reads (every other key at its default)."""
     return f"""scenario: {args.scenario}
@@ -66,6 +82,8 @@ realtime:
   spin_us: 250
   cpu: 1
   writer_cpu: 0
+safety:
+  deadline_miss_budget: {args.deadline_miss_budget}
 sim_server:
   idle_timeout: 1.0
   max_duration: {duration + 60}
@@ -259,8 +277,8 @@ def classify(seg, args):
         for p in trace["period_ns"][1:min(k, len(trace["period_ns"])) + 1]:
             missed = max(0, int(round(p / period_ns)) - 1)
             missed_total += missed
-            level = level + 10 * missed if missed > 0 else max(0, level - 1)
-        if level > 10 * 50:
+            level = level + DEADLINE_MISS_DRAIN_CYCLES * missed if missed > 0 else max(0, level - 1)
+        if level > DEADLINE_MISS_DRAIN_CYCLES * args.deadline_miss_budget:
             overload = missed_total
     if len(drops) >= args.burst_drops:
         where = direction or "any link"
@@ -296,6 +314,8 @@ def main():
     ap.add_argument("--burst-drops", type=int, default=10, help="injected gaps that explain a fault")
     ap.add_argument("--drop-window-ms", type=float, default=50.0, help="... when within this long before it")
     ap.add_argument("--no-stress", action="store_true", help="no stress-ng neighbour")
+    ap.add_argument("--deadline-miss-budget", type=int, default=50,
+                    help="the runs' safety.deadline_miss_budget, and the overload rule's (default 50)")
     args = ap.parse_args()
     if not os.access(args.exe, os.X_OK):
         sys.exit(f"soak: --exe {args.exe}: not an executable")
