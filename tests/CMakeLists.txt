@@ -68,7 +68,8 @@ grindforce_add_test(test_process process/test_removal.cpp process/test_profile_f
 
 # io: bounded reads of the files a user names; the atomic output batch, the output directory's checks,
 # the manifest's clean-up and the runtime's own files (lock, trace) refusing links and FIFOs
-grindforce_add_test(test_io io/test_text_file.cpp io/test_output_batch.cpp LIBS grindforce::runtime grindforce::sim)
+grindforce_add_test(test_io io/test_text_file.cpp io/test_output_batch.cpp io/test_key_reader.cpp
+  LIBS grindforce::runtime grindforce::sim)
 
 # grindforce tune: the search, its robustness, determinism and budget
 grindforce_add_test(test_tune tune/test_tuner.cpp)
