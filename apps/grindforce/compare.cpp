@@ -1,9 +1,10 @@
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "commands.hpp"
@@ -29,6 +30,7 @@ struct CompareOptions {
   std::vector<std::string> set_files;
   bool allow_unstable{false};
   bool plot{false};
+  int jobs{0};
 };
 
 // writes the report, with or without the figures
@@ -68,47 +70,69 @@ int run_compare(const CompareOptions& o) {
   for (const auto& s : scenarios)
     for (const auto& c : s.controllers) io::make_directories_inside(out, fs::path(s.name) / c.name);
 
-  // run every controller of every scenario, keeping each run's trace and metrics as files to write
+  // run every controller of every scenario, `jobs` at once, keeping each run's trace and metrics as files to
+  // write in its own slot (the runs finish in any order; their files are collected in the order of the runs)
+  struct RunOutput {
+    std::vector<std::pair<fs::path, std::string>> files;
+    std::vector<std::pair<std::string, double>> removal_metrics;
+  };
+  std::vector<std::size_t> first_run;
   std::size_t runs = 0;
-  for (const auto& s : scenarios) runs += s.controllers.size();
+  for (const auto& s : scenarios) {
+    first_run.push_back(runs);
+    runs += s.controllers.size();
+  }
+  std::vector<RunOutput> outputs(runs);
   std::vector<sim::ComparisonRow> rows;
-  std::vector<std::pair<fs::path, std::string>> files;
   {
     ProgressBar progress(runs);
-    for (std::size_t si = 0; si < scenarios.size(); ++si) {
-      const sim::Scenario& s = scenarios[si];
-      const std::optional<process::ProcessParams>& process = processes[si];
-      std::map<std::string, std::vector<std::pair<std::string, double>>> removal_metrics;
-      progress.start(s.name);
-      auto part = sim::compare_scenario(s, [&](const sim::ControllerSpec& c, const sim::Trace& trace,
-                                               const std::vector<StepMetrics>& steps) {
-        const fs::path dir = out / s.name / c.name;
-        // what the run leaves on the plate
-        std::string process_member;
-        if (process) {
-          const process::ProcessResult removal = process::evaluate_process(*process, s, trace);
-          files.emplace_back(dir / "removal.csv", process::removal_csv(removal.map));
-          files.emplace_back(dir / "profile.csv", process::profile_csv(removal));
-          process_member = process::process_json(*process, removal);
-          removal_metrics[c.name] = process::process_metrics(removal);
-        }
-        std::string csv;
-        sim::append_trace_csv(trace, csv);
-        files.emplace_back(dir / "trace.csv", std::move(csv));
-        if (!trace.arm.empty()) {
-          std::string joints;
-          sim::append_joints_csv(trace, joints);
-          files.emplace_back(dir / "joints.csv", std::move(joints));
-        }
-        files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults, process_member));
-        progress.advance();
-        progress.start(s.name + "/" + c.name + " done");
-      });
-      for (auto& row : part)
-        if (const auto it = removal_metrics.find(row.controller); it != removal_metrics.end()) row.extra = it->second;
-      rows.insert(rows.end(), part.begin(), part.end());
-    }
+    std::mutex progress_mutex;
+    progress.start(scenarios.empty() ? std::string() : scenarios.front().name);
+    rows = sim::compare_scenarios(
+        scenarios, o.jobs,
+        [&](std::size_t si, std::size_t ci, const sim::Trace& trace, const std::vector<StepMetrics>& steps) {
+          const sim::Scenario& s = scenarios[si];
+          const sim::ControllerSpec& c = s.controllers[ci];
+          const std::optional<process::ProcessParams>& process = processes[si];
+          RunOutput& run = outputs[first_run[si] + ci];
+          const fs::path dir = out / s.name / c.name;
+          // what the run leaves on the plate
+          std::string process_member;
+          if (process) {
+            const process::ProcessResult removal = process::evaluate_process(*process, s, trace);
+            run.files.emplace_back(dir / "removal.csv", process::removal_csv(removal.map));
+            run.files.emplace_back(dir / "profile.csv", process::profile_csv(removal));
+            process_member = process::process_json(*process, removal);
+            run.removal_metrics = process::process_metrics(removal);
+          }
+          std::string csv;
+          sim::append_trace_csv(trace, csv);
+          run.files.emplace_back(dir / "trace.csv", std::move(csv));
+          if (!trace.arm.empty()) {
+            std::string joints;
+            sim::append_joints_csv(trace, joints);
+            run.files.emplace_back(dir / "joints.csv", std::move(joints));
+          }
+          run.files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults, process_member));
+          // the bar, one thread at a time
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          progress.advance();
+          progress.start(s.name + "/" + c.name + " done");
+        });
   }
+  // the process metrics beside each run's first row, and every file in the order of the runs
+  std::vector<std::pair<fs::path, std::string>> files;
+  for (auto& row : rows) {
+    const auto named = [&](const sim::Scenario& s) { return s.name == row.scenario; };
+    const auto found = std::find_if(scenarios.begin(), scenarios.end(), named);
+    const auto si = static_cast<std::size_t>(found - scenarios.begin());
+    const sim::Scenario& s = scenarios[si];
+    for (std::size_t ci = 0; ci < s.controllers.size(); ++ci)
+      if (s.controllers[ci].name == row.controller && !outputs[first_run[si] + ci].removal_metrics.empty())
+        row.extra = outputs[first_run[si] + ci].removal_metrics;
+  }
+  for (auto& run : outputs)
+    for (auto& file : run.files) files.push_back(std::move(file));
 
   // the tables and every run's data, all together
   const std::string markdown = sim::comparison_markdown(rows);
@@ -120,12 +144,10 @@ int run_compare(const CompareOptions& o) {
     batch.commit();
   }
   // the same scenarios under the spec's default reading, where theirs differs, for the report
-  std::vector<sim::ComparisonRow> default_rows;
+  std::vector<sim::Scenario> default_readings;
   for (const auto& s : scenarios)
-    if (const auto d = sim::spec_default_reading(s)) {
-      const auto part = sim::compare_scenario(*d);
-      default_rows.insert(default_rows.end(), part.begin(), part.end());
-    }
+    if (auto d = sim::spec_default_reading(s)) default_readings.push_back(std::move(*d));
+  const std::vector<sim::ComparisonRow> default_rows = sim::compare_scenarios(default_readings, o.jobs);
   report::ReportInput input{scenarios, rows, default_rows, out, false};
   write_report(input);
   // the earlier run's files that this one did not write again (other scenarios, controllers, figures) go
@@ -137,16 +159,19 @@ int run_compare(const CompareOptions& o) {
 
   // the figures, then the report again with them inline
   if (o.plot) {
+    // every scenario's figures drawn together, `jobs` gnuplots at once, all in place or none
+    report::FigureBatch figures(o.jobs);
     for (const auto& s : scenarios) {
       report::FigureRequest rq{s.name, {}, s.metrics.band, out / s.name};
       for (const auto& c : s.controllers) rq.runs.push_back({c.name, out / s.name / c.name / "trace.csv"});
-      io::add_outputs(out, report::plot_runs(rq));
+      figures.add_runs(rq);
       if (!s.process) continue;
       std::vector<report::ProcessSeries> series;
       for (const auto& c : s.controllers)
         series.push_back({c.name, out / s.name / c.name / "removal.csv", out / s.name / c.name / "profile.csv"});
-      io::add_outputs(out, report::plot_process(s.name, series, out / s.name));
+      figures.add_process(s.name, series, out / s.name);
     }
+    io::add_outputs(out, figures.render());
     input.figures = true;
     write_report(input);
     fmt::print("drew the figures under {}/<scenario>/ and embedded them in {}/report.html\n", o.out, o.out);
@@ -164,6 +189,9 @@ Command add_compare(CLI::App& app) {
   add_override_options(cmd, options->sets, options->set_files,
                        "Override a value in every scenario, KEY=VALUE (repeatable)");
   cmd->add_flag("--plot", options->plot, "Draw the figures (PNG and SVG, needs gnuplot) and embed them in the report");
+  cmd->add_option("--jobs", options->jobs,
+                  "Runs and gnuplots at once (default 0: one per processor); the outputs do not depend on it")
+      ->check(CLI::Range(0, sim::kMaxJobs));
   cmd->add_flag("--allow-unstable", options->allow_unstable, "Run even if a loop's exact stability test fails");
   cmd->footer(
       "Prints one table per scenario: controller, overshoot %, settling time, max |error|, RMS error, and the\n"

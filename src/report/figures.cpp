@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <signal.h>
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -17,7 +19,10 @@
 #include <initializer_list>
 #include <iterator>
 #include <memory>
+#include <optional>
 #include <stdexcept>
+#include <string_view>
+#include <system_error>
 #include <thread>
 
 #include "gnuplot.hpp"
@@ -90,17 +95,58 @@ std::pair<double, double> contact_and_end(const std::vector<sim::Trace>& traces)
 namespace detail {
 namespace {
 
-// starts gnuplot on a script; throws when it cannot start
-pid_t start_gnuplot(const fs::path& script) {
-  const std::string path = script.string();
+// the line a gnuplot prints on its stdout when it has drawn a figure, and that figure's error number
+constexpr std::string_view kDoneTag = "grindforce-figure-done ";
+// what a gnuplot is given after each figure: its answer, from which the figure's error shows
+constexpr const char* kDoneCommands =
+    "set print '-'\nprint sprintf('grindforce-figure-done %d', GPVAL_ERRNO)\nset print\nreset errors\n";
+
+// a gnuplot reading commands from a pipe and answering on another
+struct Gnuplot {
+  pid_t pid{0};
+  int commands{-1};  // its stdin, ours to write
+  int answers{-1};   // its stdout, ours to read
+};
+
+// closes a descriptor if it is open
+void close_fd(int& fd) {
+  if (fd >= 0) ::close(fd);
+  fd = -1;
+}
+
+// starts a gnuplot on two pipes; throws when it cannot start
+Gnuplot start_gnuplot() {
+  int in[2] = {-1, -1}, out[2] = {-1, -1};
+  const auto refuse = [](int error) {
+    return std::runtime_error(std::string("cannot start gnuplot: ") + std::strerror(error));
+  };
+  if (::pipe2(in, O_CLOEXEC) != 0) throw refuse(errno);
+  if (::pipe2(out, O_CLOEXEC) != 0) {
+    const int error = errno;
+    ::close(in[0]);
+    ::close(in[1]);
+    throw refuse(error);
+  }
+  // the child's ends become its stdin and stdout (dup2 clears their close-on-exec)
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
   char arg0[] = "gnuplot";
-  std::vector<char> arg1(path.begin(), path.end());
-  arg1.push_back('\0');
-  char* argv[] = {arg0, arg1.data(), nullptr};
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, "gnuplot", nullptr, nullptr, argv, environ) != 0)
+  char* argv[] = {arg0, nullptr};
+  Gnuplot g;
+  const int spawned = posix_spawnp(&g.pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(in[0]);
+  ::close(out[1]);
+  g.commands = in[1];
+  g.answers = out[0];
+  if (spawned != 0) {
+    close_fd(g.commands);
+    close_fd(g.answers);
     throw std::runtime_error("cannot start gnuplot");
-  return pid;
+  }
+  return g;
 }
 
 // waits for a gnuplot; true when it exited with status 0
@@ -111,32 +157,116 @@ bool gnuplot_succeeded(pid_t pid) {
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-// runs one gnuplot per script at once; throws naming a failed script once all have ended
-void run_gnuplots(const std::vector<fs::path>& scripts) {
-  // started together, each registered so that a signal while they draw ends it before the staged
-  // figures are removed; every started one waited for, also when a later one cannot start
-  std::vector<pid_t> pids;
+// writes all of `text` to a pipe; false when the reader has gone
+bool send(int fd, std::string_view text) {
+  while (!text.empty()) {
+    const ssize_t n = ::write(fd, text.data(), text.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return false;
+    text.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
+
+// reads a gnuplot's answers up to the next done line; its error number, or -1 when it has gone first
+int await_done(int fd, std::string& pending) {
+  for (;;) {
+    // a whole line already read: the done line, or anything else (skipped)
+    if (const auto eol = pending.find('\n'); eol != std::string::npos) {
+      const std::string line = pending.substr(0, eol);
+      pending.erase(0, eol + 1);
+      if (line.rfind(kDoneTag, 0) == 0) return std::atoi(line.c_str() + kDoneTag.size());
+      continue;
+    }
+    char chunk[256];
+    const ssize_t n = ::read(fd, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return -1;
+    pending.append(chunk, static_cast<std::size_t>(n));
+  }
+}
+
+// one figure's commands for a gnuplot: its staged PNG, then its staged SVG
+std::string figure_commands(const GpPlacedFigure& placed, const std::string& stage) {
+  const GpFigure& f = placed.figure;
+  const fs::path png = placed.dir / (f.stem + ".png" + stage), svg = placed.dir / (f.stem + ".svg" + stage);
+  return fmt::format(
+      "reset\nset datafile separator ','\nset grid\nset key top right box opaque\n"
+      "set terminal pngcairo size {0},{1} enhanced font 'Sans,13'\nset output {2}\n{4}\nunset multiplot\n"
+      "set terminal svg size {0},{1} dynamic enhanced font 'Sans,13'\nset output {3}\n{4}\nunset multiplot\n"
+      "unset output\n",
+      f.width, f.height, gp_quote(png), gp_quote(svg), f.commands);
+}
+
+// draws the figures through `processes` gnuplots at once, each fed the next figure when it has drawn
+// its last; throws naming the first figure that failed once every gnuplot has ended
+void run_gnuplots(const std::vector<GpPlacedFigure>& figures, std::size_t processes, const std::string& stage) {
+  // started together from this thread, each registered so that a signal while they draw ends it before
+  // the staged figures are removed; every started one waited for, also when a later one cannot start
+  std::vector<Gnuplot> gnuplots;
   std::vector<std::unique_ptr<io::SignalChild>> children;
   std::string failed;
-  for (const auto& script : scripts) {
+  for (std::size_t i = 0; i < processes; ++i) {
     try {
-      pids.push_back(start_gnuplot(script));
+      gnuplots.push_back(start_gnuplot());
     } catch (const std::exception& e) {
       failed = e.what();
       break;
     }
-    children.push_back(std::make_unique<io::SignalChild>(pids.back()));
+    children.push_back(std::make_unique<io::SignalChild>(gnuplots.back().pid));
   }
-  for (std::size_t i = 0; i < pids.size(); ++i)
-    if (!gnuplot_succeeded(pids[i]) && failed.empty()) failed = "gnuplot failed on " + scripts[i].string();
+  // one thread a gnuplot, taking figures in turn until none is left or one has failed; a gnuplot that
+  // has gone makes its writes fail (its SIGPIPE blocked in that thread) rather than end this process
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{!failed.empty()};
+  std::vector<std::string> errors(figures.size());
+  const auto feed = [&](Gnuplot& g) {
+    sigset_t pipe_signal;
+    sigemptyset(&pipe_signal);
+    sigaddset(&pipe_signal, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_signal, nullptr);
+    std::string pending;
+    bool alive = send(g.commands, "set encoding utf8\n");
+    // a figure taken is drawn, so every figure before a failed one is: the failure named is always the same
+    for (std::size_t i = 0; !stop.load() && (i = next++) < figures.size();) {
+      const int error = alive && send(g.commands, figure_commands(figures[i], stage) + kDoneCommands)
+                            ? await_done(g.answers, pending)
+                            : -1;
+      if (error == 0) continue;
+      const GpPlacedFigure& f = figures[i];
+      errors[i] = fmt::format("gnuplot failed on {}", (f.dir / (f.figure.stem + ".png")).string());
+      stop.store(true);
+      alive = alive && error > 0;
+    }
+    close_fd(g.commands);
+  };
+  std::vector<std::thread> threads;
+  for (auto& g : gnuplots) {
+    try {
+      threads.emplace_back(feed, std::ref(g));
+    } catch (const std::system_error& e) {
+      // no thread for it: its commands end here, so it exits
+      close_fd(g.commands);
+      if (threads.empty() && failed.empty()) failed = std::string("cannot draw the figures: ") + e.what();
+    }
+  }
+  for (auto& t : threads) t.join();
+  // every gnuplot ended and waited for; the first figure that failed, else a gnuplot's own failure
+  for (std::size_t i = 0; i < gnuplots.size(); ++i) {
+    close_fd(gnuplots[i].commands);
+    close_fd(gnuplots[i].answers);
+    if (!gnuplot_succeeded(gnuplots[i].pid) && failed.empty()) failed = "gnuplot failed";
+  }
+  for (const auto& e : errors)
+    if (!e.empty()) throw std::runtime_error(e);
   if (!failed.empty()) throw std::runtime_error(failed);
 }
 
 // the files a list of figures produces: each as .png and .svg
-std::vector<fs::path> outputs_of(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+std::vector<fs::path> outputs_of(const std::vector<GpPlacedFigure>& figures) {
   std::vector<fs::path> files;
   for (const auto& f : figures)
-    for (const char* ext : {".png", ".svg"}) files.push_back(out_dir / (f.stem + ext));
+    for (const char* ext : {".png", ".svg"}) files.push_back(f.dir / (f.figure.stem + ext));
   return files;
 }
 
@@ -229,56 +359,39 @@ std::vector<double> read_numbers(const fs::path& path, std::size_t columns) {
 
 }  // namespace
 
-std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+std::vector<fs::path> render(const std::vector<GpPlacedFigure>& figures, int jobs) {
   // gnuplot, and no figure there that is not a regular file (a link, a device): refused before drawing
   require_gnuplot();
-  const auto files = outputs_of(out_dir, figures);
+  const auto files = outputs_of(figures);
   for (const auto& target : files) io::refuse_non_regular(target);
+  if (figures.empty()) return files;
   // every staged file registered for removal on a signal, and none left over at its name (a link
   // there would make gnuplot write through it)
   const std::string stage = stage_suffix();
-  // one script per processor (at most one per figure), the figures dealt round-robin among them
-  const std::size_t processes = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1,
-                                                        std::min<std::size_t>(figures.size(), 8));
-  std::vector<fs::path> scripts;
   std::vector<std::unique_ptr<io::SignalCleanup>> cleanups;
-  for (std::size_t i = 0; i < processes; ++i) {
-    scripts.push_back(out_dir / (fmt::format("figures-{}.gp", i) + stage));
-    cleanups.push_back(std::make_unique<io::SignalCleanup>(scripts.back()));
-  }
   for (const auto& target : files) {
     cleanups.push_back(std::make_unique<io::SignalCleanup>(target.string() + stage));
     ::unlink((target.string() + stage).c_str());
   }
-  // the scripts: each figure to a staged PNG and SVG
-  auto remove_staged = [&] {
-    std::error_code ec;
-    for (const auto& target : files) fs::remove(target.string() + stage, ec);
-    for (const auto& script : scripts) fs::remove(script, ec);
-  };
-  std::vector<std::string> texts(processes, "set encoding utf8\n");
-  for (std::size_t i = 0; i < figures.size(); ++i) {
-    const GpFigure& f = figures[i];
-    const fs::path png = out_dir / (f.stem + ".png" + stage), svg = out_dir / (f.stem + ".svg" + stage);
-    texts[i % processes] += fmt::format(
-        "reset\nset datafile separator ','\nset grid\nset key top right box opaque\n"
-        "set terminal pngcairo size {0},{1} enhanced font 'Sans,13'\nset output {2}\n{4}\nunset multiplot\n"
-        "set terminal svg size {0},{1} dynamic enhanced font 'Sans,13'\nset output {3}\n{4}\nunset multiplot\n"
-        "unset output\n",
-        f.width, f.height, gp_quote(png), gp_quote(svg), f.commands);
-  }
-  // drawn, then moved into place when every gnuplot succeeds (each target checked again), removed otherwise
+  // drawn, then moved into place when every figure is (each target checked again), removed otherwise
+  const unsigned wanted = jobs > 0 ? static_cast<unsigned>(jobs) : std::thread::hardware_concurrency();
+  const std::size_t processes = std::clamp<std::size_t>(wanted, 1, std::min<std::size_t>(figures.size(), 8));
   try {
-    for (std::size_t i = 0; i < processes; ++i) write_script(scripts[i], texts[i]);
-    run_gnuplots(scripts);
+    run_gnuplots(figures, processes, stage);
     for (const auto& target : files) io::refuse_non_regular(target);
     for (const auto& target : files) fs::rename(target.string() + stage, target);
   } catch (...) {
-    remove_staged();
+    std::error_code ec;
+    for (const auto& target : files) fs::remove(target.string() + stage, ec);
     throw;
   }
-  for (const auto& script : scripts) fs::remove(script);
   return files;
+}
+
+std::vector<fs::path> render(const fs::path& out_dir, const std::vector<GpFigure>& figures) {
+  std::vector<GpPlacedFigure> placed;
+  for (const auto& f : figures) placed.push_back({out_dir, f});
+  return render(placed, 0);
 }
 
 }  // namespace detail
@@ -303,10 +416,16 @@ bool gnuplot_available() {
   return false;
 }
 
-std::vector<fs::path> plot_runs(const FigureRequest& rq) {
-  require_gnuplot();
-  if (rq.runs.empty()) throw std::runtime_error(rq.out_dir.string() + ": no runs to plot");
+namespace {
 
+// figures ready to draw, with the data files staged for them (removed when it goes)
+struct PreparedFigures {
+  std::vector<detail::GpPlacedFigure> figures;
+  std::vector<std::unique_ptr<detail::StagedData>> data;
+};
+
+// a request's figures and their data; the runs' traces read here
+PreparedFigures prepare_runs(const FigureRequest& rq) {
   // the contact transient: from just before the first touch, 1.5 s or 30 % of the run
   std::vector<sim::Trace> traces;
   for (const auto& r : rq.runs) traces.push_back(sim::read_trace_csv(r.trace_csv));
@@ -352,19 +471,21 @@ std::vector<fs::path> plot_runs(const FigureRequest& rq) {
                     fmt::format("set title {} noenhanced\nset xlabel 'time t [s]'\nset ylabel '{}'\n{}\nplot {}",
                                 gp_string(rq.title + ": " + what), ylabel, range, plot)};
   };
-  return render(rq.out_dir,
-                {figure("force", "contact force", "contact force f_e [N]", "", band + curves("5")),
-                 figure("force-transient", "contact transient", "contact force f_e [N]",
-                        zoom_hi > zoom_lo ? fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi) : "", band + curves("5")),
-                 figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("6")),
-                 figure("gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "" : "set yrange [-1:1]",
-                        curves("7"))});
+  PreparedFigures prepared;
+  for (const GpFigure& f :
+       {figure("force", "contact force", "contact force f_e [N]", "", band + curves("5")),
+        figure("force-transient", "contact transient", "contact force f_e [N]",
+               zoom_hi > zoom_lo ? fmt::format("set xrange [{}:{}]", zoom_lo, zoom_hi) : "", band + curves("5")),
+        figure("dx", "compensation displacement", "δx, pressing-positive [mm]", "", curves("6")),
+        figure("gamma", "adaptation state Γ", "Γ [mm/s]", gamma_peak > 0.0 ? "" : "set yrange [-1:1]", curves("7"))})
+    prepared.figures.push_back({rq.out_dir, f});
+  prepared.data = std::move(data);
+  return prepared;
 }
 
-std::vector<fs::path> plot_process(const std::string& title, const std::vector<ProcessSeries>& runs,
-                                   const fs::path& out_dir) {
-  require_gnuplot();
-  if (runs.empty()) throw std::runtime_error(out_dir.string() + ": no process runs to plot");
+// the process figures of runs and their data; the removal maps read here
+PreparedFigures prepare_process(const std::string& title, const std::vector<ProcessSeries>& runs,
+                                const fs::path& out_dir) {
   // one heat map per run, its map in mm and um computed once here rather than by gnuplot per point
   // (the same double operations); a file that is not three numbers a row is left to gnuplot as it is
   std::vector<GpFigure> figures;
@@ -406,7 +527,88 @@ std::vector<fs::path> plot_process(const std::string& title, const std::vector<P
                                          "set ylabel 'waviness profile [µm]'\nplot {}",
                                          gp_string(title + ": waviness (Gaussian band lambda_c to lambda_f)"),
                                          curves("strcol(3) eq '' ? 1/0 : $3*1e6"))});
-  return render(out_dir, figures);
+  PreparedFigures prepared;
+  for (auto& f : figures) prepared.figures.push_back({out_dir, std::move(f)});
+  prepared.data = std::move(data);
+  return prepared;
+}
+
+}  // namespace
+
+// one request of a batch: a request's figures, or process figures
+struct FigureBatch::Item {
+  std::optional<FigureRequest> runs;
+  std::string title;
+  std::vector<ProcessSeries> process;
+  fs::path out_dir;
+};
+
+FigureBatch::FigureBatch(int jobs) : jobs_(jobs) {}
+
+FigureBatch::~FigureBatch() = default;
+
+void FigureBatch::add_runs(const FigureRequest& request) {
+  require_gnuplot();
+  if (request.runs.empty()) throw std::runtime_error(request.out_dir.string() + ": no runs to plot");
+  items_.push_back(std::make_unique<Item>(Item{request, {}, {}, {}}));
+}
+
+void FigureBatch::add_process(const std::string& title, const std::vector<ProcessSeries>& runs,
+                              const std::filesystem::path& out_dir) {
+  require_gnuplot();
+  if (runs.empty()) throw std::runtime_error(out_dir.string() + ": no process runs to plot");
+  items_.push_back(std::make_unique<Item>(Item{std::nullopt, title, runs, out_dir}));
+}
+
+std::vector<fs::path> FigureBatch::render() {
+  // every request's data read and staged, `jobs` requests at once; the first failure in their order
+  const unsigned wanted = jobs_ > 0 ? static_cast<unsigned>(jobs_) : std::thread::hardware_concurrency();
+  const std::size_t threads = std::clamp<std::size_t>(wanted, 1, std::max<std::size_t>(items_.size(), 1));
+  std::vector<PreparedFigures> prepared(items_.size());
+  std::vector<std::exception_ptr> errors(items_.size());
+  std::atomic<std::size_t> next{0};
+  const auto work = [&] {
+    for (std::size_t i = next++; i < items_.size(); i = next++) {
+      try {
+        const Item& item = *items_[i];
+        prepared[i] = item.runs ? prepare_runs(*item.runs) : prepare_process(item.title, item.process, item.out_dir);
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (std::size_t j = 1; j < threads; ++j) {
+    // fewer threads when the system has no more to give
+    try {
+      workers.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work();
+  for (auto& t : workers) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  // then every figure drawn together, the staged data removed after
+  std::vector<detail::GpPlacedFigure> figures;
+  for (auto& p : prepared)
+    for (auto& f : p.figures) figures.push_back(std::move(f));
+  items_.clear();
+  return detail::render(figures, jobs_);
+}
+
+std::vector<fs::path> plot_runs(const FigureRequest& rq) {
+  FigureBatch batch;
+  batch.add_runs(rq);
+  return batch.render();
+}
+
+std::vector<fs::path> plot_process(const std::string& title, const std::vector<ProcessSeries>& runs,
+                                   const fs::path& out_dir) {
+  FigureBatch batch;
+  batch.add_process(title, runs, out_dir);
+  return batch.render();
 }
 
 std::vector<fs::path> plot_calibration(const fs::path& csv, const fs::path& out_dir, const std::string& title) {

@@ -3,8 +3,14 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <iterator>
 #include <map>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
 
 #include "grindforce/io/json.hpp"
 
@@ -56,6 +62,25 @@ std::string metrics_json(const Scenario& scenario, const ControllerSpec& control
   return out;
 }
 
+namespace {
+
+// the rows of one run: one per step of the desired force
+void append_rows(const Scenario& scenario, const ControllerSpec& c, const Trace& trace,
+                 const std::vector<StepMetrics>& steps, std::vector<ComparisonRow>& rows) {
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    ComparisonRow row;
+    row.scenario = scenario.name;
+    row.controller = i == 0 ? c.name : fmt::format("{}@{}s", c.name, steps[i].step_time);
+    row.metrics = steps[i];
+    row.faults = trace.faults;
+    if (i < c.paper.overshoot_pct.size()) row.paper_overshoot_pct = c.paper.overshoot_pct[i];
+    if (i < c.paper.error_N.size()) row.paper_error_N = c.paper.error_N[i];
+    rows.push_back(row);
+  }
+}
+
+}  // namespace
+
 std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run) {
   std::vector<ComparisonRow> rows;
   Trace trace;
@@ -64,18 +89,66 @@ std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunO
     sim.run(trace);
     const auto steps = evaluate(scenario, trace);
     if (on_run) on_run(c, trace, steps);
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      ComparisonRow row;
-      row.scenario = scenario.name;
-      row.controller = i == 0 ? c.name : fmt::format("{}@{}s", c.name, steps[i].step_time);
-      row.metrics = steps[i];
-      row.faults = trace.faults;
-      if (i < c.paper.overshoot_pct.size()) row.paper_overshoot_pct = c.paper.overshoot_pct[i];
-      if (i < c.paper.error_N.size()) row.paper_error_N = c.paper.error_N[i];
-      rows.push_back(row);
-    }
+    append_rows(scenario, c, trace, steps, rows);
   }
   return rows;
+}
+
+int resolve_jobs(int jobs) {
+  if (jobs < 0 || jobs > kMaxJobs)
+    throw std::invalid_argument(
+        fmt::format("jobs = {} is out of range: must be 0 (one per processor) or 1..{}", jobs, kMaxJobs));
+  return jobs > 0 ? jobs : static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1u, kMaxJobs));
+}
+
+std::vector<ComparisonRow> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
+                                             const IndexedRunObserver& on_run) {
+  // every run by its place: scenario after scenario, controller after controller
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t s = 0; s < scenarios.size(); ++s)
+    for (std::size_t c = 0; c < scenarios[s].controllers.size(); ++c) runs.emplace_back(s, c);
+  std::vector<std::vector<ComparisonRow>> rows(runs.size());
+  std::vector<std::exception_ptr> errors(runs.size());
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  // each thread takes the next run until none is left or one has failed (a run under way is finished, so
+  // every run before a failed one ends and the failure reported is always the same); its trace is reused
+  const auto work = [&] {
+    Trace trace;
+    for (std::size_t i = 0; !failed.load() && (i = next++) < runs.size();) {
+      const Scenario& scenario = scenarios[runs[i].first];
+      const ControllerSpec& c = scenario.controllers[runs[i].second];
+      try {
+        Simulation sim(scenario, c);
+        sim.run(trace);
+        const auto steps = evaluate(scenario, trace);
+        if (on_run) on_run(runs[i].first, runs[i].second, trace, steps);
+        append_rows(scenario, c, trace, steps, rows[i]);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed.store(true);
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(resolve_jobs(jobs)), runs.size());
+  for (std::size_t j = 1; j < workers; ++j) {
+    // fewer threads when the system has no more to give
+    try {
+      threads.emplace_back(work);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  work();
+  for (auto& t : threads) t.join();
+  // the first failure in the order of the runs, else every row in that order
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  std::vector<ComparisonRow> out;
+  for (auto& part : rows)
+    out.insert(out.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
+  return out;
 }
 
 std::string comparison_csv(const std::vector<ComparisonRow>& rows) {

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <regex>
 #include <sstream>
@@ -309,6 +310,92 @@ TEST_F(ReportTest, SlowPlotFiguresFromPrecomputedColumnsAreGnuplotsOwn) {
   EXPECT_EQ(read_text(sim / "removal-dpavic.png"), read_text(dir_ / "removal-ref.png"));
   for (const auto& e : fs::directory_iterator(sim))
     EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+// every file under `root` (relative path to its bytes), and whether any staged file is left
+std::map<std::string, std::string> tree_bytes(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[fs::relative(e.path(), root).generic_string()] = read_text(e.path());
+  return files;
+}
+
+// compare runs and draws in parallel: one run and one gnuplot at a time or two at once give the
+// same files byte for byte (the traces, the tables, every figure and the report that embeds them)
+TEST_F(ReportTest, ComparePlotJobsGiveTheSameFiles) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  const std::string scenarios = "paper-6.1-flat paper-6.4-grinding panda-6.1-flat";
+  const Outcome one = run("compare " + scenarios + " --plot --jobs 1 --out one");
+  ASSERT_EQ(one.code, 0) << one.err;
+  const Outcome two = run("compare " + scenarios + " --plot --jobs 2 --out two");
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_EQ(one.out.substr(0, one.out.find("wrote ")), two.out.substr(0, two.out.find("wrote ")));
+  const auto a = tree_bytes(dir_ / "one"), b = tree_bytes(dir_ / "two");
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t figures = 0;
+  for (const auto& [name, bytes] : a) {
+    ASSERT_TRUE(b.count(name)) << name;
+    EXPECT_TRUE(bytes == b.at(name)) << name << " differs between --jobs 1 and --jobs 2";
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+    figures += name.ends_with(".png") ? 1 : 0;
+  }
+  // four figures a scenario, and the removal maps (one a controller), profile and waviness of the grinding
+  EXPECT_EQ(figures, 4u * 3u + 3u + 2u);
+  EXPECT_TRUE(a.count("panda-6.1-flat/dpavic/joints.csv"));
+  EXPECT_TRUE(a.count("paper-6.4-grinding/removal-dpavic.png"));
+  // --jobs out of its range is refused, naming the flag
+  const Outcome bad = run("compare paper-6.1-flat --jobs 300 --out bad");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--jobs"), std::string::npos) << bad.err;
+}
+
+// a gnuplot that stops reading after its first figure (it answers that it has drawn it, then closes
+// its input): the next figure's commands meet a broken pipe, which fails compare naming that figure
+// rather than ending the process by SIGPIPE, and no figure nor any staged file is left; the data are
+// written
+TEST_F(ReportTest, ComparePlotGnuplotThatStopsReadingLeavesNoFigure) {
+  const fs::path bin = dir_ / "bin";
+  fs::create_directories(bin);
+  {
+    std::ofstream fake(bin / "gnuplot");
+    fake << "#!/bin/sh\nwhile read -r line; do case \"$line\" in \"print sprintf('grindforce-figure-done\"*) break;; "
+            "esac; done\nexec 0<&-\necho 'grindforce-figure-done 0'\nsleep 0.5\n";
+  }
+  fs::permissions(bin / "gnuplot", fs::perms::owner_all);
+  const Outcome r = run("compare paper-6.1-flat --plot --jobs 1 --out cmp",
+                        "env PATH='" + bin.string() + ":/usr/bin:/bin' ");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("gnuplot failed on cmp/paper-6.1-flat/force-transient.png"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "paper-6.1-flat" / "cic" / "trace.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "cmp" / "compare.csv"));
+  for (const auto& [name, bytes] : tree_bytes(dir_ / "cmp")) {
+    EXPECT_FALSE(name.ends_with(".png") || name.ends_with(".svg")) << name;
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+  }
+}
+
+// a figure gnuplot cannot draw (a removal map and profiles whose files are missing: no data in the
+// plot) fails the whole batch: the error names the first such figure in the batch's order, and no
+// figure of the batch is left in place (the force figures drawn beside it are removed too)
+TEST_F(ReportTest, FigureBatchFailureNamesTheFigureAndLeavesNone) {
+  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot not installed";
+  ASSERT_EQ(run("compare paper-6.1-flat --out cmp").code, 0);
+  const fs::path scenario = dir_ / "cmp" / "paper-6.1-flat";
+  FigureBatch batch(2);
+  batch.add_runs({"paper-6.1-flat", {{"cic", scenario / "cic" / "trace.csv"}}, 0.2, scenario});
+  batch.add_process("paper-6.1-flat", {{"cic", scenario / "none.csv", scenario / "none-profile.csv"}}, scenario);
+  try {
+    batch.render();
+    ADD_FAILURE() << "a figure without data was drawn";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("gnuplot failed on " + (scenario / "removal-cic.png").string()),
+              std::string::npos)
+        << e.what();
+  }
+  for (const auto& [name, bytes] : tree_bytes(dir_ / "cmp")) {
+    EXPECT_FALSE(name.ends_with(".png") || name.ends_with(".svg")) << name;
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+  }
 }
 
 // RFC 4648's test vectors

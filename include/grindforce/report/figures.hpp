@@ -7,6 +7,7 @@
 //! a generated script; its outputs are staged and renamed into place, so a figure is whole or absent.
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,36 @@ struct ProcessSeries {
 //! Needs gnuplot; returns the files written.
 std::vector<std::filesystem::path> plot_process(const std::string& title, const std::vector<ProcessSeries>& runs,
                                                 const std::filesystem::path& out_dir);
+
+//! Figures of several requests drawn together, their gnuplots shared among all of them so that every
+//! processor draws until the last figure is done. Nothing is read or drawn before render().
+class FigureBatch {
+ public:
+  //! A batch drawn by `jobs` gnuplots at once (0: one per processor; at most 8, and one per figure),
+  //! its data read by as many threads.
+  explicit FigureBatch(int jobs = 0);
+  //! Forgets what was not rendered.
+  ~FigureBatch();
+  //! Not copyable.
+  FigureBatch(const FigureBatch&) = delete;
+  //! Not assignable.
+  FigureBatch& operator=(const FigureBatch&) = delete;
+  //! Adds the figures plot_runs() draws for `request`; throws std::runtime_error as it does when
+  //! gnuplot is missing or the request has no runs.
+  void add_runs(const FigureRequest& request);
+  //! Adds the figures plot_process() draws; throws std::runtime_error as it does.
+  void add_process(const std::string& title, const std::vector<ProcessSeries>& runs,
+                   const std::filesystem::path& out_dir);
+  //! Draws every figure added, the same files whatever `jobs`: all of them in place, or (throwing
+  //! std::runtime_error naming the first figure that failed) none. Returns the files written, in the
+  //! order added; the batch is empty after.
+  std::vector<std::filesystem::path> render();
+
+ private:
+  struct Item;
+  int jobs_;
+  std::vector<std::unique_ptr<Item>> items_;
+};
 
 //! The paper's Figure 8 for a calibration: the raw and the compensated force and torque per pose,
 //! from a CSV with columns pose, fx, fy, fz, mx, my, mz (raw), then the same six compensated

@@ -3,6 +3,7 @@
 //! \brief A comparison of a scenario's controllers: each run's metrics.json, the rows of compare.csv
 //! and compare.md, and the runner that produces them.
 
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -42,6 +43,27 @@ using RunObserver = std::function<void(const ControllerSpec&, const Trace&, cons
 //! Runs every controller of a scenario and returns one row per controller and step; `on_run`, if
 //! given, sees each run as it finishes.
 std::vector<ComparisonRow> compare_scenario(const Scenario& scenario, const RunObserver& on_run = {});
+
+//! The most runs compare_scenarios() runs at once.
+inline constexpr int kMaxJobs = 256;
+
+//! The number of runs at once that `jobs` asks for: itself for 1..kMaxJobs, one per processor for 0;
+//! throws std::invalid_argument naming the value and the range otherwise.
+int resolve_jobs(int jobs);
+
+//! Called after each run of compare_scenarios(), with the indices of its scenario and its controller.
+using IndexedRunObserver =
+    std::function<void(std::size_t scenario, std::size_t controller, const Trace&, const std::vector<StepMetrics>&)>;
+
+//! Runs every controller of every scenario, `jobs` runs at once (resolve_jobs(): 0 is one per
+//! processor): on the calling thread, where the caller's CancelScope holds, and on jobs - 1 more.
+//! Returns the rows compare_scenario() gives each scenario, scenario after scenario, the same
+//! whatever `jobs` (each run is deterministic and independent of the others). `on_run`, if given,
+//! sees each run as it finishes on the thread that ran it: calls for different runs come at once
+//! and in any order, so each must touch only what belongs to its run. After a failure no further
+//! run starts; once every thread has stopped, the failure of the earliest run is rethrown.
+std::vector<ComparisonRow> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
+                                             const IndexedRunObserver& on_run = {});
 
 //! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
 //! rms_error_N,paper_overshoot_pct,paper_error_N`, then `disturbance_peak_pct` when any row's plant
