@@ -4,8 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <new>
 #include <stdexcept>
+
+#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
 
@@ -90,9 +94,15 @@ PandaVector PandaArm::rest_posture() {
 }
 
 PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::make_unique<Impl>()) {
-  // the project's MJCF, loaded from memory through a virtual file system
+  // the project's MJCF, loaded from memory through a virtual file system: 2 MB of names that
+  // mj_defaultVFS zeroes, so allocated uninitialised in whole huge pages (a page fault or two, not 500)
   const std::string xml = panda_mjcf(tool, timestep, damping());
-  auto vfs = std::make_unique<mjVFS>();
+  constexpr std::size_t huge_page = std::size_t{1} << 21;
+  constexpr std::size_t vfs_bytes = (sizeof(mjVFS) + huge_page - 1) / huge_page * huge_page;
+  const std::unique_ptr<mjVFS, decltype(&std::free)> vfs(static_cast<mjVFS*>(std::aligned_alloc(huge_page, vfs_bytes)),
+                                                         &std::free);
+  if (vfs == nullptr) throw std::bad_alloc();
+  advise_huge_pages(vfs.get(), vfs_bytes);
   mj_defaultVFS(vfs.get());
   if (mj_makeEmptyFileVFS(vfs.get(), "panda.xml", static_cast<int>(xml.size())) != 0)
     throw std::runtime_error("MuJoCo: cannot create the in-memory model file");

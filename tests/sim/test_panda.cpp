@@ -13,6 +13,7 @@
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
+#include "grindforce/sim/trace_csv.hpp"
 
 #ifdef GRINDFORCE_HAVE_KDL
 #include <kdl/chain.hpp>
@@ -364,6 +365,50 @@ TEST(PandaScenario, RunsAreDeterministic) {
   Simulation(s, s.controllers.back()).run(b);
   EXPECT_EQ(a.f_contact, b.f_contact);
   EXPECT_EQ(a.f_measured, b.f_measured);
+}
+
+// a step's first physics step reads the contact observe() computed at the same state: after a
+// calibration (the arm moved through its poses, then reset) the plant steps bit for bit as one that
+// never calibrated, so the contact kept is the restored rest's, not the last pose's
+TEST(PandaPlant, StaleContactAfterCalibrationIsNotReused) {
+  const Scenario s = load_scenario("panda-6.1-flat", {{"duration", "0.5"}, {"metrics.steady_after", "0.4"}});
+  PandaPlant calibrated(s), fresh(s);
+  (void)calibrated.calibrate(1);
+  PandaPlantSample a = calibrated.rest_sample(), b = fresh.rest_sample();
+  EXPECT_EQ(a.f_contact, b.f_contact);
+  EXPECT_EQ(a.wrench.force, b.wrench.force);
+  for (int k = 0; k < 300; ++k) {
+    // pressing 10 mm into the plate (about 3 N) after 0.1 s, so the contact force and the friction act
+    const double x_command = k < 100 ? -s.plant.gap : 0.01;
+    calibrated.step_axis(x_command, a);
+    fresh.step_axis(x_command, b);
+    ASSERT_EQ(a.f_contact, b.f_contact) << "sample " << k;
+    ASSERT_EQ(a.wrench.force, b.wrench.force) << "sample " << k;
+    ASSERT_EQ(a.wrench.torque, b.wrench.torque) << "sample " << k;
+    ASSERT_EQ(a.tcp_position, b.tcp_position) << "sample " << k;
+  }
+  EXPECT_GT(a.f_contact, 1.0);
+  // and a reset plant repeats its own steps exactly
+  calibrated.reset();
+  for (int k = 0; k < 300; ++k) calibrated.step_axis(k < 100 ? -s.plant.gap : 0.01, a);
+  EXPECT_EQ(a.f_contact, b.f_contact);
+  EXPECT_EQ(a.wrench.force, b.wrench.force);
+}
+
+// the huge-page hint keeps a buffer's contents (it asks for larger pages, it never discards any):
+// a 5 MB string written, advised from an unaligned start, then appended to, reads back whole
+TEST(PandaOutput, HugePageHintKeepsTheBufferContents) {
+  std::string text;
+  text.reserve(5u << 20);
+  for (std::size_t i = 0; text.size() + 16 < text.capacity(); ++i) text.append(std::to_string(i % 997)).push_back(',');
+  const std::string copy = text;
+  advise_huge_pages(text.data() + 3, text.size() - 3);
+  advise_huge_pages(text.data(), 100);
+  advise_huge_pages(nullptr, 0);
+  EXPECT_EQ(text, copy);
+  text.append("end");
+  EXPECT_EQ(text.compare(0, copy.size(), copy), 0);
+  EXPECT_EQ(text.substr(copy.size()), "end");
 }
 
 }  // namespace
