@@ -91,11 +91,17 @@ bool fresh(const IdentificationData& d, std::size_t k) { return d.x_fresh.empty(
 bool force_fresh(const IdentificationData& d, std::size_t k) { return d.f_fresh.empty() || d.f_fresh[k] != 0; }
 
 LoopFit fit_loop(const IdentificationData& d, const std::vector<char>& use, int delay) {
-  // rows k with k-1, k, k+1 all in free space, their positions fresh and their commands recorded
+  // rows k with k-1, k, k+1 all in free space and every sample from the older command's, k-1-delay,
+  // to k+1 fresh: after a stale or late cycle the hardware may have stepped a command more or less
+  // than the model, which shows in the positions as long as that command is in the delay line
   const std::size_t n = d.size(), nd = static_cast<std::size_t>(delay);
   std::vector<std::size_t> ks;
-  for (std::size_t k = nd + 1; k + 1 < n; ++k)
-    if (use[k - 1] && use[k] && use[k + 1] && fresh(d, k - 1) && fresh(d, k) && fresh(d, k + 1)) ks.push_back(k);
+  for (std::size_t k = nd + 1; k + 1 < n; ++k) {
+    if (!(use[k - 1] && use[k] && use[k + 1])) continue;
+    bool window = true;
+    for (std::size_t j = k - 1 - nd; j <= k + 1 && window; ++j) window = fresh(d, j);
+    if (window) ks.push_back(k);
+  }
   LoopFit fit;
   fit.rows = ks.size();
   if (ks.size() < 10) return fit;
@@ -137,10 +143,13 @@ struct ContactModel {
 
   int inputs() const { return 5; }
   int values() const { return static_cast<int>(d->size() - first); }
-  // 1 for a row whose readings and contact force come from fresh samples, 0 for one left out
+  // 1 for a row whose readings and contact force come from fresh samples, every one from the position
+  // the sensor saw (k - delay - 1) to the reading (k): a stale or late cycle in between may have shifted
+  // the hardware's sensor against its robot by a step; 0 for one left out
   double weight(std::size_t k) const {
-    const std::size_t j = k - delay;
-    return fresh(*d, j) && fresh(*d, j - 1) && force_fresh(*d, k) && force_fresh(*d, k - 1) ? 1.0 : 0.0;
+    for (std::size_t i = k - delay - 1; i <= k; ++i)
+      if (!fresh(*d, i) || !force_fresh(*d, i)) return 0.0;
+    return 1.0;
   }
   // the rows the fit uses
   std::size_t used() const {

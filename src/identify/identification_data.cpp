@@ -70,7 +70,7 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
   const std::optional<std::size_t> cd = column("period_ns", false);
   data.phases_labelled = cp.has_value();
   // the rows, each with every column
-  std::vector<double> periods;
+  std::vector<double> periods, latencies;
   std::size_t line_no = 1;
   for (std::size_t at = first_end == std::string_view::npos ? csv.size() : first_end + 1; at < csv.size();) {
     const auto end = csv.find('\n', at);
@@ -89,14 +89,18 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
     data.f_measured.push_back(number(fields[cf], source, line_no, "f_measured"));
     // a cycle without a fresh robot report (latency -1) repeats the last position
     if (cl) data.x_fresh.push_back(data.t.size() == 1 || number(fields[*cl], source, line_no, "latency_ns") >= 0.0);
-    // and a cycle without a new sensor record holds the last reading: a repeat may be one (the
-    // trace does not say; a quantised reading repeats by chance, which costs only samples)
+    // and a cycle without a new sensor record holds the last reading: the trace does not say which
+    // repeats are held, but the hardware's sensor record and robot report come in one of its steps,
+    // so a held reading is a repeat in a cycle without a robot report; a repeat in a cycle with one
+    // is the quantised reading's chance repeat, kept (leaving those out, which happen where the
+    // force changes little, would bias the sensor's cutoff up)
     if (cl) {
       const std::size_t k = data.f_measured.size() - 1;
-      data.f_fresh.push_back(k == 0 || data.f_measured[k] != data.f_measured[k - 1]);
+      data.f_fresh.push_back(k == 0 || data.x_fresh[k] != 0 || data.f_measured[k] != data.f_measured[k - 1]);
     }
-    // each cycle's period [ns]: one more than 10 % off the sample time is judged below
+    // each cycle's period and the robot link's latency [ns]: one more than 10 % off is judged below
     if (cd) periods.push_back(number(fields[*cd], source, line_no, "period_ns"));
+    if (cl) latencies.push_back(number(fields[*cl], source, line_no, "latency_ns"));
     if (cp) {
       const auto phase = phase_from_name(fields[*cp]);
       if (!phase)
@@ -122,6 +126,22 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
       if (std::abs(periods[k] - period_ns) > 0.1 * period_ns) {
         for (std::size_t j = k; j < std::min(k + 2, periods.size()); ++j) data.x_fresh[j] = data.f_fresh[j] = 0;
       }
+  }
+  // a robot report whose latency is more than 10 % of the period off the usual one (the median): the
+  // hardware stepped early or late against the loop, so the report may echo another command than the
+  // model's and the reading another step; left out as well
+  if (!latencies.empty()) {
+    std::vector<double> reported;
+    for (const double l : latencies)
+      if (l >= 0.0) reported.push_back(l);
+    if (!reported.empty()) {
+      const auto mid = reported.begin() + static_cast<std::ptrdiff_t>(reported.size() / 2);
+      std::nth_element(reported.begin(), mid, reported.end());
+      const double usual = *mid, period_ns = data.sample_time * 1e9;
+      for (std::size_t k = 1; k < latencies.size(); ++k)
+        if (latencies[k] >= 0.0 && std::abs(latencies[k] - usual) > 0.1 * period_ns)
+          data.x_fresh[k] = data.f_fresh[k] = 0;
+    }
   }
   if (!(data.sample_time > 0.0)) throw std::invalid_argument(fmt::format("{}: column 't' does not increase", source));
   for (std::size_t k = 1; k < data.t.size(); ++k) {

@@ -4,6 +4,7 @@
 // limits, and the identified cell loads as a scenario and simulates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include "grindforce/identify/cell_output.hpp"
 #include "grindforce/identify/experiment.hpp"
 #include "grindforce/identify/fit.hpp"
+#include "grindforce/sim/position_loop.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace {
@@ -289,6 +291,76 @@ TEST(Trace, UnlabelledPhasesFoundFromTheData) {
   const IdentifiedCell c = identify::fit_cell(data);
   EXPECT_TRUE(c.contact_stiffness.covers(kPlants[0].ke)) << c.contact_stiffness.value;
   EXPECT_EQ(c.command_delay.value, kPlants[0].command_delay);
+}
+
+// a stiff contact behind a slow loop with a 65 Hz sensor: its filtered, 16-bit reading repeats by
+// chance in about a fifth of the cycles, which a runtime's trace with every robot report fresh must
+// keep; leaving them out as held readings (they fall where the force changes little) put the cutoff
+// 27 % high on loopback
+TEST(Trace, ChanceRepeatsOfAQuantisedReadingDoNotBiasTheCutoff) {
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0};
+  const auto data = identify::simulate_experiment(scenario_of(p, 0.03, 16, 3), ExperimentParams{});
+  // the runtime's trace: every cycle on time, every robot report fresh
+  std::string csv = "t,x_command,x_measured,f_measured,period_ns,latency_ns,phase\n";
+  std::size_t repeats = 0;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    char line[256];
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,%.17g,1000000,999000,%s\n", data.t[k], data.x_command[k],
+                  data.x_measured[k], data.f_measured[k], std::string(identify::phase_name(data.phase[k])).c_str());
+    csv += line;
+    repeats += k > 0 && data.f_measured[k] == data.f_measured[k - 1];
+  }
+  ASSERT_GT(repeats, data.size() / 10);
+  const auto trace = identify::parse_identification_trace(csv, "trace.csv");
+  EXPECT_EQ(std::count(trace.f_fresh.begin(), trace.f_fresh.end(), 0), 0);
+  const IdentifiedCell c = identify::fit_cell(trace);
+  EXPECT_TRUE(c.sensor_cutoff_hz.covers(p.fc)) << c.sensor_cutoff_hz.value;
+  EXPECT_LT(relative(c.sensor_cutoff_hz.value, p.fc), 0.05) << c.sensor_cutoff_hz.value;
+  EXPECT_TRUE(c.contact_damping.covers(p.ce)) << c.contact_damping.value;
+  // a repeat in a cycle without a robot report is a held reading, left out
+  const std::string stale =
+      "t,x_command,x_measured,f_measured,latency_ns\n0,0,0,1,-1\n0.001,0,0,1,999000\n"
+      "0.002,0,0,1,-1\n0.003,0,0,2,-1\n";
+  EXPECT_EQ(identify::parse_identification_trace(stale, "s.csv").f_fresh, (std::vector<char>{1, 1, 0, 1}));
+}
+
+// the hardware on its own clock: at a stale cycle (no robot report) it missed that cycle's command
+// and stepped the previous one again; the rows whose delay line holds that command are not the
+// model's, though their own positions are fresh. Before they were left out a 60 Hz, zeta 0.58 loop
+// behind 2 samples came out at 63.7 Hz, zeta 0.655 on loopback
+TEST(Fit, StaleReportsInTheCommandDelayLineAreLeftOut) {
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0};
+  const sim::Scenario s = scenario_of(p, 0.0, 0);
+  auto data = identify::simulate_experiment(s, ExperimentParams{});
+  // the commands the hardware stepped: at the first 8 steps of the free-space PRBS, the previous one
+  std::vector<double> stepped = data.x_command;
+  std::vector<char> fresh(data.size(), 1);
+  int missed = 0;
+  for (std::size_t k = 1; k < data.size() && missed < 8; ++k)
+    if (data.phase[k] == identify::Phase::free && data.x_command[k] != data.x_command[k - 1]) {
+      stepped[k] = data.x_command[k - 1];
+      fresh[k] = 0;
+      ++missed;
+    }
+  ASSERT_EQ(missed, 8);
+  // the positions the robot reported (the last one again where it did not), the rest as simulated
+  sim::PositionLoop robot;
+  robot.configure(s.plant.robot, data.sample_time);
+  robot.reset(data.x_measured[0]);
+  double x = data.x_measured[0], worst = 0.0;
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    const double reported = fresh[k] ? x : data.x_measured[k - 1];
+    if (data.phase[k] != identify::Phase::free && data.phase[k] != identify::Phase::rest)
+      worst = std::max(worst, std::abs(x - data.x_measured[k]));
+    data.x_measured[k] = reported;
+    x = robot.step(stepped[k]);
+  }
+  ASSERT_LT(worst, 1e-12);
+  data.x_fresh = fresh;
+  const IdentifiedCell c = identify::fit_cell(data);
+  EXPECT_LT(relative(c.natural_frequency_hz.value, p.fn), 1e-6) << c.natural_frequency_hz.value;
+  EXPECT_LT(relative(c.damping_ratio.value, p.zeta), 1e-6) << c.damping_ratio.value;
+  EXPECT_EQ(c.command_delay.value, p.command_delay);
 }
 
 }  // namespace

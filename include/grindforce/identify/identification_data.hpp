@@ -58,8 +58,9 @@ inline constexpr std::size_t kMaxIdentifyTraceBytes = std::size_t{512} << 20;
 //! by name; `t`, `x_command`, `x_measured` and `f_measured` required, an optional `phase` column of
 //! phase names, and an optional `latency_ns` whose -1 after the first sample marks a stale
 //! x_measured: IdentificationData::x_fresh; with it, a trace of the runtime's, a reading equal to
-//! the previous one is taken as a held one: f_fresh, and a `period_ns` more than 10 % off the
-//! sample time marks that sample and the next as both). Throws std::invalid_argument naming
+//! the previous one in a cycle without a robot report is taken as a held one: f_fresh, a `period_ns`
+//! more than 10 % off the sample time marks that sample and the next as both, and so does a
+//! `latency_ns` more than 10 % of the sample time off its median, for that sample). Throws std::invalid_argument naming
 //! `source`, the line and the column on a missing column, a malformed or non-finite number, an unknown phase, or a time axis that is not
 //! uniform (a trace that dropped samples). Without a `phase` column the phases are found from the
 //! data (label_phases).
