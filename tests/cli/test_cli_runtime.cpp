@@ -239,7 +239,7 @@ TEST(CliRuntime, RunTakesTunesTunedYaml) {
   test::write_bytes(dir.path() / "bad.yaml", "controllers.dpavic_tuned.b: 6.0\ncontrollers.dpavic_tuned.bogus: 1\n");
   const auto r = test::run_grindforce(dir.path(), dir.path(), "run cell.yaml --set-file bad.yaml");
   EXPECT_EQ(r.code, 1);
-  EXPECT_TRUE(test::has_all(r.err, {"key 'control.bogus'", "not a known key", "given by bad.yaml:2"})) << r.err;
+  EXPECT_TRUE(test::has_all(r.err, {"bad.yaml:2: key 'control.bogus'", "no such key"})) << r.err;
 }
 
 // `sim-server` and `run` in `dir` as run_against_server, with `signal` sent to run after `after`
