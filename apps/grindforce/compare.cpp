@@ -6,8 +6,12 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "commands.hpp"
+#include "grindforce/core/impedance_law.hpp"
 #include "grindforce/io/json.hpp"
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/io/output_manifest.hpp"
@@ -70,69 +74,84 @@ int run_compare(const CompareOptions& o) {
   for (const auto& s : scenarios)
     for (const auto& c : s.controllers) io::make_directories_inside(out, fs::path(s.name) / c.name);
 
-  // run every controller of every scenario, `jobs` at once, keeping each run's trace and metrics as files to
-  // write in its own slot (the runs finish in any order; their files are collected in the order of the runs)
+  // the same scenarios under the spec's default reading, where theirs differs, for the report: only their
+  // adaptive controllers, whose reading it is (the report reads no other), run with the rest
+  std::vector<sim::Scenario> all = scenarios;
+  for (const auto& s : scenarios)
+    if (auto d = sim::spec_default_reading(s)) {
+      std::erase_if(d->controllers, [](const sim::ControllerSpec& c) { return !law_traits(c.params.law).adaptive; });
+      if (!d->controllers.empty()) all.push_back(std::move(*d));
+    }
+
+  // run every controller of them all, `jobs` at once, keeping each of the scenarios' runs' trace and metrics
+  // as files to write in its own slot (the runs finish in any order; their files are collected in their order)
   struct RunOutput {
     std::vector<std::pair<fs::path, std::string>> files;
     std::vector<std::pair<std::string, double>> removal_metrics;
   };
-  std::vector<std::size_t> first_run;
+  std::vector<std::vector<RunOutput>> outputs;
   std::size_t runs = 0;
   for (const auto& s : scenarios) {
-    first_run.push_back(runs);
+    outputs.emplace_back(s.controllers.size());
     runs += s.controllers.size();
   }
-  std::vector<RunOutput> outputs(runs);
-  std::vector<sim::ComparisonRow> rows;
+  std::vector<std::vector<sim::ComparisonRow>> parts;
   {
     ProgressBar progress(runs);
     std::mutex progress_mutex;
     progress.start(scenarios.empty() ? std::string() : scenarios.front().name);
-    rows = sim::compare_scenarios(
-        scenarios, o.jobs,
-        [&](std::size_t si, std::size_t ci, const sim::Trace& trace, const std::vector<StepMetrics>& steps) {
-          const sim::Scenario& s = scenarios[si];
-          const sim::ControllerSpec& c = s.controllers[ci];
-          const std::optional<process::ProcessParams>& process = processes[si];
-          RunOutput& run = outputs[first_run[si] + ci];
-          const fs::path dir = out / s.name / c.name;
-          // what the run leaves on the plate
-          std::string process_member;
-          if (process) {
-            const process::ProcessResult removal = process::evaluate_process(*process, s, trace);
-            run.files.emplace_back(dir / "removal.csv", process::removal_csv(removal.map));
-            run.files.emplace_back(dir / "profile.csv", process::profile_csv(removal));
-            process_member = process::process_json(*process, removal);
-            run.removal_metrics = process::process_metrics(removal);
-          }
-          std::string csv;
-          sim::append_trace_csv(trace, csv);
-          run.files.emplace_back(dir / "trace.csv", std::move(csv));
-          if (!trace.arm.empty()) {
-            std::string joints;
-            sim::append_joints_csv(trace, joints);
-            run.files.emplace_back(dir / "joints.csv", std::move(joints));
-          }
-          run.files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults, process_member));
-          // the bar, one thread at a time
-          const std::lock_guard<std::mutex> lock(progress_mutex);
-          progress.advance();
-          progress.start(s.name + "/" + c.name + " done");
-        });
+    const auto keep = [&](std::size_t si, std::size_t ci, const sim::Trace& trace,
+                          const std::vector<StepMetrics>& steps) {
+      const sim::Scenario& s = all[si];
+      const sim::ControllerSpec& c = s.controllers[ci];
+      if (si < scenarios.size()) {
+        const std::optional<process::ProcessParams>& process = processes[si];
+        RunOutput& run = outputs[si][ci];
+        const fs::path dir = out / s.name / c.name;
+        // what the run leaves on the plate
+        std::string process_member;
+        if (process) {
+          const process::ProcessResult removal = process::evaluate_process(*process, s, trace);
+          run.files.emplace_back(dir / "removal.csv", process::removal_csv(removal.map));
+          run.files.emplace_back(dir / "profile.csv", process::profile_csv(removal));
+          process_member = process::process_json(*process, removal);
+          run.removal_metrics = process::process_metrics(removal);
+        }
+        std::string csv;
+        sim::append_trace_csv(trace, csv);
+        run.files.emplace_back(dir / "trace.csv", std::move(csv));
+        if (!trace.arm.empty()) {
+          std::string joints;
+          sim::append_joints_csv(trace, joints);
+          run.files.emplace_back(dir / "joints.csv", std::move(joints));
+        }
+        run.files.emplace_back(dir / "metrics.json", sim::metrics_json(s, c, steps, trace.faults, process_member));
+      }
+      // the bar of the scenarios' runs, one thread at a time
+      if (si >= scenarios.size()) return;
+      const std::lock_guard<std::mutex> lock(progress_mutex);
+      progress.advance();
+      progress.start(s.name + "/" + c.name + " done");
+    };
+    parts = sim::compare_scenarios(all, o.jobs, keep);
   }
-  // the process metrics beside each run's first row, and every file in the order of the runs
+  // the scenarios' rows, the process metrics beside each run's first, and every file in the order of the runs;
+  // then the default readings' rows
+  std::vector<sim::ComparisonRow> rows, default_rows;
   std::vector<std::pair<fs::path, std::string>> files;
-  for (auto& row : rows) {
-    const auto named = [&](const sim::Scenario& s) { return s.name == row.scenario; };
-    const auto found = std::find_if(scenarios.begin(), scenarios.end(), named);
-    const auto si = static_cast<std::size_t>(found - scenarios.begin());
-    const sim::Scenario& s = scenarios[si];
-    for (std::size_t ci = 0; ci < s.controllers.size(); ++ci)
-      if (s.controllers[ci].name == row.controller && !outputs[first_run[si] + ci].removal_metrics.empty())
-        row.extra = outputs[first_run[si] + ci].removal_metrics;
+  for (std::size_t si = 0; si < all.size(); ++si) {
+    if (si >= scenarios.size()) {
+      default_rows.insert(default_rows.end(), parts[si].begin(), parts[si].end());
+      continue;
+    }
+    for (auto& row : parts[si])
+      for (std::size_t ci = 0; ci < scenarios[si].controllers.size(); ++ci)
+        if (scenarios[si].controllers[ci].name == row.controller && !outputs[si][ci].removal_metrics.empty())
+          row.extra = outputs[si][ci].removal_metrics;
+    rows.insert(rows.end(), parts[si].begin(), parts[si].end());
+    for (auto& run : outputs[si])
+      for (auto& file : run.files) files.push_back(std::move(file));
   }
-  for (auto& run : outputs)
-    for (auto& file : run.files) files.push_back(std::move(file));
 
   // the tables and every run's data, all together
   const std::string markdown = sim::comparison_markdown(rows);
@@ -143,11 +162,6 @@ int run_compare(const CompareOptions& o) {
     for (const auto& [path, text] : files) batch.add(path, text);
     batch.commit();
   }
-  // the same scenarios under the spec's default reading, where theirs differs, for the report
-  std::vector<sim::Scenario> default_readings;
-  for (const auto& s : scenarios)
-    if (auto d = sim::spec_default_reading(s)) default_readings.push_back(std::move(*d));
-  const std::vector<sim::ComparisonRow> default_rows = sim::compare_scenarios(default_readings, o.jobs);
   report::ReportInput input{scenarios, rows, default_rows, out, false};
   write_report(input);
   // the earlier run's files that this one did not write again (other scenarios, controllers, figures) go

@@ -101,8 +101,8 @@ int resolve_jobs(int jobs) {
   return jobs > 0 ? jobs : static_cast<int>(std::clamp<unsigned>(std::thread::hardware_concurrency(), 1u, kMaxJobs));
 }
 
-std::vector<ComparisonRow> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
-                                             const IndexedRunObserver& on_run) {
+std::vector<std::vector<ComparisonRow>> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
+                                                          const IndexedRunObserver& on_run) {
   // every run by its place: scenario after scenario, controller after controller
   std::vector<std::pair<std::size_t, std::size_t>> runs;
   for (std::size_t s = 0; s < scenarios.size(); ++s)
@@ -142,12 +142,13 @@ std::vector<ComparisonRow> compare_scenarios(const std::vector<Scenario>& scenar
   }
   work();
   for (auto& t : threads) t.join();
-  // the first failure in the order of the runs, else every row in that order
+  // the first failure in the order of the runs, else every scenario's rows in that order
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
-  std::vector<ComparisonRow> out;
-  for (auto& part : rows)
-    out.insert(out.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
+  std::vector<std::vector<ComparisonRow>> out(scenarios.size());
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    out[runs[i].first].insert(out[runs[i].first].end(), std::make_move_iterator(rows[i].begin()),
+                              std::make_move_iterator(rows[i].end()));
   return out;
 }
 

@@ -57,13 +57,13 @@ using IndexedRunObserver =
 
 //! Runs every controller of every scenario, `jobs` runs at once (resolve_jobs(): 0 is one per
 //! processor): on the calling thread, where the caller's CancelScope holds, and on jobs - 1 more.
-//! Returns the rows compare_scenario() gives each scenario, scenario after scenario, the same
-//! whatever `jobs` (each run is deterministic and independent of the others). `on_run`, if given,
+//! Returns, for each scenario, the rows compare_scenario() gives it, the same whatever `jobs` (each
+//! run is deterministic and independent of the others). `on_run`, if given,
 //! sees each run as it finishes on the thread that ran it: calls for different runs come at once
 //! and in any order, so each must touch only what belongs to its run. After a failure no further
 //! run starts; once every thread has stopped, the failure of the earliest run is rethrown.
-std::vector<ComparisonRow> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
-                                             const IndexedRunObserver& on_run = {});
+std::vector<std::vector<ComparisonRow>> compare_scenarios(const std::vector<Scenario>& scenarios, int jobs,
+                                                          const IndexedRunObserver& on_run = {});
 
 //! compare.csv: header `scenario,controller,overshoot_pct,settling_time_s,max_abs_error_N,
 //! rms_error_N,paper_overshoot_pct,paper_error_N`, then `disturbance_peak_pct` when any row's plant
