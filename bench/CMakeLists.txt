@@ -10,6 +10,7 @@ target_sources(grindforce_bench PRIVATE bench_gravity.cpp)
 # the Panda arm (issue 5)
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_bench PRIVATE bench_panda.cpp)
+  target_link_libraries(grindforce_bench PRIVATE mujoco::mujoco)
 endif()
 
 # the real-time runtime (issue 7)

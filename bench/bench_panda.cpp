@@ -1,11 +1,19 @@
-// the 10 s panda-6.1-flat DPAVIC run on the arm in MuJoCo (real time is 10 s per iteration), and
-// what building that run costs
+// the 10 s panda-6.1-flat DPAVIC run on the arm in MuJoCo (real time is 10 s per iteration), what
+// building that run costs, and the MuJoCo calls such a run makes, alone
 #include <benchmark/benchmark.h>
+#include <mujoco/mujoco.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace {
 
+using grindforce::sim::kPandaJoints;
+using grindforce::sim::PandaArm;
+using grindforce::sim::PandaVector;
 using grindforce::sim::Simulation;
 using grindforce::sim::Trace;
 
@@ -35,5 +43,56 @@ void BM_PandaFlatSetup(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PandaFlatSetup)->Unit(benchmark::kMillisecond);
+
+// the MuJoCo calls of a 10 s run and nothing else: per 1 ms sample the IK's kinematics and TCP
+// Jacobian on a second mjData, then two 0.5 ms physics steps (the F/T sensor on the second) with a
+// joint PD on a slow ramp; the floor under BM_PandaFlat10s while the arm keeps MuJoCo's pipeline
+void BM_PandaMujocoCalls10s(benchmark::State& state) {
+  // the project's model, through a file
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda.xml";
+  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
+  std::filesystem::remove(path);
+  if (m == nullptr) {
+    state.SkipWithError(error);
+    return;
+  }
+  mjData* d = mj_makeData(m);
+  mjData* ik = mj_makeData(m);
+  const PandaVector q0 = PandaArm::rest_posture();
+  const PandaVector kp = PandaArm::stiffness();
+  const int tcp = mj_name2id(m, mjOBJ_SITE, "tcp");
+  mjtNum jacp[3 * kPandaJoints];
+  mjtNum jacr[3 * kPandaJoints];
+  for (auto _ : state) {
+    // at rest in the ready pose, then 10^4 samples, the targets 1e-5 rad further each [rad]
+    mj_resetData(m, d);
+    for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
+    mj_forward(m, d);
+    for (int k = 0; k < 10000; ++k) {
+      for (int j = 0; j < kPandaJoints; ++j) ik->qpos[j] = q0[static_cast<std::size_t>(j)] + 1e-5 * k;
+      mj_kinematics(m, ik);
+      mj_comPos(m, ik);
+      mj_jacSite(m, ik, jacp, jacr, tcp);
+      for (int step = 0; step < 2; ++step) {
+        for (int j = 0; j < kPandaJoints; ++j)
+          d->qfrc_applied[j] = d->qfrc_bias[j] + kp[static_cast<std::size_t>(j)] * (ik->qpos[j] - d->qpos[j]);
+        if (step == 0) m->opt.disableflags |= mjDSBL_SENSOR;
+        mj_step2(m, d);
+        m->opt.disableflags &= ~mjDSBL_SENSOR;
+        mj_step1(m, d);
+      }
+    }
+    benchmark::DoNotOptimize(d->qpos);
+    benchmark::DoNotOptimize(jacp);
+  }
+  state.counters["real_time_factor"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()),
+                                                          benchmark::Counter::kIsRate);
+  mj_deleteData(ik);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+BENCHMARK(BM_PandaMujocoCalls10s)->Unit(benchmark::kMillisecond);
 
 }  // namespace
