@@ -13,6 +13,7 @@
 
 #include "grindforce/io/text_file.hpp"
 #include "grindforce/report/figures.hpp"
+#include "grindforce/sim/scenario_names.hpp"
 
 namespace grindforce::report {
 namespace fs = std::filesystem;
@@ -56,8 +57,7 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
   const auto& env = s.plant.environment;
   const auto& surf = env.surface;
   const auto& sensor = s.sensor;
-  const char* profiles[] = {"flat", "slope", "arc", "sinusoid"};
-  std::string surface = profiles[static_cast<int>(surf.profile)];
+  std::string surface(io::name_of(sim::kSurfaceProfileNames, surf.profile));
   if (surf.profile == sim::SurfaceProfile::slope) surface += fmt::format(", {:g} deg", surf.angle_deg);
   if (surf.profile == sim::SurfaceProfile::arc)
     surface += fmt::format(", R = {:g} m, apex at {:g} m, {}", surf.radius, surf.center,
@@ -65,8 +65,7 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
   if (surf.profile == sim::SurfaceProfile::sinusoid)
     surface += fmt::format(", amplitude {:g} m, wavelength {:g} m", surf.amplitude, surf.wavelength);
   surface += fmt::format("; feed {:g} m/s", surf.feed_speed);
-  const char* disturbances[] = {"none", "step", "sinusoid"};
-  std::string disturbance = disturbances[static_cast<int>(env.disturbance.kind)];
+  std::string disturbance(io::name_of(sim::kDisturbanceNames, env.disturbance.kind));
   if (env.disturbance.kind == sim::DisturbanceKind::step)
     disturbance += fmt::format(", {:+g} N/m from {:g} s", env.disturbance.delta, env.disturbance.start);
   if (env.disturbance.kind == sim::DisturbanceKind::sinusoid)
