@@ -44,7 +44,7 @@ TEST(EchoRobot, ItsRowAndItsConfigKeyNeedNoSharedEdit) {
   EXPECT_NE(period.find("sim_server.echo_period"), std::string::npos) << period;
   EXPECT_NE(period.find("0 is outside [1, 100]"), std::string::npos) << period;
   EXPECT_EQ(refusal("robot: {protocol: echo, command: pose}\n"),
-            "cell.yaml: key 'robot.command': pose is not available with echo (it echoes positions only)");
+            "cell.yaml:1: key 'robot.command': pose is not available with echo (it echoes positions only)");
   EXPECT_THROW(register_robot_protocol(robot_protocol(echo)), std::invalid_argument);
 }
 
