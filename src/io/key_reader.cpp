@@ -17,8 +17,7 @@ namespace {
 // one leaf of the YAML tree: a scalar, a sequence, a null or an empty mapping, with where it came from
 struct Leaf {
   YAML::Node node;
-  int line{0};  // 1-based line in the file; 0 for an override or a handed-on entry
-  bool from_override{false};
+  int line{0};           // 1-based line in the file; 0 for an override or a handed-on entry
   std::string origin{};  // "FILE:LINE" of an override file's key; empty for a --set
   std::string where{};   // a handed-on entry's own where; empty otherwise
 };
@@ -110,7 +109,7 @@ struct KeyReader::Impl {
         open.pop_back();
       } else {
         if (file.contains(key)) fail_at(line, key, "given twice");
-        file[key] = Leaf{kv.second, line, false, {}, {}};
+        file[key] = Leaf{kv.second, line, {}, {}};
         order.push_back(key);
       }
     }
@@ -169,7 +168,7 @@ KeyReader::KeyReader(std::string source, std::span<const KeyEntry> entries, KeyR
   // each entry a scalar leaf with its own where
   for (const KeyEntry& e : entries) {
     if (impl_->file.contains(e.key)) throw std::invalid_argument(e.where + ": given twice");
-    impl_->file[e.key] = Leaf{YAML::Node(e.value), 0, false, {}, e.where};
+    impl_->file[e.key] = Leaf{YAML::Node(e.value), 0, {}, e.where};
     impl_->order.push_back(e.key);
   }
 }
@@ -202,7 +201,7 @@ void KeyReader::apply(const KeyOverride& o) {
     }
     return;
   }
-  impl_->overrides[o.key] = Leaf{value, 0, true, o.origin, {}};
+  impl_->overrides[o.key] = Leaf{value, 0, o.origin, {}};
 }
 
 std::string KeyReader::where(const std::string& key) const {
@@ -210,8 +209,10 @@ std::string KeyReader::where(const std::string& key) const {
   const std::string& src = impl_->source;
   if (const auto o = impl_->overrides.find(key); o != impl_->overrides.end())
     return o->second.origin.empty() ? src + ": --set " + key : o->second.origin + ": key '" + key + "'";
-  if (const auto f = impl_->file.find(key); f != impl_->file.end())
-    return f->second.where.empty() ? src + ":" + std::to_string(f->second.line) + ": key '" + key + "'" : f->second.where;
+  if (const auto f = impl_->file.find(key); f != impl_->file.end()) {
+    if (!f->second.where.empty()) return f->second.where;
+    return src + ":" + std::to_string(f->second.line) + ": key '" + key + "'";
+  }
   return src + ": key '" + key + "'";
 }
 
@@ -256,7 +257,8 @@ void KeyReader::ignore(const std::string& prefix) {
 }
 
 std::string KeyReader::near_miss(const std::string& key) const {
-  const std::string best = closest(key, impl_->order, [this](const std::string& k) { return impl_->asked.contains(k); });
+  const auto asked = [this](const std::string& k) { return impl_->asked.contains(k); };
+  const std::string best = closest(key, impl_->order, asked);
   return best.empty() ? "" : "; the file has '" + best + "' (a misspelling?)";
 }
 
@@ -444,12 +446,12 @@ ImpedanceParams read_law_block(KeyReader& in, const std::string& prefix, std::st
   // the law: named by the block itself, or by an explicit `law`
   const std::optional<ImpedanceLaw> named = law_from_name(name);
   const std::string law = in.text(prefix + "law", named ? std::string(to_string(*named)) : "");
+  const std::string laws = law_names();
+  if (law.empty() && name.empty()) in.fail(prefix + "law", "missing (required: one of " + laws + ")");
   if (law.empty())
-    in.fail(prefix + "law", name.empty()
-                                ? "missing (required: one of " + law_names() + ")"
-                                : "missing: '" + std::string(name) + "' is not a law name, so give law: " + law_names());
+    in.fail(prefix + "law", "missing: '" + std::string(name) + "' is not a law name, so give law: " + laws);
   const std::optional<ImpedanceLaw> chosen = law_from_name(law);
-  if (!chosen) in.fail(prefix + "law", "'" + law + "' is not one of " + law_names());
+  if (!chosen) in.fail(prefix + "law", "'" + law + "' is not one of " + laws);
   q.law = *chosen;
   q.ts = ts;
   // the tracking differentiator: on by default where the law's table entry says so

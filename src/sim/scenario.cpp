@@ -257,7 +257,8 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   // the tool's weight and the drift as the tool tilts (opt-in)
   SensorGravityParams& gravity = sensor.gravity;
   gravity.enabled = in.boolean("sensor.gravity.enabled", gravity.enabled);
-  gravity.compensation = in.choice("sensor.gravity.compensation", kGravityCorrectionNames, GravityCorrection::identified);
+  const GravityCorrection full = GravityCorrection::identified;
+  gravity.compensation = in.choice("sensor.gravity.compensation", kGravityCorrectionNames, full);
   gravity.calibration_poses = static_cast<int>(in.integer("sensor.gravity.calibration_poses", 10, 3, 1000));
   gravity.calibration_max_tilt_deg = in.number("sensor.gravity.calibration_max_tilt_deg",
                                                gravity.calibration_max_tilt_deg);
@@ -274,7 +275,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   // the process section, read by the process part (process/process_params.hpp)
   if (auto process = in.section("process")) {
     s.process.emplace();
-    for (auto& e : *process) s.process->push_back(SectionValue{std::move(e.key), std::move(e.value), std::move(e.where)});
+    for (auto& e : *process) s.process->push_back(SectionValue{e.key, e.value, e.where});
   }
   // what identify found, for tune's default ranges
   s.identified = read_identified(in);

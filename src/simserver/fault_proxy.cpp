@@ -144,7 +144,8 @@ void read_faults(io::KeyReader& in, const std::string& prefix, FaultRates& r) {
   r.loss = in.number(prefix + "loss", r.loss, 0.0, 1.0, per_datagram);
   r.burst_probability = in.number(prefix + "burst_probability", r.burst_probability, 0.0, 1.0, per_datagram);
   r.burst_every = in.number(prefix + "burst_every", r.burst_every, 0.0, 86400.0, "[s] (0: no periodic bursts)");
-  r.burst_length = static_cast<decltype(r.burst_length)>(in.integer(prefix + "burst_length", r.burst_length, 1, 1000000));
+  const long long burst_length = in.integer(prefix + "burst_length", r.burst_length, 1, 1000000);
+  r.burst_length = static_cast<decltype(r.burst_length)>(burst_length);
   r.delay = in.number(prefix + "delay", r.delay, 0.0, 1.0, per_datagram);
   r.delay_ms = in.number(prefix + "delay_ms", r.delay_ms, 0.0, 1000.0, "[ms]");
   r.jitter_ms = in.number(prefix + "jitter_ms", r.jitter_ms, 0.0, 1000.0, "[ms]");
@@ -308,7 +309,8 @@ FaultProxyConfig parse_fault_proxy_config(const std::string& yaml, const std::st
   c.silence_ms = in.number("silence_ms", c.silence_ms, 0.1, 10000.0, "[ms]");
   c.stall_ms = in.number("stall_ms", c.stall_ms, 0.1, 10000.0, "[ms]");
   c.ring_slots = static_cast<decltype(c.ring_slots)>(in.integer("ring_slots", c.ring_slots, 1, 65536));
-  c.event_capacity = static_cast<decltype(c.event_capacity)>(in.integer("event_capacity", c.event_capacity, 0, 1 << 24));
+  const long long event_capacity = in.integer("event_capacity", c.event_capacity, 0, 1 << 24);
+  c.event_capacity = static_cast<decltype(c.event_capacity)>(event_capacity);
   // the default faults, then each link's directions over them
   FaultRates defaults;
   read_faults(in, "faults.", defaults);

@@ -56,7 +56,8 @@ TEST(KeyReader, OverridesNameTheirOrigins) {
   EXPECT_EQ(in.where("a"), "s.yaml: --set a");
   EXPECT_EQ(in.where("b.c"), "tuned.yaml:3: key 'b.c'");
   EXPECT_EQ(in.where("nobody"), "s.yaml: key 'nobody'");
-  EXPECT_EQ(refusal([&] { in.finish(); }), "tuned.yaml:4: key 'b.d': no such key in this scenario; did you mean 'b.c'?");
+  const std::string unknown = "tuned.yaml:4: key 'b.d': no such key in this scenario; did you mean 'b.c'?";
+  EXPECT_EQ(refusal([&] { in.finish(); }), unknown);
   // a range check after reading is named where its key was given
   EXPECT_EQ(in.located("a = 5 is out of range"), "s.yaml: --set a: a = 5 is out of range");
   EXPECT_EQ(in.located("z = 1 is out of range"), "s.yaml: z = 1 is out of range");
