@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "grindforce/io/calibration_io.hpp"
 #include "grindforce/runtime/config.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "support/test_support.hpp"
@@ -121,6 +122,21 @@ TEST(KeyReader, NonMappingRootIsRefused) {
   EXPECT_EQ(refusal([] { KeyReader("e.yaml", ""); }), "e.yaml: the document must be a YAML mapping");
   EXPECT_TRUE(KeyReader("e.yaml", "# nothing\n", {.empty_is_mapping = true}).empty());
   EXPECT_TRUE(has_all(refusal([] { KeyReader("x.yaml", "a: [1\n"); }), {"x.yaml:", "YAML syntax error"}));
+}
+
+// a calibration is read by the same reader: what calibration_yaml writes besides the parameters is
+// ignored, anything else is an unknown key with its line, a wrong count names the key
+TEST(KeyReader, CalibrationIsReadStrictly) {
+  const std::string good =
+      "weight_N: 9.0\ncom_m: [0, 0, 0.05]\ntilt_deg: [1, 2]\nforce_bias_N: [0, 0, 0]\ntorque_bias_Nm: [0, 0, 0]\n"
+      "residual_rms: {force_N: [1, 2, 3], torque_Nm: [1, 2, 3]}\nposes: 12\n";
+  EXPECT_EQ(parse_calibration_yaml(good, "c.yaml").com.z(), 0.05);
+  EXPECT_EQ(refusal([&] { (void)parse_calibration_yaml(good + "extra: 1\n", "c.yaml"); }),
+            "c.yaml:8: key 'extra': unknown key");
+  EXPECT_EQ(refusal([&] { (void)parse_calibration_yaml(test::replaced(good, "[0, 0, 0.05]", "0.05"), "c.yaml"); }),
+            "c.yaml:2: key 'com_m': expected a list of 3 numbers");
+  EXPECT_EQ(refusal([&] { (void)parse_calibration_yaml(test::replaced(good, "weight_N: 9.0\n", ""), "c.yaml"); }),
+            "c.yaml: key 'weight_N': missing (required)");
 }
 
 // one DPAVIC law block, the same lines under a scenario's controller and a config's `control:`
