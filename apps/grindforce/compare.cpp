@@ -74,12 +74,15 @@ int run_compare(const CompareOptions& o) {
   for (const auto& s : scenarios)
     for (const auto& c : s.controllers) io::make_directories_inside(out, fs::path(s.name) / c.name);
 
-  // the same scenarios under the spec's default reading, where theirs differs, for the report: only their
-  // adaptive controllers, whose reading it is (the report reads no other), run with the rest
+  // the same scenarios under the spec's default reading, where theirs differs, for the report: only the
+  // adaptive controllers the paper gives an overshoot for (the report reads no other), run with the rest
   std::vector<sim::Scenario> all = scenarios;
+  const auto unread = [](const sim::ControllerSpec& c) {
+    return !law_traits(c.params.law).adaptive || c.paper.overshoot_pct.empty();
+  };
   for (const auto& s : scenarios)
     if (auto d = sim::spec_default_reading(s)) {
-      std::erase_if(d->controllers, [](const sim::ControllerSpec& c) { return !law_traits(c.params.law).adaptive; });
+      std::erase_if(d->controllers, unread);
       if (!d->controllers.empty()) all.push_back(std::move(*d));
     }
 

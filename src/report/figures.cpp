@@ -685,16 +685,16 @@ std::vector<fs::path> plot_saved(const fs::path& dir) {
     const fs::path metrics = dir / "metrics.json";
     const std::string scenario = string_of(metrics, "scenario", dir.filename().string());
     const std::string controller = string_of(metrics, "controller", "run");
-    auto files = plot_runs({scenario, {{controller, dir / "trace.csv"}}, band_of(metrics), dir});
+    FigureBatch batch;
+    batch.add_runs({scenario, {{controller, dir / "trace.csv"}}, band_of(metrics), dir});
     // and what it left on the plate, when it has a process section
-    if (fs::exists(dir / "removal.csv") && fs::exists(dir / "profile.csv")) {
-      const auto more = plot_process(scenario, {{controller, dir / "removal.csv", dir / "profile.csv"}}, dir);
-      files.insert(files.end(), more.begin(), more.end());
-    }
-    return files;
+    if (fs::exists(dir / "removal.csv") && fs::exists(dir / "profile.csv"))
+      batch.add_process(scenario, {{controller, dir / "removal.csv", dir / "profile.csv"}}, dir);
+    return batch.render();
   }
-  // a compare run: DIR/<scenario>/<controller>/trace.csv
-  std::vector<fs::path> written;
+  // a compare run: DIR/<scenario>/<controller>/trace.csv, every scenario's figures drawn together
+  FigureBatch batch;
+  bool any = false;
   std::vector<fs::path> scenarios;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_directory()) scenarios.push_back(e.path());
@@ -708,19 +708,18 @@ std::vector<fs::path> plot_saved(const fs::path& dir) {
     for (const auto& r : runs) rq.runs.push_back({r.filename().string(), r / "trace.csv"});
     if (rq.runs.empty()) continue;
     rq.band = band_of(runs.front() / "metrics.json");
-    const auto files = plot_runs(rq);
-    written.insert(written.end(), files.begin(), files.end());
+    batch.add_runs(rq);
+    any = true;
     // the process figures of the runs that have their files
     std::vector<ProcessSeries> process;
     for (const auto& r : runs)
       if (fs::exists(r / "removal.csv") && fs::exists(r / "profile.csv"))
         process.push_back({r.filename().string(), r / "removal.csv", r / "profile.csv"});
     if (process.empty()) continue;
-    const auto more = plot_process(rq.title, process, s);
-    written.insert(written.end(), more.begin(), more.end());
+    batch.add_process(rq.title, process, s);
   }
-  if (written.empty()) throw std::runtime_error(dir.string() + ": no saved run here (no trace.csv)");
-  return written;
+  if (!any) throw std::runtime_error(dir.string() + ": no saved run here (no trace.csv)");
+  return batch.render();
 }
 
 }  // namespace grindforce::report

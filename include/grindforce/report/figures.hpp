@@ -94,8 +94,8 @@ std::vector<std::filesystem::path> plot_tuning(const std::filesystem::path& tune
 
 //! Draws again the figures of a saved run: DIR of `simulate` (DIR/trace.csv) or of `compare`
 //! (DIR/<scenario>/<controller>/trace.csv), with the process figures where a run has removal.csv and
-//! profile.csv. Returns the files written; throws std::runtime_error
-//! when DIR holds no run.
+//! profile.csv, all drawn together (FigureBatch): every figure in place, or none. Returns the files
+//! written; throws std::runtime_error when DIR holds no run.
 std::vector<std::filesystem::path> plot_saved(const std::filesystem::path& dir);
 
 }  // namespace grindforce::report

@@ -20,7 +20,8 @@ struct ReportInput {
   std::vector<sim::Scenario> scenarios;  //!< the scenarios compared, in order
   std::vector<sim::ComparisonRow> rows;  //!< their comparison rows
   //! the rows of the scenarios whose controllers read the contact transition differently from the
-  //! spec's default, run under that default (sim::spec_default_reading)
+  //! spec's default, run under that default (sim::spec_default_reading); only those of adaptive
+  //! controllers with a paper overshoot are read
   std::vector<sim::ComparisonRow> default_rows;
   std::filesystem::path dir;  //!< the output directory the report and figures live in
   bool figures{false};        //!< the figures were drawn (DIR/<scenario>/*.png)
