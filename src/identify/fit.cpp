@@ -35,17 +35,22 @@ Estimate estimate(double value, double sd) {
   return {value, value - half, value + half};
 }
 
-// the delays whose fit the data does not reject at 95 % against the best (likelihood ratio)
+// the delays whose fit the data does not reject at 95 % against the best (likelihood ratio), on the
+// mean squared residual: each delay's rows are those whose window of fresh samples it needs, so a
+// longer delay fits fewer rows, and its sum alone would favour it
 DelayEstimate delay_estimate(const std::vector<double>& sse, const std::vector<std::size_t>& rows) {
   DelayEstimate d;
-  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> mse(sse.size(), std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < sse.size(); ++i)
-    if (sse[i] < best) best = sse[i], d.value = static_cast<int>(i);
+    if (rows[i] > 0 && std::isfinite(sse[i])) mse[i] = sse[i] / static_cast<double>(rows[i]);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < mse.size(); ++i)
+    if (mse[i] < best) best = mse[i], d.value = static_cast<int>(i);
   d.lo = d.hi = d.value;
   const double floor = std::max(best, std::numeric_limits<double>::min());
-  for (std::size_t i = 0; i < sse.size(); ++i) {
-    if (!std::isfinite(sse[i])) continue;
-    const double ratio = static_cast<double>(rows[i]) * std::log(std::max(sse[i], floor) / floor);
+  for (std::size_t i = 0; i < mse.size(); ++i) {
+    if (!std::isfinite(mse[i])) continue;
+    const double ratio = static_cast<double>(rows[i]) * std::log(std::max(mse[i], floor) / floor);
     if (ratio <= kChi2_95) d.lo = std::min(d.lo, static_cast<int>(i)), d.hi = std::max(d.hi, static_cast<int>(i));
   }
   return d;
@@ -453,12 +458,14 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
   std::vector<std::size_t> contact_rows;
   for (int delay = 0; delay <= options.max_delay; ++delay) {
     contacts.push_back(fit_contact(d, delay, x_on, span));
-    contact_sse.push_back(contacts.back().sse);
+    // a delay whose fresh rows are too few for the five parameters, or leave them singular, is no candidate
+    const ContactFit& c = contacts.back();
+    contact_sse.push_back(c.rows >= 10 && c.condition < 1e14 ? c.sse : std::numeric_limits<double>::infinity());
     contact_rows.push_back(contacts.back().rows);
   }
   cell.sensor_delay = delay_estimate(contact_sse, contact_rows);
   const ContactFit& contact = contacts[static_cast<std::size_t>(cell.sensor_delay.value)];
-  if (!std::isfinite(contact.sse) || !(contact.condition < 1e14))
+  if (!std::isfinite(contact_sse[static_cast<std::size_t>(cell.sensor_delay.value)]))
     throw std::invalid_argument(fmt::format(
         "{}: the contact data cannot separate the contact's stiffness, damping and surface from the sensor's "
         "filter and bias (the fit is singular, condition {:.3g}): excite the position in contact (a PRBS of a "

@@ -117,6 +117,33 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
                     source, data.t.size()));
   // a uniform time axis: the fit's model steps sample by sample
   data.sample_time = (data.t.back() - data.t.front()) / static_cast<double>(data.t.size() - 1);
+  // the robot link's latency: a report that took a whole number of periods longer than the usual
+  // (the 10th percentile: the clocks' phase put the usual echo one cycle after the command) is the
+  // hardware's sample of that many cycles before, with the sensor record of the same step; it is
+  // moved there when that sample has no report of its own, and left out otherwise, as is a report
+  // more than 10 % of the period off a whole number of periods or quicker than the usual
+  if (!latencies.empty()) {
+    std::vector<double> reported;
+    for (const double l : latencies)
+      if (l >= 0.0) reported.push_back(l);
+    if (!reported.empty()) {
+      const auto at = reported.begin() + static_cast<std::ptrdiff_t>(reported.size() / 10);
+      std::nth_element(reported.begin(), at, reported.end());
+      const double usual = *at, period_ns = data.sample_time * 1e9;
+      for (std::size_t k = 1; k < latencies.size(); ++k) {
+        if (latencies[k] < 0.0) continue;
+        const double extra = std::round((latencies[k] - usual) / period_ns);
+        const bool whole = std::abs(latencies[k] - usual - extra * period_ns) <= 0.1 * period_ns;
+        const auto back = static_cast<std::size_t>(std::max(0.0, extra));
+        if (whole && extra >= 1.0 && back <= k && data.x_fresh[k - back] == 0) {
+          data.x_measured[k - back] = data.x_measured[k];
+          data.f_measured[k - back] = data.f_measured[k];
+          data.x_fresh[k - back] = data.f_fresh[k - back] = 1;
+        }
+        if (!whole || extra != 0.0) data.x_fresh[k] = data.f_fresh[k] = 0;
+      }
+    }
+  }
   // a cycle more than 10 % late or early: the hardware, on its own clock, may have taken two of the
   // commands in one of its steps or one in two, and the readings around it are not the model's;
   // that sample and the next are left out of the fit like stale ones
@@ -126,22 +153,6 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
       if (std::abs(periods[k] - period_ns) > 0.1 * period_ns) {
         for (std::size_t j = k; j < std::min(k + 2, periods.size()); ++j) data.x_fresh[j] = data.f_fresh[j] = 0;
       }
-  }
-  // a robot report whose latency is more than 10 % of the period off the usual one (the median): the
-  // hardware stepped early or late against the loop, so the report may echo another command than the
-  // model's and the reading another step; left out as well
-  if (!latencies.empty()) {
-    std::vector<double> reported;
-    for (const double l : latencies)
-      if (l >= 0.0) reported.push_back(l);
-    if (!reported.empty()) {
-      const auto mid = reported.begin() + static_cast<std::ptrdiff_t>(reported.size() / 2);
-      std::nth_element(reported.begin(), mid, reported.end());
-      const double usual = *mid, period_ns = data.sample_time * 1e9;
-      for (std::size_t k = 1; k < latencies.size(); ++k)
-        if (latencies[k] >= 0.0 && std::abs(latencies[k] - usual) > 0.1 * period_ns)
-          data.x_fresh[k] = data.f_fresh[k] = 0;
-    }
   }
   if (!(data.sample_time > 0.0)) throw std::invalid_argument(fmt::format("{}: column 't' does not increase", source));
   for (std::size_t k = 1; k < data.t.size(); ++k) {

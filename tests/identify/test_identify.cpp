@@ -363,4 +363,39 @@ TEST(Fit, StaleReportsInTheCommandDelayLineAreLeftOut) {
   EXPECT_EQ(c.command_delay.value, p.command_delay);
 }
 
+// the clocks' phase on loopback: for stretches of cycles the robot's report took a cycle longer
+// (latency 2 ms for the usual 1 ms) and carried the hardware's previous step, position and force;
+// each is moved back to its own sample. Taken for the cycles they came in (the reports of 1 ms, the
+// fewer, left out as off the median), half the reports of one run put a 60 Hz loop behind 2 samples
+// at 68.6 Hz with no delay
+TEST(Trace, ReportsThatTookACycleLongerAreMovedToTheirSample) {
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0};
+  const auto data = identify::simulate_experiment(scenario_of(p, 0.0, 0), ExperimentParams{});
+  std::string csv = "t,x_command,x_measured,f_measured,period_ns,latency_ns,phase\n";
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    // in six cycles of ten the report brings the previous sample (the sixth sample is never reported)
+    const bool late = k % 10 >= 1 && k % 10 <= 6;
+    const std::size_t from = late ? k - 1 : k;
+    char line[256];
+    std::snprintf(line, sizeof line, "%.17g,%.17g,%.17g,%.17g,1000000,%s,%s\n", data.t[k], data.x_command[k],
+                  data.x_measured[from], data.f_measured[from], late ? "1999000" : "999000",
+                  std::string(identify::phase_name(data.phase[k])).c_str());
+    csv += line;
+  }
+  const auto trace = identify::parse_identification_trace(csv, "trace.csv");
+  ASSERT_EQ(trace.size(), data.size());
+  // the late reports in their own samples, and the sample never reported left out
+  EXPECT_EQ(trace.x_measured[2012], data.x_measured[2012]);
+  EXPECT_EQ(trace.f_measured[2012], data.f_measured[2012]);
+  EXPECT_EQ(trace.x_fresh[2012], 1);
+  EXPECT_EQ(trace.x_fresh[2016], 0);
+  const IdentifiedCell c = identify::fit_cell(trace);
+  EXPECT_LT(relative(c.natural_frequency_hz.value, p.fn), 1e-6) << c.natural_frequency_hz.value;
+  EXPECT_LT(relative(c.damping_ratio.value, p.zeta), 1e-6) << c.damping_ratio.value;
+  EXPECT_EQ(c.command_delay.value, p.command_delay);
+  EXPECT_LT(relative(c.contact_stiffness.value, p.ke), 1e-6) << c.contact_stiffness.value;
+  EXPECT_LT(relative(c.sensor_cutoff_hz.value, p.fc), 1e-6) << c.sensor_cutoff_hz.value;
+  EXPECT_EQ(c.sensor_delay.value, p.sensor_delay);
+}
+
 }  // namespace

@@ -59,11 +59,13 @@ inline constexpr std::size_t kMaxIdentifyTraceBytes = std::size_t{512} << 20;
 //! phase names, and an optional `latency_ns` whose -1 after the first sample marks a stale
 //! x_measured: IdentificationData::x_fresh; with it, a trace of the runtime's, a reading equal to
 //! the previous one in a cycle without a robot report is taken as a held one: f_fresh, a `period_ns`
-//! more than 10 % off the sample time marks that sample and the next as both, and so does a
-//! `latency_ns` more than 10 % of the sample time off its median, for that sample). Throws std::invalid_argument naming
-//! `source`, the line and the column on a missing column, a malformed or non-finite number, an unknown phase, or a time axis that is not
-//! uniform (a trace that dropped samples). Without a `phase` column the phases are found from the
-//! data (label_phases).
+//! more than 10 % off the sample time marks that sample and the next as both, and a report whose
+//! `latency_ns` is a whole number of periods over the usual one (its 10th percentile) is moved,
+//! with its force, to the sample it is, when that one has no report, or marked so, as is one more
+//! than 10 % of a period off a whole number of them). Throws std::invalid_argument naming
+//! `source`, the line and the column on a missing column, a malformed or non-finite number, an
+//! unknown phase, or a time axis that is not uniform (a trace that dropped samples). Without a
+//! `phase` column the phases are found from the data (label_phases).
 IdentificationData parse_identification_trace(std::string_view csv, const std::string& source);
 
 //! Labels unlabelled data: rest until the command first moves, contact from the first sample whose
