@@ -101,11 +101,13 @@ class KeyReader {
   KeyReader(KeyReader&&) noexcept;
   //! Takes the reader.
   KeyReader& operator=(KeyReader&&) noexcept;
+  //! Not copied: a reader's record of what was asked for is its own.
   KeyReader(const KeyReader&) = delete;
+  //! Not copied: a reader's record of what was asked for is its own.
   KeyReader& operator=(const KeyReader&) = delete;
 
-  //! Sets `o.key` to `o.value` over the file (a later override of a key wins). Throws on an empty
-  //! key or a value that is not YAML, naming who gave it.
+  //! Sets `o.key` to `o.value` over the file (a later override of a key wins; a mapping sets each key
+  //! below it). Throws on an empty key or part of a key, or a value that is not YAML, naming who gave it.
   void apply(const KeyOverride& o);
   //! Where `key`'s value came from (see the class comment); "SOURCE: key 'k'" when nobody gave it.
   std::string where(const std::string& key) const;
@@ -123,7 +125,8 @@ class KeyReader {
   bool has(const std::string& key);
   //! Whether the document or an override gives `prefix` or any key below it (marks nothing).
   bool has_section(const std::string& prefix) const;
-  //! Marks `prefix` and every key below it asked for, unread (parts of a file that are allowed and ignored).
+  //! Marks `prefix` and every key below it asked for, unread (the parts of a file that are allowed
+  //! and ignored).
   void ignore(const std::string& prefix);
 
   //! A required number; missing: "missing (required)" and a near-miss spelling the file has.
@@ -167,7 +170,8 @@ class KeyReader {
   std::string near_miss(const std::string& key) const;
   //! Throws naming every key of the file ("unknown key") and every override ("no such key in this
   //! DOCUMENT") nobody asked for, one per line, each with its where and the asked-for key it is
-  //! closest to ("; did you mean 'k'?").
+  //! closest to ("; did you mean 'k'?"); a section given as a value is "expected a mapping", an
+  //! override below a value "'k' is a value, not a mapping". An empty or null section is no key.
   void finish() const;
 
  private:
