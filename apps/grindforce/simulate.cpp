@@ -107,7 +107,8 @@ int run_simulate(const SimulateOptions& o) {
 
 Command add_simulate(CLI::App& app) {
   auto options = std::make_shared<SimulateOptions>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Run one controller of a scenario on the 1-D contact plant");
+  CLI::App* cmd = app.add_subcommand("simulate",
+                                     "Run one controller of a scenario on its plant (1-D, tool pad or the Panda arm)");
   cmd->add_option("scenario", options->scenario, "Built-in scenario name or a YAML file")->required();
   cmd->add_option("--controller", options->controller,
                   "Controller of the scenario to run (cic, avic, dpavic, ...; default: the last one)");
