@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iterator>
@@ -38,7 +39,11 @@ int free_port() {
   return ntohs(a.sin_port);
 }
 
-// a config for a short run on four fresh ports, with the protocols given
+// a config for a short run on four fresh ports, with the protocols given; the safety section is
+// last (a test adds its keys to it) and, as the test process has no real-time priority, gives a
+// loaded machine's stall of tens of ms room: a deadline budget no run here can spend, 100 ms and
+// 200 ms of sensor and robot silence, and 50 unanswered RSI messages (200 ms) before the
+// sim-server's robot stops; the timeouts themselves are tested cycle by cycle in test_runtime
 std::string config(double duration, const std::string& sensor = "grindforce", const std::string& robot = "grindforce") {
   std::vector<int> ports;
   while (ports.size() < 4) {
@@ -49,7 +54,9 @@ std::string config(double duration, const std::string& sensor = "grindforce", co
   return "scenario: paper-6.1-flat\ncontroller: dpavic\nduration: " + std::to_string(duration) +
          "\noutput: out\nstartup_timeout: 20\nsensor:\n  protocol: " + sensor + "\n  local: " + at(0) +
          "\n  remote: " + at(1) + "\nrobot:\n  protocol: " + robot + "\n  local: " + at(2) + "\n  remote: " + at(3) +
-         "\nrealtime:\n  enabled: true\n  require: false\nsim_server:\n  idle_timeout: 0.5\n  max_duration: 60\n";
+         "\nrealtime:\n  enabled: true\n  require: false\nsim_server:\n  idle_timeout: 0.5\n  max_duration: 60\n"
+         "  rsi_timeout_count: 50\nsafety:\n  deadline_miss_budget: 1000000\n  sensor_timeout_ms: 100\n"
+         "  robot_timeout_ms: 200\n";
 }
 
 // the number after `"key": ` in a JSON text
@@ -59,16 +66,32 @@ double json_number(const std::string& json, const std::string& key) {
   return std::strtod(json.c_str() + at + key.size() + 4, nullptr);
 }
 
-// `sim-server SERVER` in the background and `run RUN` in `dir` (both YAML files there); the exit
-// status of the shell, run's output in run.txt and the server's in server.txt
+// the port of `robot.local` in a config's text ("robot:" then "  local: ADDRESS:PORT"); 0 if none
+int robot_local_port(const std::string& yaml) {
+  const auto robot = yaml.find("\nrobot:");
+  const auto local = robot == std::string::npos ? robot : yaml.find("\n  local: ", robot);
+  const auto colon = local == std::string::npos ? local : yaml.find(':', local + 10);
+  return colon == std::string::npos ? 0 : std::atoi(yaml.c_str() + colon + 1);
+}
+
+// `run RUN` in the background in `dir`, then, once run listens on the robot's port (as the KUKA
+// controller does, the sim-server's RSI robot speaks first and stops after its unanswered
+// messages: it must not start before run can answer), `sim-server SERVER` (both YAML files
+// there); the exit status of the shell, run's output in run.txt and the server's in server.txt
 // (`setup` runs first in the subshell; `run_command`, when given, replaces `EXE run RUN`)
 int run_against_server(const std::filesystem::path& dir, const std::string& server, const std::string& run,
                        const std::string& setup = "", const std::string& run_command = "") {
   const std::string exe = quote(test::exe());
-  const std::string script = "cd " + quote(dir.string()) + " && (" + setup + exe + " sim-server " + server +
-                             " >server.txt 2>&1 & s=$!; " +
-                             (run_command.empty() ? exe + " run " + run : run_command + exe) +
-                             " >run.txt 2>&1; r=$?; wait $s; exit $r)";
+  // run's robot socket among the kernel's UDP sockets (local address column), for at most 20 s
+  char port[8];
+  std::snprintf(port, sizeof port, "%04X", static_cast<unsigned>(robot_local_port(test::read_text(dir / server))));
+  const std::string bound = "grep -q '^ *[0-9]*: [0-9A-F]*:" + std::string(port) + " ' /proc/net/udp";
+  const std::string listening = "i=0; while [ $i -lt 2000 ] && kill -0 $r 2>/dev/null && ! " + bound +
+                                "; do sleep 0.01; i=$((i+1)); done; ";
+  const std::string script = "cd " + quote(dir.string()) + " && (" + setup +
+                             (run_command.empty() ? exe + " run " + run : run_command + exe) + " >run.txt 2>&1 & r=$!; " +
+                             listening + exe + " sim-server " + server +
+                             " >server.txt 2>&1 & s=$!; wait $r; code=$?; wait $s; exit $code)";
   return std::system(script.c_str());
 }
 
@@ -151,11 +174,11 @@ TEST(CliRuntime, KilledRunLeavesAValidTrace) {
 // a config with an unknown key, or a force limit past the sensor's 200 N, is refused by name
 TEST(CliRuntime, BadConfigIsRefused) {
   test::TempDir dir("gf-cli-runtime-");
-  test::write_bytes(dir.path() / "a.yaml", config(1.0) + "safety:\n  force_limt: 10\n");
+  test::write_bytes(dir.path() / "a.yaml", config(1.0) + "  force_limt: 10\n");
   auto r = test::run_grindforce(dir.path(), dir.path(), "run a.yaml");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("safety.force_limt"), std::string::npos) << r.err;
-  test::write_bytes(dir.path() / "b.yaml", config(1.0) + "safety:\n  force_limit: 500\n");
+  test::write_bytes(dir.path() / "b.yaml", config(1.0) + "  force_limit: 500\n");
   r = test::run_grindforce(dir.path(), dir.path(), "sim-server b.yaml");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("safety.force_limit"), std::string::npos) << r.err;
@@ -229,6 +252,10 @@ TEST(CliRuntime, RunTakesTunesTunedYaml) {
   cell = test::replaced(cell, "duration: 10.0", "duration: 1.0");
   cell = test::replaced(cell, "  cpu: 1 ", "  cpu: -1 ");
   cell = test::replaced(cell, "  writer_cpu: 0 ", "  writer_cpu: -1 ");
+  // a loaded machine's stalls: the margins of config()
+  cell = test::replaced(cell, "sensor_timeout_ms: 20.0 ", "sensor_timeout_ms: 100.0");
+  cell = test::replaced(cell, "robot_timeout_ms: 100.0 ", "robot_timeout_ms: 200.0");
+  cell = test::replaced(cell, "deadline_miss_budget: 50 ", "deadline_miss_budget: 1000000");
   test::write_bytes(dir.path() / "cell.yaml", cell);
   test::write_bytes(dir.path() / "tuned.yaml",
                     "# from tune\ncontrollers.dpavic_tuned.b: 6.0\ncontrollers.dpavic_tuned.kp: 0.35\n");
