@@ -4,7 +4,8 @@
 //! shaded, a zoom on the contact transient, the compensation displacement dx and Gamma.
 //!
 //! Each figure is written as PNG (1400x800 px) and SVG next to the run's data. gnuplot is driven by
-//! a generated script; its outputs are staged and renamed into place, so a figure is whole or absent.
+//! generated commands over a pipe; its outputs are staged and renamed into place, so a figure is
+//! whole or absent.
 
 #include <filesystem>
 #include <memory>
