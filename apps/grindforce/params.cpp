@@ -15,7 +15,10 @@
 #include "grindforce/process/process_params.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/pad_plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/sensor_gravity.hpp"
 
 namespace grindforce::cli {
 namespace {
@@ -78,14 +81,15 @@ std::vector<Row> rows_of(const std::array<ranges::Field<S>, N>& table) {
 
 std::vector<Section> sections() {
   std::vector<Section> out;
-  // the laws' parameters, then the sample time they run at
+  // the scenario's own numbers, then the laws' parameters
+  out.push_back({"Scenario", "", "`sample_time` is the laws' ts. duration / sample_time must lie in 1 .. 1e8 samples.",
+                 rows_of(sim::kScenarioParameters)});
+  out.push_back({"Desired force", "force.", "", rows_of(sim::kForceParameters)});
   Section laws{"Controllers", "controllers.<name>.", "", {}, true};
   for (const LawParameter& f : kImpedanceParameters) laws.rows.push_back(law_row(f, f.key));
-  const Row ts = law_row(kSampleTimeParameter, "sample_time");
-  Section sample{"Sample time", "", "The scenario's `sample_time` is the laws' ts.", {ts}, true};
   out.push_back(std::move(laws));
-  out.push_back(std::move(sample));
   // the plant and the sensor
+  out.push_back({"Plant", "plant.", "", rows_of(sim::kPlantParameters)});
   out.push_back({"Robot position loop", "plant.robot.", "", rows_of(sim::kPositionLoopParameters)});
   out.push_back({"Contact", "plant.environment.", "", rows_of(sim::kEnvironmentParameters)});
   out.push_back({"Surface", "plant.environment.surface.", "", rows_of(sim::kSurfaceParameters)});
@@ -94,7 +98,13 @@ std::vector<Section> sections() {
                  rows_of(sim::kDisturbanceParameters)});
   out.push_back({"Stiffness patch", "plant.environment.patch.", "", rows_of(sim::kPatchParameters)});
   out.push_back({"Thin wall", "plant.environment.thin_wall.", "", rows_of(sim::kThinWallParameters)});
+  out.push_back({"Panda arm", "plant.panda.", "`path_start` [m] must be three finite coordinates.",
+                 rows_of(sim::kPandaPlantParameters)});
+  out.push_back({"Tool pad", "plant.pad.", "", rows_of(sim::kPadParameters)});
   out.push_back({"Sensor", "sensor.", "", rows_of(sim::kSensorParameters)});
+  out.push_back({"Sensor gravity", "sensor.gravity.", "", rows_of(sim::kSensorGravityParameters)});
+  out.push_back(
+      {"Metrics", "metrics.", "steady_after must also be <= duration - sample_time.", rows_of(sim::kMetricsParameters)});
   // the process
   out.push_back(
       {"Process", "process.", "profile_step must also be <= cutoff / 4.", rows_of(process::kProcessParameters)});
@@ -177,8 +187,9 @@ Command add_params(CLI::App& app) {
                   "Print nothing; exit 1 when FILE differs from what would be printed (the docs' staleness test)");
   cmd->footer(
       "Read from the schema tables that validate(), the Python docstrings and tune's search bounds read:\n"
-      "kImpedanceParameters (core/impedance_params.hpp), the plant's tables (sim/position_loop.hpp,\n"
-      "sim/environment.hpp, sim/force_sensor.hpp) and the process's (process/process_params.hpp).");
+      "kImpedanceParameters (core/impedance_params.hpp), the scenario's and the plant's tables (sim/scenario.hpp,\n"
+      "sim/position_loop.hpp, sim/environment.hpp, sim/pad_plant.hpp, sim/force_sensor.hpp,\n"
+      "sim/sensor_gravity.hpp) and the process's (process/process_params.hpp).");
   return [options] { return run_params(*options); };
 }
 

@@ -15,12 +15,7 @@
 namespace grindforce::sim {
 
 void PadPlantParams::validate(std::string_view prefix) const {
-  namespace v = grindforce::validation;
-  const std::string p = std::string(prefix) + ".";
-  v::require_in(p + "stiffness", stiffness, ranges::kStiffness);
-  v::require_in(p + "damping", damping, ranges::kContactDamping);
-  v::require_closed_interval(p + "mass", mass, 1e-6, 10.0);
-  v::require_closed_interval(p + "substeps", substeps, 1.0, 1000.0);
+  grindforce::validation::require_fields(prefix, *this, kPadParameters);
 }
 
 void pad_loop(const PlantParams& plant, LoopPlant& loop) {

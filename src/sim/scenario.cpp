@@ -47,6 +47,21 @@ std::optional<IdentifiedRanges> read_identified(io::KeyReader& in) {
   return r;
 }
 
+// an integer of a schema table's row `key` under `prefix`, read within the row's range (0 too where it
+// switches off) so that it narrows safely; the message adds the row's unit
+template <class S, std::size_t N>
+int whole(io::KeyReader& in, const std::string& prefix, const std::array<ranges::Field<S>, N>& table,
+          std::string_view key, int fallback) {
+  for (const auto& f : table) {
+    if (f.spec.key != key) continue;
+    const ranges::Allowed& a = f.spec.allowed;
+    const auto lo = static_cast<long long>(a.zero_off ? std::min(0.0, a.lo) : a.lo);
+    const auto hi = static_cast<long long>(a.hi);
+    return static_cast<int>(in.integer(prefix + std::string(key), fallback, lo, hi, f.spec.unit));
+  }
+  throw std::logic_error("schema: no field '" + std::string(key) + "' under " + prefix);
+}
+
 ControllerSpec read_controller(io::KeyReader& in, const std::string& name, double ts) {
   const std::string p = "controllers." + name + ".";
   ControllerSpec c;
@@ -104,15 +119,14 @@ const ControllerSpec* Scenario::find_controller(std::string_view wanted) const n
 
 void Scenario::validate() const {
   namespace v = grindforce::validation;
-  v::require_in("sample_time", sample_time, ranges::kSampleTime);
-  v::require_open_interval("duration", duration, 0.0, 1e5 * 3600.0);
+  // the timing, its number of samples and a run's memory
+  for (const auto& f : kScenarioParameters)
+    v::require_allowed(f.spec.key, f.value(*this), f.spec.allowed, f.spec.allowed.lo, f.spec.allowed.hi, f.spec.unit);
   v::require_closed_interval("duration / sample_time", duration / sample_time, 1.0, 1e8);
   require_memory_fits(run_memory_bytes(), "duration / sample_time = " + std::to_string(samples()) + " samples: a run");
-  v::require_in("force.desired", force.desired, ranges::kForce);
-  if (force.step_time != std::numeric_limits<double>::infinity())
-    v::require_greater("force.step_time", force.step_time, 0.0);
-  v::require_in("force.step_value", force.step_value, ranges::kForce);
-  v::require_in("plant.gap", plant.gap, ranges::kLength);
+  // the desired force and every part of the plant and the sensor, each by its table
+  v::require_fields("force", force, kForceParameters);
+  v::require_fields("plant", plant, kPlantParameters);
   plant.robot.validate("plant.robot");
   plant.panda.validate("plant.panda");
   plant.pad.validate("plant.pad");
@@ -127,7 +141,7 @@ void Scenario::validate() const {
     const double reach = std::max(std::abs(surf.center), std::abs(surf.feed_speed * duration - surf.center));
     v::require_greater("plant.environment.surface.radius", surf.radius, reach);
   }
-  metrics.validate();
+  v::require_fields("metrics", metrics, kMetricsParameters);
   // the steady window must hold samples, or every steady metric is NaN
   if (!std::isnan(metrics.steady_after))
     v::require_closed_interval("metrics.steady_after", metrics.steady_after, 0.0, duration - sample_time);
@@ -151,11 +165,9 @@ void Scenario::validate() const {
 
 void PandaPlantParams::validate(std::string_view prefix) const {
   namespace v = grindforce::validation;
-  const std::string p = std::string(prefix) + ".";
-  for (double x : path_start) v::require_finite(p + "path_start", x);
-  v::require_closed_interval(p + "friction_ratio", friction_ratio, 0.0, 1.0);
-  v::require_closed_interval(p + "physics_substeps", physics_substeps, 1.0, 20.0);
-  v::require_closed_interval(p + "feed_heading_deg", feed_heading_deg, -180.0, 180.0);
+  // the path's start, then the table's numbers
+  for (double x : path_start) v::require_finite(std::string(prefix) + ".path_start", x);
+  v::require_fields(prefix, *this, kPandaPlantParameters);
 }
 
 Override parse_override(std::string_view text) {
@@ -196,21 +208,21 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
     std::copy(start.begin(), start.end(), panda.path_start.begin());
   }
   panda.friction_ratio = in.number("plant.panda.friction_ratio", panda.friction_ratio);
-  panda.physics_substeps = static_cast<int>(in.integer("plant.panda.physics_substeps", panda.physics_substeps, 1, 20));
+  panda.physics_substeps = whole(in, "plant.panda.", kPandaPlantParameters, "physics_substeps", panda.physics_substeps);
   panda.feed_heading_deg = in.number("plant.panda.feed_heading_deg", panda.feed_heading_deg);
   // the tool pad (plant.model: pad)
   PadPlantParams& pad = s.plant.pad;
   pad.stiffness = in.number("plant.pad.stiffness", pad.stiffness);
   pad.damping = in.number("plant.pad.damping", pad.damping);
   pad.mass = in.number("plant.pad.mass", pad.mass);
-  pad.substeps = static_cast<int>(in.integer("plant.pad.substeps", pad.substeps, 1, 1000));
+  pad.substeps = whole(in, "plant.pad.", kPadParameters, "substeps", pad.substeps);
 
   // the robot
   PositionLoopParams& robot = s.plant.robot;
   robot.model = in.choice("plant.robot.model", kPositionLoopNames, PositionLoopKind::ideal);
   robot.natural_frequency_hz = in.number("plant.robot.natural_frequency_hz", robot.natural_frequency_hz);
   robot.damping_ratio = in.number("plant.robot.damping_ratio", robot.damping_ratio);
-  robot.delay_samples = static_cast<int>(in.integer("plant.robot.delay_samples", 0, 0, PositionLoopParams::kMaxDelay));
+  robot.delay_samples = whole(in, "plant.robot.", kPositionLoopParameters, "delay_samples", 0);
 
   // the environment and its surface
   EnvironmentParams& env = s.plant.environment;
@@ -249,17 +261,17 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   sensor.model = in.choice("sensor.model", kSensorModelNames, SensorModelKind::ideal);
   sensor.noise_std = in.number("sensor.noise_std", sensor.noise_std);
   sensor.bias = in.number("sensor.bias", sensor.bias);
-  sensor.bits = static_cast<int>(in.integer("sensor.bits", sensor.bits, 0, 24));
+  sensor.bits = whole(in, "sensor.", kSensorParameters, "bits", sensor.bits);
   sensor.range = in.number("sensor.range", sensor.range);
   sensor.cutoff_hz = in.number("sensor.cutoff_hz", sensor.cutoff_hz);
-  sensor.delay_samples = static_cast<int>(in.integer("sensor.delay_samples", 0, 0, SensorParams::kMaxDelay));
+  sensor.delay_samples = whole(in, "sensor.", kSensorParameters, "delay_samples", 0);
 
   // the tool's weight and the drift as the tool tilts (opt-in)
   SensorGravityParams& gravity = sensor.gravity;
   gravity.enabled = in.boolean("sensor.gravity.enabled", gravity.enabled);
   const GravityCorrection full = GravityCorrection::identified;
   gravity.compensation = in.choice("sensor.gravity.compensation", kGravityCorrectionNames, full);
-  gravity.calibration_poses = static_cast<int>(in.integer("sensor.gravity.calibration_poses", 10, 3, 1000));
+  gravity.calibration_poses = whole(in, "sensor.gravity.", kSensorGravityParameters, "calibration_poses", 10);
   gravity.calibration_max_tilt_deg = in.number("sensor.gravity.calibration_max_tilt_deg",
                                                gravity.calibration_max_tilt_deg);
   gravity.calibration_force_noise = in.number("sensor.gravity.calibration_force_noise", gravity.calibration_force_noise);

@@ -13,10 +13,7 @@ namespace v = grindforce::validation;
 void SensorGravityParams::validate(std::string_view prefix) const {
   const std::string p = std::string(prefix) + ".";
   truth.validate(p + "truth");
-  v::require_closed_interval(p + "calibration_poses", calibration_poses, 3.0, 1000.0);
-  v::require_open_interval(p + "calibration_max_tilt_deg", calibration_max_tilt_deg, 0.0, 180.0 + 1e-9);
-  v::require_at_least(p + "calibration_force_noise", calibration_force_noise, 0.0);
-  v::require_at_least(p + "calibration_torque_noise", calibration_torque_noise, 0.0);
+  v::require_fields(prefix, *this, kSensorGravityParameters);
 }
 
 void SensorGravity::configure(const SensorGravityParams& params, const SurfaceParams& surface) {

@@ -13,7 +13,10 @@
 #include "grindforce/process/process_params.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/pad_plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
+#include "grindforce/sim/scenario.hpp"
+#include "grindforce/sim/sensor_gravity.hpp"
 
 namespace grindforce {
 namespace {
@@ -212,6 +215,49 @@ TEST(ParameterSchema, DefaultsAreAllowedAndRulesNameTheirKeys) {
   EXPECT_EQ(validation::describe(sim::kSensorParameters[3].spec), "4 <= bits <= 24, or be 0 (off)");
   EXPECT_EQ(validation::describe({"h", "s", entry("h").allowed, ""}), "h >= ts");
   EXPECT_EQ(validation::describe({"gamma_limit", "m/s", entry("gamma_limit").allowed, ""}), "> 0 (use inf for no limit)");
+}
+
+// the message validate() throws for `p` of a plant table, or "" when it accepts it
+template <class P>
+std::string plant_refusal(const P& p) {
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// the pad's, the arm's and the gravity's tables: their defaults pass, each row's key, range and unit
+// is what validate() says
+TEST(ParameterSchema, PadArmAndGravityTablesAreWhatValidateChecks) {
+  EXPECT_EQ(plant_refusal(sim::PadPlantParams{}), "");
+  EXPECT_EQ(plant_refusal(sim::PandaPlantParams{}), "");
+  EXPECT_EQ(plant_refusal(sim::SensorGravityParams{}), "");
+  sim::PadPlantParams pad;
+  pad.damping = 2e5;
+  EXPECT_EQ(plant_refusal(pad), "plant.pad.damping = 200000 is out of range: must satisfy 0 <= damping <= 100000 N*s/m");
+  pad = {};
+  pad.substeps = 0;
+  EXPECT_EQ(plant_refusal(pad), "plant.pad.substeps = 0 is out of range: must satisfy 1 <= substeps <= 1000");
+  sim::PandaPlantParams arm;
+  arm.path_start[1] = std::nan("");
+  EXPECT_EQ(plant_refusal(arm), "plant.panda.path_start = nan is out of range: must be finite");
+  sim::SensorGravityParams gravity;
+  gravity.calibration_max_tilt_deg = 0.0;
+  EXPECT_EQ(plant_refusal(gravity),
+            "sensor.gravity.calibration_max_tilt_deg = 0 is out of range: must satisfy 0 < calibration_max_tilt_deg "
+            "<= 180 deg");
+  gravity = {};
+  gravity.calibration_poses = 2;
+  EXPECT_EQ(plant_refusal(gravity),
+            "sensor.gravity.calibration_poses = 2 is out of range: must satisfy 3 <= calibration_poses <= 1000");
+  // each table's defaults are its struct's
+  EXPECT_EQ(sim::kPadParameters[2].default_value(), 0.01);
+  EXPECT_EQ(sim::kPandaPlantParameters[1].default_value(), 2.0);
+  EXPECT_EQ(sim::kSensorGravityParameters[0].default_value(), 10.0);
+  EXPECT_EQ(sim::kForceParameters[0].default_value(), 5.0);
+  EXPECT_EQ(sim::kScenarioParameters[1].spec.allowed.lo, kSampleTimeParameter.allowed.lo);
 }
 
 }  // namespace

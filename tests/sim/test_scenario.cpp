@@ -696,6 +696,52 @@ TEST(ScenarioErrors, CutoffAboveNyquistAndNegativeInfiniteStepAreRefused) {
   EXPECT_NO_THROW(parse_scenario(flat_text(), kSource, {{"force.step_time", ".inf"}}));
 }
 
+// the pad's, the arm's, the gravity's and the scenario's own tables: a value out of range is named with
+// where it was given, its range and its unit
+TEST(ScenarioSchema, OutOfRangeValueOfEachTableNamesItsRangeAndUnit) {
+  struct Case {
+    const char* key;
+    const char* value;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"plant.pad.mass", "20", "plant.pad.mass = 20 is out of range: must satisfy 1e-06 <= mass <= 10 kg"},
+      {"plant.pad.stiffness", "0",
+       "plant.pad.stiffness = 0 is out of range: must satisfy 1 <= stiffness <= 1000000000 N/m"},
+      {"plant.pad.substeps", "1001", "plant.pad.substeps = 1001 is out of range: must satisfy 1 <= substeps <= 1000"},
+      {"plant.panda.feed_heading_deg", "181",
+       "plant.panda.feed_heading_deg = 181 is out of range: must satisfy -180 <= feed_heading_deg <= 180 deg"},
+      {"plant.panda.friction_ratio", "1.5",
+       "plant.panda.friction_ratio = 1.5 is out of range: must satisfy 0 <= friction_ratio <= 1"},
+      {"plant.panda.physics_substeps", "21",
+       "plant.panda.physics_substeps = 21 is out of range: must satisfy 1 <= physics_substeps <= 20"},
+      {"sensor.gravity.calibration_max_tilt_deg", "180.5",
+       "sensor.gravity.calibration_max_tilt_deg = 180.5 is out of range: must satisfy 0 < calibration_max_tilt_deg "
+       "<= 180 deg"},
+      {"sensor.gravity.calibration_torque_noise", "-1",
+       "sensor.gravity.calibration_torque_noise = -1 is out of range: must be finite and satisfy "
+       "calibration_torque_noise >= 0 N*m"},
+      {"plant.gap", "-0.001", "plant.gap = -0.001 is out of range: must satisfy 0 <= gap <= 1000 m"},
+      {"force.step_time", "-1", "force.step_time = -1 is out of range: must be finite and satisfy step_time > 0 s"},
+      {"force.step_value", "2e4",
+       "force.step_value = 20000 is out of range: must satisfy -10000 <= step_value <= 10000 N"},
+      {"duration", "-1", "duration = -1 is out of range: must satisfy 0 < duration < 360000000 s"},
+      {"metrics.band", "0", "metrics.band = 0 is out of range: must be finite and satisfy band > 0 N"},
+      {"metrics.steady_after", "-1",
+       "metrics.steady_after = -1 is out of range: must be finite and satisfy steady_after >= 0 s"},
+      {"plant.robot.delay_samples", "65",
+       "plant.robot.delay_samples = 65 is out of range: must satisfy 0 <= delay_samples <= 64 samples"},
+  };
+  for (const Case& c : cases) {
+    const std::string message = load_error("paper-6.1-flat", {{c.key, c.value}});
+    EXPECT_EQ(message, std::string("paper-6.1-flat (built-in): --set ") + c.key + ": " + c.expected) << c.key;
+  }
+  // the ends themselves are allowed, and 0 still switches the sensor's quantisation off
+  EXPECT_EQ(load_error("paper-6.1-flat", {{"sensor.gravity.calibration_max_tilt_deg", "180"}}), "");
+  EXPECT_EQ(load_error("paper-6.1-flat", {{"plant.pad.mass", "1e-6"}, {"plant.panda.feed_heading_deg", "-180"}}), "");
+  EXPECT_EQ(load_error("paper-6.1-flat", {{"sensor.model", "realistic"}, {"sensor.bits", "0"}}), "");
+}
+
 TEST(ScenarioLoad, DirectoryIsNotAScenario) {
   const std::string dir = fs::temp_directory_path().string();
   try {

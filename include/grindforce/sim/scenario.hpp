@@ -7,6 +7,7 @@
 //! error names the file, the key and the problem.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -49,6 +50,19 @@ struct PandaPlantParams {
   void validate(std::string_view prefix = "plant.panda") const;
 };
 
+//! The schema of `plant.panda.*`'s numbers: what validate() checks and docs/parameters.md lists;
+//! validate() also requires `path_start`'s three coordinates [m] to be finite.
+inline constexpr std::array<ranges::Field<PandaPlantParams>, 3> kPandaPlantParameters{{
+    {{"friction_ratio", "", ranges::closed(0.0, 1.0), "tangential grinding force over normal force", "panda"},
+     &PandaPlantParams::friction_ratio},
+    {{"physics_substeps", "", ranges::closed(1.0, 20.0), "physics steps per control sample", "panda"},
+     nullptr,
+     &PandaPlantParams::physics_substeps},
+    {{"feed_heading_deg", "deg", ranges::closed(-180.0, 180.0),
+      "the feed's direction in the base's xy plane, from +x towards +y", "panda"},
+     &PandaPlantParams::feed_heading_deg},
+}};
+
 //! The plant: its model, robot position loop, contact environment and the initial gap.
 struct PlantParams {
   PlantKind model{PlantKind::one_d};  //!< the plant's row of the plant table (plant.hpp)
@@ -58,6 +72,34 @@ struct PlantParams {
   EnvironmentParams environment{};    //!< the contact (`plant.environment.*`)
   double gap{0.0};                    //!< free distance from the tool's start to the surface [m]; >= 0
 };
+
+//! The schema of `plant.*`'s own numbers.
+inline constexpr std::array<ranges::Field<PlantParams>, 1> kPlantParameters{{
+    {{"gap", "m", ranges::within(ranges::kLength), "free distance from the tool's start to the surface"},
+     &PlantParams::gap},
+}};
+
+//! The schema of `force.*`, the desired force (core/force_profile.hpp).
+inline constexpr std::array<ranges::Field<ForceProfile>, 3> kForceParameters{{
+    {{"desired", "N", ranges::within(ranges::kForce), "desired force from t = 0, pressing-positive (required)"},
+     &ForceProfile::desired},
+    {{"step_time", "s", ranges::above(0.0), "time of a second step (inf: none)"},
+     &ForceProfile::step_time,
+     nullptr,
+     [](const ForceProfile& f) noexcept { return f.step_time != std::numeric_limits<double>::infinity(); }},
+    {{"step_value", "N", ranges::within(ranges::kForce), "desired force after step_time (default: desired)"},
+     &ForceProfile::step_value},
+}};
+
+//! The schema of `metrics.*`, how runs are measured (core/metrics.hpp); Scenario::validate() also
+//! keeps steady_after within the run (<= duration - sample_time).
+inline constexpr std::array<ranges::Field<MetricsOptions>, 2> kMetricsParameters{{
+    {{"band", "N", ranges::above(0.0), "settling band around the desired force, +-band"}, &MetricsOptions::band},
+    {{"steady_after", "s", ranges::at_least(0.0), "start of the steady window after the step (nan: the settling time)"},
+     &MetricsOptions::steady_after,
+     nullptr,
+     [](const MetricsOptions& m) noexcept { return !std::isnan(m.steady_after); }},
+}};
 
 //! The figures the paper reports for one controller, per step of the desired force.
 struct PaperFigures {
@@ -123,6 +165,13 @@ struct Scenario {
   //! std::invalid_argument naming the key and the range.
   void validate() const;
 };
+
+//! The schema of a scenario's top-level numbers; validate() also bounds duration / sample_time to
+//! 1..1e8 samples and a run's memory. `sample_time` is the laws' ts (kSampleTimeParameter).
+inline constexpr std::array<ranges::Field<Scenario>, 2> kScenarioParameters{{
+    {{"duration", "s", ranges::open(0.0, 1e5 * 3600.0), "simulated time (required)"}, &Scenario::duration},
+    {{"sample_time", "s", kSampleTimeParameter.allowed, "control period ts (required)"}, &Scenario::sample_time},
+}};
 
 //! Names of the built-in scenarios, in their canonical order.
 std::vector<std::string> builtin_scenario_names();

@@ -14,12 +14,14 @@
 //! - `identified` (the default): a GravityCompensator with parameters identified from
 //!   `calibration_poses` synthetic noisy poses (never the true ones).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string_view>
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/gravity_identification.hpp"
+#include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/core/status.hpp"
 #include "grindforce/sim/environment.hpp"
 
@@ -46,6 +48,21 @@ struct SensorGravityParams {
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
   void validate(std::string_view prefix = "sensor.gravity") const;
 };
+
+//! The schema of `sensor.gravity.*`'s numbers: what validate() checks (after the true tool's own
+//! check) and docs/parameters.md lists.
+inline constexpr std::array<ranges::Field<SensorGravityParams>, 4> kSensorGravityParameters{{
+    {{"calibration_poses", "", ranges::closed(3.0, 1000.0), "poses of the simulated calibration", "identified"},
+     nullptr,
+     &SensorGravityParams::calibration_poses},
+    {{"calibration_max_tilt_deg", "deg", ranges::above_up_to(0.0, 180.0), "the calibration poses' tilt cone",
+      "identified"},
+     &SensorGravityParams::calibration_max_tilt_deg},
+    {{"calibration_force_noise", "N", ranges::at_least(0.0), "force noise of the calibration", "identified"},
+     &SensorGravityParams::calibration_force_noise},
+    {{"calibration_torque_noise", "N*m", ranges::at_least(0.0), "torque noise of the calibration", "identified"},
+     &SensorGravityParams::calibration_torque_noise},
+}};
 
 //! The weight and drift along the pressing axis as the tool tilts, and the correction of the
 //! reading. configure() identifies (allocates, may throw); the per-sample calls are real-time safe.
