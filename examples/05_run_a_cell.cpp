@@ -20,13 +20,15 @@ int main() {
   using namespace grindforce;
   try {
     // the cell: paper-6.1-flat's DPAVIC for 2 s; no real-time rights are assumed, so the silences the
-    // supervisor allows leave room for a loaded machine's stalls
+    // supervisor allows, and the deadlines it lets be missed (more than the run's 2000: a real cell
+    // keeps the default 50), leave room for a loaded machine's stalls
     const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
     runtime::RuntimeConfig config;
     config.duration = 2.0;
     config.realtime = false;
     config.sensor_timeout_ms = 100.0;
     config.robot_timeout_ms = 200.0;
+    config.safety.deadline_miss_budget = 1'000'000;
     const runtime::RuntimeParams params = simserver::runtime_params(scenario, config.controller);
     // four loopback sockets on ports the kernel picks: the controller's two, the hardware's two
     runtime::UdpSocket sensor({"127.0.0.1", 0}), robot({"127.0.0.1", 0});

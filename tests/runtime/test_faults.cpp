@@ -15,6 +15,7 @@
 #include "grindforce/simserver/fault_proxy.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
+#include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 
 // every allocation of the program, counted (this test program replaces operator new for it)
@@ -162,12 +163,14 @@ struct ProxiedSystem {
 };
 
 // a run of `seconds` at the tests' timeouts: a test process has no real-time priority, so a VM
-// stall of tens of ms must not end a run (the timeouts themselves are what the fault tests set)
+// stall of tens of ms must not end a run, by a timeout or by missed deadlines (the timeouts
+// themselves are what the fault tests set; no network fault here is about deadlines)
 RuntimeConfig run_of(double seconds) {
   RuntimeConfig c;
   c.duration = seconds;
   c.sensor_timeout_ms = 100.0;
   c.robot_timeout_ms = 200.0;
+  c.safety.deadline_miss_budget = test::kUnspendableMissBudget;
   return c;
 }
 

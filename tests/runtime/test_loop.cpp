@@ -264,6 +264,7 @@ TEST(RuntimeLoop, FinalMeanAndAgeAreOfValidSamples) {
   RuntimeConfig c = test::cycle_config();
   c.duration = 1.0;
   c.startup_timeout = 5.0;
+  test::tolerate_stalls(c);           // the hardware is a thread: a stall of it is no sensor_timeout here
   c.safety.displacement_limit = 1.0;  // a constant 5 N is no plant: the controller's dx is not the point
   c.safety.displacement_rate_limit = 10.0;
   Bench b(c);

@@ -16,6 +16,7 @@
 #include "grindforce/runtime/runner.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
+#include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 
 namespace grindforce::runtime {
@@ -35,13 +36,13 @@ struct Cell {
   test::TempDir dir{"gf-runner-"};
 
   // the config on those ports, with a test process's margins (no real-time scheduling: a stall of
-  // the machine of tens of ms must not fault the run); `with_server`: bind the hardware's sockets
+  // the machine of tens of ms must not fault the run, by a timeout or by missed deadlines);
+  // `with_server`: bind the hardware's sockets
   explicit Cell(double duration, bool with_server = true) {
     config.duration = duration;
     config.realtime = false;
     config.startup_timeout = 20.0;
-    config.sensor_timeout_ms = 100.0;
-    config.robot_timeout_ms = 200.0;
+    test::tolerate_stalls(config);
     config.server.idle_timeout = 0.5;
     config.server.max_duration = 120.0;
     UdpSocket sim_sensor(Endpoint{"127.0.0.1", 0}), sim_robot(Endpoint{"127.0.0.1", 0});

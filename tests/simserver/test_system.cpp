@@ -18,6 +18,7 @@
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
+#include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 
 namespace grindforce::runtime {
@@ -58,9 +59,9 @@ struct System {
     config.realtime = false;
     config.startup_timeout = 20.0;
     // a test process has no real-time scheduling: a stall of the VM of tens of ms (16 ms seen
-    // here) must not end a tracking test; the timeouts themselves are tested cycle by cycle
-    config.sensor_timeout_ms = 100.0;
-    config.robot_timeout_ms = 200.0;
+    // here) must not end a tracking test, by a timeout or by missed deadlines; the timeouts
+    // themselves are tested cycle by cycle, the deadline budget in the supervisor's tests
+    test::tolerate_stalls(config);
     config.server.idle_timeout = 0.5;
     config.server.max_duration = 120.0;
     UdpSocket sensor(Endpoint{"127.0.0.1", 0}), robot(Endpoint{"127.0.0.1", 0});

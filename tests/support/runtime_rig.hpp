@@ -29,11 +29,28 @@ inline std::vector<std::vector<std::uint8_t>> waiting(runtime::UdpSocket& socket
   return out;
 }
 
-// the config of cycle-level tests: no real-time scheduling (a test process must not ask)
+//! A `safety.deadline_miss_budget` no test's run can spend: more than the deadlines of the longest
+//! run here (10 s at 1 kHz, 10 000). A test process has no real-time priority, and one stall of a
+//! loaded 2-core VM of tens of ms misses the default 50 at once; only the supervisor's own tests
+//! (tests/core) are about deadlines, and they keep it strict.
+inline constexpr int kUnspendableMissBudget = 1'000'000;
+
+//! What a test whose subject is not the loop's timing needs to survive a loaded machine's stalls:
+//! the unspendable deadline budget, and a sensor and robot silence of 100 ms and 200 ms before the
+//! timeouts (20 ms and 100 ms by default; a stall of 16 ms was seen on an idle machine)
+inline void tolerate_stalls(runtime::RuntimeConfig& c) {
+  c.safety.deadline_miss_budget = kUnspendableMissBudget;
+  c.sensor_timeout_ms = 100.0;
+  c.robot_timeout_ms = 200.0;
+}
+
+// the config of cycle-level tests: no real-time scheduling (a test process must not ask); the
+// timeouts count cycles here and stay the defaults, and a run()'s deadlines cannot fault it
 inline runtime::RuntimeConfig cycle_config() {
   runtime::RuntimeConfig c;
   c.realtime = false;
   c.duration = 2.0;
+  c.safety.deadline_miss_budget = kUnspendableMissBudget;
   return c;
 }
 

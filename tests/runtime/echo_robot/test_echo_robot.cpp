@@ -13,6 +13,7 @@
 #include "grindforce/simserver/scenario_runtime.hpp"
 #include "grindforce/simserver/sim_server.hpp"
 #include "runtime/echo_robot/echo_robot.hpp"
+#include "support/runtime_rig.hpp"
 #include "support/test_support.hpp"
 
 namespace grindforce {
@@ -55,8 +56,7 @@ TEST(EchoRobot, RunsACellThroughTheSimServer) {
   const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
   config.realtime = false;
   config.startup_timeout = 20.0;
-  config.sensor_timeout_ms = 100.0;
-  config.robot_timeout_ms = 200.0;
+  test::tolerate_stalls(config);
   config.server.idle_timeout = 0.5;
   UdpSocket sensor(Endpoint{"127.0.0.1", 0}), robot(Endpoint{"127.0.0.1", 0});
   UdpSocket sim_sensor(Endpoint{"127.0.0.1", 0}), sim_robot(Endpoint{"127.0.0.1", 0});
