@@ -119,9 +119,11 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
   data.sample_time = (data.t.back() - data.t.front()) / static_cast<double>(data.t.size() - 1);
   // the robot link's latency: a report that took a whole number of periods longer than the usual
   // (the 10th percentile: the clocks' phase put the usual echo one cycle after the command) is the
-  // hardware's sample of that many cycles before, with the sensor record of the same step; it is
-  // moved there when that sample has no report of its own, and left out otherwise, as is a report
-  // more than 10 % of the period off a whole number of periods or quicker than the usual
+  // hardware's position of that many cycles before; it is moved there when that sample has no
+  // report of its own, and left out otherwise. The forces of both cycles are left out: the
+  // hardware sends its sensor record, then its report, in one step, and whether the record came in
+  // time or late with the report the trace does not say. A report more than 10 % of the period off
+  // a whole number of periods, or quicker than the usual, is left out with its cycle's force
   if (!latencies.empty()) {
     std::vector<double> reported;
     for (const double l : latencies)
@@ -137,8 +139,8 @@ IdentificationData parse_identification_trace(std::string_view csv, const std::s
         const auto back = static_cast<std::size_t>(std::max(0.0, extra));
         if (whole && extra >= 1.0 && back <= k && data.x_fresh[k - back] == 0) {
           data.x_measured[k - back] = data.x_measured[k];
-          data.f_measured[k - back] = data.f_measured[k];
-          data.x_fresh[k - back] = data.f_fresh[k - back] = 1;
+          data.x_fresh[k - back] = 1;
+          data.f_fresh[k - back] = 0;
         }
         if (!whole || extra != 0.0) data.x_fresh[k] = data.f_fresh[k] = 0;
       }

@@ -365,7 +365,7 @@ TEST(Fit, StaleReportsInTheCommandDelayLineAreLeftOut) {
 
 // the clocks' phase on loopback: for stretches of cycles the robot's report took a cycle longer
 // (latency 2 ms for the usual 1 ms) and carried the hardware's previous step, position and force;
-// each is moved back to its own sample. Taken for the cycles they came in (the reports of 1 ms, the
+// each position is moved back to its own sample. Taken for the cycles they came in (the reports of 1 ms, the
 // fewer, left out as off the median), half the reports of one run put a 60 Hz loop behind 2 samples
 // at 68.6 Hz with no delay
 TEST(Trace, ReportsThatTookACycleLongerAreMovedToTheirSample) {
@@ -384,10 +384,10 @@ TEST(Trace, ReportsThatTookACycleLongerAreMovedToTheirSample) {
   }
   const auto trace = identify::parse_identification_trace(csv, "trace.csv");
   ASSERT_EQ(trace.size(), data.size());
-  // the late reports in their own samples, and the sample never reported left out
+  // the late reports in their own samples, the sample never reported and the forces around them left out
   EXPECT_EQ(trace.x_measured[2012], data.x_measured[2012]);
-  EXPECT_EQ(trace.f_measured[2012], data.f_measured[2012]);
   EXPECT_EQ(trace.x_fresh[2012], 1);
+  EXPECT_EQ(trace.f_fresh[2012], 0);
   EXPECT_EQ(trace.x_fresh[2016], 0);
   const IdentifiedCell c = identify::fit_cell(trace);
   EXPECT_LT(relative(c.natural_frequency_hz.value, p.fn), 1e-6) << c.natural_frequency_hz.value;

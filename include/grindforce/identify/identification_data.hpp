@@ -60,9 +60,9 @@ inline constexpr std::size_t kMaxIdentifyTraceBytes = std::size_t{512} << 20;
 //! x_measured: IdentificationData::x_fresh; with it, a trace of the runtime's, a reading equal to
 //! the previous one in a cycle without a robot report is taken as a held one: f_fresh, a `period_ns`
 //! more than 10 % off the sample time marks that sample and the next as both, and a report whose
-//! `latency_ns` is a whole number of periods over the usual one (its 10th percentile) is moved,
-//! with its force, to the sample it is, when that one has no report, or marked so, as is one more
-//! than 10 % of a period off a whole number of them). Throws std::invalid_argument naming
+//! `latency_ns` is a whole number of periods over the usual one (its 10th percentile) is moved to
+//! the sample it is, when that one has no report, the forces of both marked; one more than 10 % of
+//! a period off a whole number of them marks its sample). Throws std::invalid_argument naming
 //! `source`, the line and the column on a missing column, a malformed or non-finite number, an
 //! unknown phase, or a time axis that is not uniform (a trace that dropped samples). Without a
 //! `phase` column the phases are found from the data (label_phases).
