@@ -69,7 +69,9 @@ int free_port() {
 }
 
 // a cell config on paper-6.1-flat's plant (x_start -2.371 mm: the gap) on four fresh ports, with a short
-// experiment (0.3 s at rest, 1 s free, 1.5 s in contact) and `identify_extra` lines in its identify: section
+// experiment (0.3 s at rest, 1 s free, 1.5 s in contact) and `identify_extra` lines in its identify: section;
+// the test process has no real-time priority, so a loaded machine's stall of tens of ms gets room: a deadline
+// budget no run here can spend, 100 ms of sensor and 200 ms of robot silence
 std::string cell_config(const std::string& identify_extra = "", double duration = 3.0) {
   std::vector<int> ports;
   while (ports.size() < 4) {
@@ -88,6 +90,7 @@ std::string cell_config(const std::string& identify_extra = "", double duration 
       "realtime:\n  enabled: true\n  require: false\n"
       "sim_server:\n  idle_timeout: 0.5\n  max_duration: 60\n"
       "safety:\n  displacement_rate_limit: 0.5\n  command_rate_limit: 0.5\n"
+      "  deadline_miss_budget: 1000000\n  sensor_timeout_ms: 100\n  robot_timeout_ms: 200\n"
       "identify:\n  rest_time: 0.3\n  free_time: 1.0\n  contact_time: 1.5\n{}",
       duration, at(0), at(1), at(2), at(3), identify_extra);
 }
