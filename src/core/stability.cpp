@@ -196,15 +196,13 @@ void routh(const double* coef, int degree, double* first) {
 
 void LoopPlant::validate() const {
   namespace v = validation;
-  v::require_in("plant.environment.stiffness", stiffness, ranges::kStiffness);
-  v::require_in("plant.environment.damping", damping, ranges::kContactDamping);
-  if (robot_second_order) {
-    v::require_in("plant.robot.natural_frequency_hz", robot_natural_frequency_hz, ranges::kFrequency);
-    v::require_in("plant.robot.damping_ratio", robot_damping_ratio, ranges::kDampingRatio);
+  // each field that applies, named by its scenario key
+  for (const auto& f : kLoopPlantParameters) {
+    if (f.applies != nullptr && !f.applies(*this)) continue;
+    const ranges::Allowed& a = f.spec.allowed;
+    v::require_allowed(f.spec.key, f.value(*this), a, a.lo, a.hi, f.spec.unit);
   }
-  v::require_closed_interval("plant.robot.delay_samples", robot_delay_samples, 0.0, kMaxStates - 10.0);
-  if (sensor_cutoff_hz != 0.0) v::require_in("sensor.cutoff_hz", sensor_cutoff_hz, ranges::kFrequency);
-  v::require_closed_interval("sensor.delay_samples", sensor_delay_samples, 0.0, kMaxStates - 10.0);
+  // both delays together within the analysis's size
   v::require_closed_interval("plant.robot.delay_samples + sensor.delay_samples",
                              robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 10.0);
 }

@@ -13,32 +13,6 @@
 #include "grindforce/process/removal.hpp"
 
 namespace grindforce::process {
-namespace {
-
-// a number field of the section and the member it sets
-struct NumberField {
-  const char* key;
-  double ProcessParams::*field;
-};
-constexpr NumberField kNumbers[] = {
-    {"tool_diameter", &ProcessParams::tool_diameter}, {"contact_diameter", &ProcessParams::contact_diameter},
-    {"spindle_rpm", &ProcessParams::spindle_rpm},     {"preston_coefficient", &ProcessParams::preston_coefficient},
-    {"step_over", &ProcessParams::step_over},         {"grid", &ProcessParams::grid},
-    {"profile_step", &ProcessParams::profile_step},   {"cutoff", &ProcessParams::cutoff},
-    {"form_cutoff", &ProcessParams::form_cutoff},
-};
-
-// an integer field, its member and its range
-struct IntegerField {
-  const char* key;
-  int ProcessParams::*field;
-  long long lo;
-  long long hi;
-};
-constexpr IntegerField kIntegers[] = {{"grit", &ProcessParams::grit, 16, 5000},
-                                      {"passes", &ProcessParams::passes, 1, 1000}};
-
-}  // namespace
 
 double ProcessParams::contact_area() const noexcept { return std::numbers::pi * contact_radius() * contact_radius(); }
 
@@ -152,9 +126,16 @@ std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario) 
   std::vector<io::KeyEntry> entries;
   for (const sim::SectionValue& v : *scenario.process) entries.push_back(io::KeyEntry{v.key, v.value, v.where});
   io::KeyReader in(scenario.source == "built-in" ? scenario.name : scenario.source, entries, {.document = "scenario"});
-  for (const auto& f : kNumbers) out.*f.field = in.number(std::string("process.") + f.key, out.*f.field);
-  for (const auto& f : kIntegers)
-    out.*f.field = static_cast<int>(in.integer(std::string("process.") + f.key, out.*f.field, f.lo, f.hi));
+  for (const auto& f : kProcessParameters) {
+    const std::string key = "process." + std::string(f.spec.key);
+    // a number as given, its range checked below; an integer within the schema's range before it narrows
+    if (f.real != nullptr) {
+      out.*f.real = in.number(key, out.*f.real);
+    } else {
+      const auto lo = static_cast<long long>(f.spec.allowed.lo), hi = static_cast<long long>(f.spec.allowed.hi);
+      out.*f.whole = static_cast<int>(in.integer(key, out.*f.whole, lo, hi, f.spec.unit));
+    }
+  }
   in.finish();
   // the contact patch is the disc's face unless given
   if (!in.has("process.contact_diameter")) out.contact_diameter = out.tool_diameter;

@@ -133,8 +133,7 @@ void Scenario::validate() const {
   plant.environment.validate("plant.environment");
   sensor.validate("sensor");
   sensor.gravity.validate("sensor.gravity");
-  if (sensor.model == SensorModelKind::realistic && sensor.cutoff_hz > 0.0)
-    v::require_open_interval("sensor.cutoff_hz", sensor.cutoff_hz, 0.0, 0.5 / sample_time);
+  require_cutoff_below_nyquist(sensor, sample_time, "sensor");
   // an arc must span the whole path: |s - center| < radius from s = 0 to the path's end
   const SurfaceParams& surf = plant.environment.surface;
   if (surf.profile == SurfaceProfile::arc) {

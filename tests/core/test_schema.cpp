@@ -9,6 +9,7 @@
 #include <string>
 
 #include "grindforce/core/impedance_params.hpp"
+#include "grindforce/core/stability.hpp"
 #include "grindforce/core/validation.hpp"
 #include "grindforce/process/process_params.hpp"
 #include "grindforce/sim/environment.hpp"
@@ -258,6 +259,53 @@ TEST(ParameterSchema, PadArmAndGravityTablesAreWhatValidateChecks) {
   EXPECT_EQ(sim::kSensorGravityParameters[0].default_value(), 10.0);
   EXPECT_EQ(sim::kForceParameters[0].default_value(), 5.0);
   EXPECT_EQ(sim::kScenarioParameters[1].spec.allowed.lo, kSampleTimeParameter.allowed.lo);
+}
+
+// the stability analysis's plant: its own table, each field named by its scenario key with its unit,
+// the lag checked only when modelled and the delays' sum bounded by the analysis's size
+TEST(ParameterSchema, LoopPlantTableNamesScenarioKeysRangesAndUnits) {
+  EXPECT_EQ(plant_refusal(LoopPlant{}), "");
+  LoopPlant loop;
+  loop.stiffness = 0.0;
+  EXPECT_EQ(plant_refusal(loop),
+            "plant.environment.stiffness = 0 is out of range: must satisfy 1 <= stiffness <= 1000000000 N/m");
+  loop = {};
+  loop.robot_natural_frequency_hz = 0.0;
+  EXPECT_EQ(plant_refusal(loop), "");
+  loop.robot_second_order = true;
+  EXPECT_EQ(plant_refusal(loop),
+            "plant.robot.natural_frequency_hz = 0 is out of range: must satisfy 0.1 <= natural_frequency_hz <= 10000 Hz");
+  loop = {};
+  loop.sensor_cutoff_hz = 0.05;
+  EXPECT_EQ(plant_refusal(loop),
+            "sensor.cutoff_hz = 0.05 is out of range: must satisfy 0.1 <= cutoff_hz <= 10000 Hz, or be 0 (off)");
+  loop = {};
+  loop.robot_delay_samples = 20;
+  loop.sensor_delay_samples = 20;
+  EXPECT_NE(plant_refusal(loop).find("plant.robot.delay_samples + sensor.delay_samples = 40"), std::string::npos);
+  loop.sensor_delay_samples = 31;
+  EXPECT_EQ(plant_refusal(loop),
+            "sensor.delay_samples = 31 is out of range: must satisfy 0 <= delay_samples <= 30 samples");
+}
+
+// the Nyquist rule of the sensor's cut-off, stated once: the sensor's configure() and the scenario both
+// read it, with the bound 0.5 / ts in Hz
+TEST(ParameterSchema, SensorCutoffAboveNyquistIsRefusedWithItsBoundAndUnit) {
+  sim::SensorParams s;
+  s.model = sim::SensorModelKind::realistic;
+  s.cutoff_hz = 500.0;
+  try {
+    sim::require_cutoff_below_nyquist(s, 0.001);
+    ADD_FAILURE() << "a cutoff at the Nyquist frequency accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "sensor.cutoff_hz = 500 is out of range: must satisfy 0 < cutoff_hz < 500 Hz");
+  }
+  EXPECT_NO_THROW(sim::require_cutoff_below_nyquist(s, 0.0005));
+  s.model = sim::SensorModelKind::ideal;
+  EXPECT_NO_THROW(sim::require_cutoff_below_nyquist(s, 0.001));
+  s.model = sim::SensorModelKind::realistic;
+  sim::ForceSensor sensor;
+  EXPECT_THROW(sensor.configure(s, 0.001), std::invalid_argument);
 }
 
 }  // namespace

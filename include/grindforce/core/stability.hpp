@@ -47,9 +47,39 @@ struct LoopPlant {
   //! of robot and sensor delay (so at most 30 delay samples in all).
   static constexpr int kMaxStates = 40;
 
-  //! Throws std::invalid_argument naming the field, the value and the allowed range.
+  //! Throws std::invalid_argument naming the field (by its scenario key), the value, the allowed range
+  //! and the unit (kLoopPlantParameters), or the two delays' sum beyond kMaxStates - 10.
   void validate() const;
 };
+
+//! The schema of LoopPlant, each field under the scenario key it comes from; the ranges are the
+//! plant's and the sensor's (physical_ranges.hpp), the delays bounded by the analysis's size.
+inline constexpr std::array<ranges::Field<LoopPlant>, 7> kLoopPlantParameters{{
+    {{"plant.environment.stiffness", "N/m", ranges::within(ranges::kStiffness), "contact stiffness k_e"},
+     &LoopPlant::stiffness},
+    {{"plant.environment.damping", "N*s/m", ranges::within(ranges::kContactDamping), "contact damping c_e"},
+     &LoopPlant::damping},
+    {{"plant.robot.natural_frequency_hz", "Hz", ranges::within(ranges::kFrequency), "lag natural frequency",
+      "second_order"},
+     &LoopPlant::robot_natural_frequency_hz,
+     nullptr,
+     [](const LoopPlant& p) noexcept { return p.robot_second_order; }},
+    {{"plant.robot.damping_ratio", "", ranges::within(ranges::kDampingRatio), "lag damping ratio", "second_order"},
+     &LoopPlant::robot_damping_ratio,
+     nullptr,
+     [](const LoopPlant& p) noexcept { return p.robot_second_order; }},
+    {{"plant.robot.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 10.0), "command delay"},
+     nullptr,
+     &LoopPlant::robot_delay_samples},
+    {{"sensor.cutoff_hz",
+      "Hz",
+      {.lo = ranges::kFrequency.lo, .hi = ranges::kFrequency.hi, .zero_off = true},
+      "sensor low-pass cutoff (0: none)"},
+     &LoopPlant::sensor_cutoff_hz},
+    {{"sensor.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 10.0), "sensor delay"},
+     nullptr,
+     &LoopPlant::sensor_delay_samples},
+}};
 
 //! The exact discrete verdict on one configuration.
 struct StabilityVerdict {
