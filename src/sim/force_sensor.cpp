@@ -13,11 +13,17 @@ namespace v = grindforce::validation;
 
 void SensorParams::validate(std::string_view prefix) const { v::require_fields(prefix, *this, kSensorParameters); }
 
+void require_cutoff_below_nyquist(const SensorParams& params, double ts, std::string_view prefix) {
+  // only a realistic sensor's filter, when it is on
+  if (params.model != SensorModelKind::realistic || params.cutoff_hz == 0.0) return;
+  v::require_allowed(std::string(prefix) + ".cutoff_hz", params.cutoff_hz, ranges::open(0.0, 0.5 / ts), 0.0, 0.5 / ts,
+                     "Hz");
+}
+
 void ForceSensor::configure(const SensorParams& params, double ts) {
   params.validate();
   v::require_greater("sample_time", ts, 0.0);
-  if (params.model == SensorModelKind::realistic && params.cutoff_hz > 0.0)
-    v::require_open_interval("sensor.cutoff_hz", params.cutoff_hz, 0.0, 0.5 / ts);
+  require_cutoff_below_nyquist(params, ts);
   params_ = params;
   // exact first-order low-pass step, and the ADC's quantum over the full range 2*range
   alpha_ = params.cutoff_hz > 0.0 ? 1.0 - std::exp(-2.0 * std::numbers::pi * params.cutoff_hz * ts) : 1.0;

@@ -61,6 +61,11 @@ inline constexpr std::array<ranges::Field<SensorParams>, 6> kSensorParameters{{
      &SensorParams::delay_samples},
 }};
 
+//! The rule of kSensorParameters' `cutoff_hz` that needs the sample time ts [s]: a realistic sensor's
+//! filter, when on, lies below the Nyquist frequency 0.5 / ts [Hz]; throws std::invalid_argument
+//! naming `prefix.cutoff_hz`, the value, the range and the unit.
+void require_cutoff_below_nyquist(const SensorParams& params, double ts, std::string_view prefix = "sensor");
+
 //! The sensor; measure() is real-time safe and deterministic for a given seed.
 class ForceSensor {
  public:
