@@ -77,18 +77,20 @@ tune::TuneOptions tune_options(const TuneCommandOptions& o, const sim::Scenario&
     t.delay_lo = static_cast<int>(lo);
     t.delay_hi = static_cast<int>(hi);
   }
-  // a cell `identify` wrote: a range not given is its identified interval, never narrower than the usual one
+  // a cell `identify` wrote: a range not given is its identified interval widened 1.5 times each way
+  // (the contact changes along a part and with the tool's wear), and the delays it did not reject and
+  // one more (a loaded link adds one); an unidentified plant's k_e/3..3 k_e is more than a measured
+  // cell needs, and behind a slow loop on stiff contact no DPAVIC set is stable over it
   if (scenario.identified) {
     const sim::IdentifiedRanges& id = *scenario.identified;
     const double k = scenario.plant.environment.stiffness;
-    const int d = scenario.plant.robot.delay_samples;
     if (o.stiffness_range.empty()) {
-      t.stiffness_lo_factor = std::min(id.stiffness_lo / k, t.stiffness_lo_factor);
-      t.stiffness_hi_factor = std::min(std::max(id.stiffness_hi / k, t.stiffness_hi_factor), kMaxStiffnessFactor);
+      t.stiffness_lo_factor = std::min(id.stiffness_lo / k, 1.0) / 1.5;
+      t.stiffness_hi_factor = std::min(std::max(id.stiffness_hi / k, 1.0) * 1.5, kMaxStiffnessFactor);
     }
     if (o.delay_range.empty()) {
-      t.delay_lo = std::min(id.delay_lo, std::max(0, d - 1));
-      t.delay_hi = std::min(std::max(id.delay_hi, d + 1), sim::PositionLoopParams::kMaxDelay);
+      t.delay_lo = id.delay_lo;
+      t.delay_hi = std::min(id.delay_hi + 1, sim::PositionLoopParams::kMaxDelay);
     }
   }
   // the weights, NAME=VALUE
