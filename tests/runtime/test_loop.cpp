@@ -442,11 +442,13 @@ TEST(RuntimeLoop, TraceRecordsTheMeasuredPosition) {
 
 // yesterday's zero drifts: with sensor.tare_ms the start measures the sensor's bias in free space
 // (0.3 N here) and every reading after has it removed, so the run starts from 0 N; a tare reading
-// more than contact_force (the tool on the part) is refused, nothing tared
+// more than contact_force (the tool on the part) is refused, nothing tared. The tare lasts 300 ms:
+// the hardware thread sends a record about every 1.3 ms, and a loaded machine's stalls of it left
+// 23 records in 100 ms
 TEST(RuntimeLoop, TareAtTheStartRemovesTheBias) {
   RuntimeConfig c = test::cycle_config();
   c.startup_timeout = 5.0;
-  c.sensor.tare_ms = 100.0;
+  c.sensor.tare_ms = 300.0;
   Bench b(c);
   StartupRobot robot(b, b.loop->x_reference(), 0.3);
   const std::string missing = b.loop->wait_for_hardware();
