@@ -67,7 +67,7 @@ using detail::GpFigure;
 using detail::render;
 using detail::require_gnuplot;
 
-// the colour of a controller's curve: the three laws fixed, others from a palette
+// the colour of a controller's curve: the paper's three laws fixed, others (admittance, tuned sets) from a palette
 std::string colour(const std::string& label, std::size_t index) {
   if (label.rfind("dpavic", 0) == 0) return "#2ca02c";
   if (label.rfind("avic", 0) == 0) return "#1f77b4";

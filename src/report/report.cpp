@@ -75,7 +75,16 @@ std::vector<std::vector<std::string>> plant_rows(const sim::Scenario& s) {
                                   ? fmt::format("{:g} N", s.force.desired)
                                   : fmt::format("{:g} N, then {:g} N from {:g} s", s.force.desired, s.force.step_value,
                                                 s.force.step_time);
+  // the plant's row of the plant table, with the tool pad's own numbers
+  std::string model = "1-D: the robot's position loop pressing the workpiece's spring contact";
+  if (s.plant.model == sim::PlantKind::panda) model = "the Panda arm in MuJoCo, the contact in its tool frame";
+  if (s.plant.model == sim::PlantKind::pad)
+    model = fmt::format(
+        "tool pad (k_pad = {:g} N/m, c_pad = {:g} N s/m, face mass {:g} kg) in series with the "
+        "workpiece, the sensor reading the force in the pad",
+        s.plant.pad.stiffness, s.plant.pad.damping, s.plant.pad.mass);
   return {
+      {"plant", model},
       {"duration, sample time", fmt::format("{:g} s, {:g} s", s.duration, s.sample_time)},
       {"desired force", desired},
       {"robot position loop", robot.model == sim::PositionLoopKind::ideal
@@ -114,7 +123,10 @@ std::string plant_summary(const sim::Scenario& s) {
   const std::string robot = r.model == sim::PositionLoopKind::ideal
                                 ? std::string("ideal robot")
                                 : fmt::format("{:g} Hz ζ {:g} robot", r.natural_frequency_hz, r.damping_ratio);
-  return fmt::format("{:g} N/m, {:g} N·s/m, {:g} mm gap, {}, {} + {} samples of delay", e.stiffness, e.damping,
+  const std::string pad = s.plant.model == sim::PlantKind::pad
+                              ? fmt::format("tool pad {:g} N/m in series with ", s.plant.pad.stiffness)
+                              : std::string();
+  return fmt::format("{}{:g} N/m, {:g} N·s/m, {:g} mm gap, {}, {} + {} samples of delay", pad, e.stiffness, e.damping,
                      1e3 * s.plant.gap, robot, r.delay_samples, s.sensor.delay_samples);
 }
 
@@ -170,8 +182,9 @@ std::vector<Block> document(const ReportInput& in) {
   std::vector<Block> doc;
   doc.push_back(heading(1, "grindforce comparison report"));
   doc.push_back(paragraph(
-      "CIC, AVIC and DPAVIC (Wu, Guo & Sun, Applied Sciences 2023) on the 1-D contact simulator, each scenario with "
-      "the paper's parameter sets. Metrics on the true contact force: overshoot relative to the desired force, "
+      "The laws of the law table (CIC, AVIC and DPAVIC of Wu, Guo & Sun, Applied Sciences 2023, and the admittance "
+      "law) on each scenario's plant (the 1-D contact simulator, a tool pad in series with the workpiece, or the "
+      "Panda arm in MuJoCo), each scenario with the paper's parameter sets. Metrics on the true contact force: overshoot relative to the desired force, "
       "settling time into the band, max and RMS error over the steady window. The paper's experimental plant is not "
       "published; each scenario states the plant it assumes (below, and in its YAML file)."));
   // the summary: the paper's claims against our figures
