@@ -123,9 +123,8 @@ std::optional<ProcessParams> read_process_params(const sim::Scenario& scenario) 
   if (!scenario.process) return std::nullopt;
   ProcessParams out;
   // every value of the section, as the scenario's file or an override gave it, then nothing else
-  std::vector<io::KeyEntry> entries;
-  for (const sim::SectionValue& v : *scenario.process) entries.push_back(io::KeyEntry{v.key, v.value, v.where});
-  io::KeyReader in(scenario.source == "built-in" ? scenario.name : scenario.source, entries, {.document = "scenario"});
+  io::KeyReader in(scenario.source == "built-in" ? scenario.name : scenario.source, *scenario.process,
+                   {.document = "scenario"});
   for (const auto& f : kProcessParameters) {
     const std::string key = "process." + std::string(f.spec.key);
     // a number as given, its range checked below; an integer within the schema's range before it narrows

@@ -180,7 +180,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   const std::string src(source);
   if (yaml.size() > kMaxScenarioBytes) throw std::invalid_argument(too_large(src, yaml.size()));
   io::KeyReader in(src, yaml, {.document = "scenario", .max_keys = kMaxScenarioKeys, .max_depth = kMaxScenarioDepth});
-  for (const auto& o : overrides) in.apply(io::KeyOverride{o.key, o.value, o.origin});
+  for (const auto& o : overrides) in.apply(o);
 
   Scenario s;
   s.source = src;
@@ -284,10 +284,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   s.metrics.steady_after = in.number("metrics.steady_after", s.metrics.steady_after);
 
   // the process section, read by the process part (process/process_params.hpp)
-  if (auto process = in.section("process")) {
-    s.process.emplace();
-    for (auto& e : *process) s.process->push_back(SectionValue{e.key, e.value, e.where});
-  }
+  s.process = in.section("process");
   // what identify found, for tune's default ranges
   s.identified = read_identified(in);
 

@@ -55,9 +55,9 @@ std::string table_names(const NameTable<E, N>& table, std::string_view separator
 
 //! One override of a key: `--set KEY=VALUE`, or a key of an override file.
 struct KeyOverride {
-  std::string key;     //!< the dotted key, e.g. "plant.environment.stiffness"
-  std::string value;   //!< the value as YAML text
-  std::string origin;  //!< "FILE:LINE" of an override file's key; empty for a `--set`
+  std::string key;       //!< the dotted key, e.g. "plant.environment.stiffness"
+  std::string value;     //!< the value as YAML text
+  std::string origin{};  //!< "FILE:LINE" of an override file's key; empty for a `--set`
 };
 
 //! One scalar value with where it came from, as a section hands it to another part to read.

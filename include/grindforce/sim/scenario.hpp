@@ -18,6 +18,7 @@
 #include "grindforce/core/force_profile.hpp"
 #include "grindforce/core/impedance_params.hpp"
 #include "grindforce/core/metrics.hpp"
+#include "grindforce/io/key_reader.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
 #include "grindforce/sim/pad_plant.hpp"
@@ -114,15 +115,6 @@ struct ControllerSpec {
   PaperFigures paper{};      //!< what the paper reports for it
 };
 
-//! One value of a section another part reads (`process:`), as the file or a `--set` gave it.
-struct SectionValue {
-  std::string key;    //!< the dotted key, e.g. "process.spindle_rpm"
-  std::string value;  //!< the scalar as YAML text
-  //! where it came from, for errors: "<source>:<line>: key '<key>'", "<file>:<line>: key '<key>'" (an
-  //! override file) or "<source>: --set <key>"
-  std::string where;
-};
-
 //! What `grindforce identify` found for the cell (`identified:`): the ranges `tune` takes by default.
 struct IdentifiedRanges {
   std::string source;        //!< the data it was identified from (`identified.source`)
@@ -147,7 +139,7 @@ struct Scenario {
   std::vector<ControllerSpec> controllers;  //!< the controllers compared, in file order
   //! the `process:` section's values, uninterpreted (process::read_process_params reads and checks
   //! them); std::nullopt when the scenario has none
-  std::optional<std::vector<SectionValue>> process;
+  std::optional<std::vector<io::KeyEntry>> process;
   //! the `identified:` section of a cell `grindforce identify` wrote; std::nullopt when there is none
   std::optional<IdentifiedRanges> identified;
 
@@ -179,12 +171,9 @@ std::vector<std::string> builtin_scenario_names();
 //! The YAML text of a built-in scenario, or std::nullopt.
 std::optional<std::string_view> builtin_scenario_text(std::string_view name);
 
-//! A `--set KEY=VALUE` override.
-struct Override {
-  std::string key;       //!< dotted key, e.g. "plant.environment.stiffness"
-  std::string value;     //!< the value as YAML text
-  std::string origin{};  //!< "FILE:LINE" of an override file's key, for errors; empty for a `--set`
-};
+//! A `--set KEY=VALUE` override, or a key of an override file (its origin "FILE:LINE"), as the key
+//! reader applies it.
+using Override = io::KeyOverride;
 
 //! Parses "KEY=VALUE"; throws std::invalid_argument when there is no '=' or the key is empty.
 Override parse_override(std::string_view text);
