@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/core/random.hpp"
@@ -27,20 +29,31 @@ struct DrawableKey {
 // the largest seed a family may draw: exact as a double
 constexpr double kMaxSeed = 9007199254740992.0;
 
+// the ends of the schema row `key` of `table` (a range that names no other field)
+template <class S, std::size_t N>
+constexpr ranges::Range schema_range(const std::array<ranges::Field<S>, N>& table, std::string_view key) {
+  for (const auto& f : table)
+    if (f.spec.key == key && f.spec.allowed.lo_ref.empty() && f.spec.allowed.hi_ref.empty())
+      return {f.spec.allowed.lo, f.spec.allowed.hi};
+  throw std::logic_error("schema: no row '" + std::string(key) + "' with numeric ends");
+}
+
+// the keys a family draws, each with its schema row's range (the noise's, bounded by the sensor's
+// range in the schema, by the largest range here)
 constexpr std::array<DrawableKey, 15> kKeys{{
-    {"plant.environment.stiffness", ranges::kStiffness, false, "N/m"},
-    {"plant.environment.damping", ranges::kContactDamping, false, "N*s/m"},
-    {"plant.gap", ranges::kLength, false, "m"},
-    {"plant.environment.surface.amplitude", ranges::kLength, false, "m"},
-    {"plant.environment.surface.wavelength", ranges::kLength, false, "m"},
-    {"plant.robot.natural_frequency_hz", ranges::kFrequency, false, "Hz"},
-    {"plant.robot.damping_ratio", ranges::kDampingRatio, false, ""},
-    {"plant.robot.delay_samples", {0.0, static_cast<double>(sim::PositionLoopParams::kMaxDelay)}, true, "samples"},
-    {"plant.pad.stiffness", ranges::kStiffness, false, "N/m"},
-    {"plant.pad.damping", ranges::kContactDamping, false, "N*s/m"},
-    {"plant.panda.friction_ratio", {0.0, 1.0}, false, ""},
-    {"sensor.cutoff_hz", ranges::kFrequency, false, "Hz"},
-    {"sensor.delay_samples", {0.0, static_cast<double>(sim::SensorParams::kMaxDelay)}, true, "samples"},
+    {"plant.environment.stiffness", schema_range(sim::kEnvironmentParameters, "stiffness"), false, "N/m"},
+    {"plant.environment.damping", schema_range(sim::kEnvironmentParameters, "damping"), false, "N*s/m"},
+    {"plant.gap", schema_range(sim::kPlantParameters, "gap"), false, "m"},
+    {"plant.environment.surface.amplitude", schema_range(sim::kSurfaceParameters, "amplitude"), false, "m"},
+    {"plant.environment.surface.wavelength", schema_range(sim::kSurfaceParameters, "wavelength"), false, "m"},
+    {"plant.robot.natural_frequency_hz", schema_range(sim::kPositionLoopParameters, "natural_frequency_hz"), false, "Hz"},
+    {"plant.robot.damping_ratio", schema_range(sim::kPositionLoopParameters, "damping_ratio"), false, ""},
+    {"plant.robot.delay_samples", schema_range(sim::kPositionLoopParameters, "delay_samples"), true, "samples"},
+    {"plant.pad.stiffness", schema_range(sim::kPadParameters, "stiffness"), false, "N/m"},
+    {"plant.pad.damping", schema_range(sim::kPadParameters, "damping"), false, "N*s/m"},
+    {"plant.panda.friction_ratio", schema_range(sim::kPandaPlantParameters, "friction_ratio"), false, ""},
+    {"sensor.cutoff_hz", schema_range(sim::kSensorParameters, "cutoff_hz"), false, "Hz"},
+    {"sensor.delay_samples", schema_range(sim::kSensorParameters, "delay_samples"), true, "samples"},
     {"sensor.noise_std", {0.0, ranges::kSensorRange.hi}, false, "N"},
     {"seed", {0.0, kMaxSeed}, true, ""},
 }};
@@ -95,19 +108,18 @@ ParameterDistribution read_parameter(const std::string& source, const std::strin
   const std::string dist = node["distribution"] ? text(source, node["distribution"], key + ".distribution") : "";
   // the members each distribution takes, and nothing else
   std::vector<std::string> members;
-  if (dist == "uniform" || dist == "log_uniform" || dist == "integer") {
-    p.distribution = dist == "uniform"       ? Distribution::uniform
-                     : dist == "log_uniform" ? Distribution::log_uniform
-                                             : Distribution::integer;
+  const std::optional<Distribution> named = io::value_named(kDistributionNames, dist);
+  if (!named)
+    fail(source, node, key + ".distribution",
+         fmt::format("'{}': expected one of {}", dist, io::table_names(kDistributionNames)));
+  p.distribution = *named;
+  if (p.distribution != Distribution::fixed) {
     members = {"distribution", "lo", "hi"};
     p.lo = number(source, node["lo"], key + ".lo");
     p.hi = number(source, node["hi"], key + ".hi");
-  } else if (dist == "fixed") {
-    p.distribution = Distribution::fixed;
+  } else {
     members = {"distribution", "value"};
     p.lo = p.hi = number(source, node["value"], key + ".value");
-  } else {
-    fail(source, node, key + ".distribution", fmt::format("'{}': expected uniform, log_uniform, integer or fixed", dist));
   }
   for (const auto& m : node) {
     const std::string name = m.first.as<std::string>();

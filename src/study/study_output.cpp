@@ -107,8 +107,7 @@ std::string study_markdown(const StudyResult& r) {
   md += fmt::format("Base scenario: `{}`. Drawn per cell (seed {}):\n\n| key | distribution | range |\n|---|---|---|\n",
                     r.family.base, opt.seed);
   for (const auto& p : r.family.parameters) {
-    const char* names[] = {"uniform", "log_uniform", "integer", "fixed"};
-    md += fmt::format("| `{}` | {} | {} |\n", p.key, names[static_cast<int>(p.distribution)],
+    md += fmt::format("| `{}` | {} | {} |\n", p.key, io::name_of(kDistributionNames, p.distribution),
                       p.distribution == Distribution::fixed ? fmt::format("{:g}", p.lo)
                                                             : fmt::format("{:g} .. {:g}", p.lo, p.hi));
   }

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "grindforce/io/key_reader.hpp"
 #include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::study {
@@ -28,6 +29,14 @@ enum class Distribution {
   integer,      //!< a whole number, each of lo..hi equally likely
   fixed,        //!< always `value`
 };
+
+//! The distributions' names, as a family file and the study's report spell them.
+inline constexpr io::NameTable<Distribution, 4> kDistributionNames{{
+    {"uniform", Distribution::uniform},
+    {"log_uniform", Distribution::log_uniform},
+    {"integer", Distribution::integer},
+    {"fixed", Distribution::fixed},
+}};
 
 //! One drawn parameter of a family.
 struct ParameterDistribution {
