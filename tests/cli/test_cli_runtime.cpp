@@ -88,8 +88,8 @@ int run_against_server(const std::filesystem::path& dir, const std::string& serv
   const std::string bound = "grep -q '^ *[0-9]*: [0-9A-F]*:" + std::string(port) + " ' /proc/net/udp";
   const std::string listening = "i=0; while [ $i -lt 2000 ] && kill -0 $r 2>/dev/null && ! " + bound +
                                 "; do sleep 0.01; i=$((i+1)); done; ";
-  const std::string script = "cd " + quote(dir.string()) + " && (" + setup +
-                             (run_command.empty() ? exe + " run " + run : run_command + exe) + " >run.txt 2>&1 & r=$!; " +
+  const std::string run_it = run_command.empty() ? exe + " run " + run : run_command + exe;
+  const std::string script = "cd " + quote(dir.string()) + " && (" + setup + run_it + " >run.txt 2>&1 & r=$!; " +
                              listening + exe + " sim-server " + server +
                              " >server.txt 2>&1 & s=$!; wait $r; code=$?; wait $s; exit $code)";
   return std::system(script.c_str());
