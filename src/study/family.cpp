@@ -10,9 +10,11 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "grindforce/core/physical_ranges.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/io/key_reader.hpp"
 #include "grindforce/io/text_file.hpp"
 
 namespace grindforce::study {
@@ -78,56 +80,66 @@ std::string drawable_names() {
                                        : fmt::format("{}: key '{}': {}", source, key, problem));
 }
 
-// a finite number, or refused naming the key
-double number(const std::string& source, const YAML::Node& node, const std::string& key) {
-  if (!node.IsDefined() || !node.IsScalar()) fail(source, node, key, "missing or not a number");
-  try {
-    const double v = node.as<double>();
-    if (!std::isfinite(v)) fail(source, node, key, fmt::format("{} is not finite", node.Scalar()));
-    return v;
-  } catch (const YAML::Exception&) {
-    fail(source, node, key, fmt::format("'{}' is not a number", node.Scalar()));
+// "SOURCE:LINE: key 'k'", as the key reader names where a key was given
+std::string where(const std::string& source, const YAML::Node& node, const std::string& key) {
+  return fmt::format("{}:{}: key '{}'", source, node.Mark().line + 1, key);
+}
+
+// the family's values as the key reader reads them: each scalar with its line, a parameter's members
+// under "parameters.KEY." (its KEY dotted, as the scenario spells it); `controllers` is merged as YAML
+std::vector<io::KeyEntry> family_entries(const std::string& source, const YAML::Node& root) {
+  std::vector<io::KeyEntry> out;
+  for (const auto& m : root) {
+    const std::string key = m.first.as<std::string>();
+    // the controllers are the scenario's syntax, merged into the base below
+    if (key == "controllers") continue;
+    // each drawn parameter's members
+    if (key == "parameters" && m.second.IsMap()) {
+      for (const auto& p : m.second) {
+        const std::string name = p.first.as<std::string>();
+        if (!p.second.IsMap())
+          fail(source, p.first, name,
+               "expected {distribution: ..., lo: ..., hi: ...} or {distribution: fixed, value: ...}");
+        for (const auto& member : p.second) {
+          const std::string k = "parameters." + name + "." + member.first.as<std::string>();
+          if (!member.second.IsScalar()) fail(source, member.first, k, "expected a number or a name");
+          out.push_back({k, member.second.Scalar(), where(source, member.first, k)});
+        }
+      }
+      continue;
+    }
+    // the family's own values, and any key it does not know (the reader names it)
+    if (m.second.IsScalar()) {
+      out.push_back({key, m.second.Scalar(), where(source, m.first, key)});
+    } else if (key != "parameters") {
+      fail(source, m.first, key, "expected a text value");
+    }
   }
+  return out;
 }
 
-// a plain text value
-std::string text(const std::string& source, const YAML::Node& node, const std::string& key) {
-  if (!node.IsScalar()) fail(source, node, key, "expected a text value");
-  return node.Scalar();
-}
-
-// one parameter's distribution, checked against the key's physical range
-ParameterDistribution read_parameter(const std::string& source, const std::string& key, const YAML::Node& node) {
+// one parameter's distribution through the reader, checked against the key's schema range
+ParameterDistribution read_parameter(io::KeyReader& in, const std::string& source, const std::string& key,
+                                     const YAML::Node& node) {
   const DrawableKey* k = drawable(key);
   if (k == nullptr) fail(source, node, key, fmt::format("unknown parameter (a family draws: {})", drawable_names()));
-  if (!node.IsMap())
-    fail(source, node, key, "expected {distribution: ..., lo: ..., hi: ...} or {distribution: fixed, value: ...}");
   ParameterDistribution p;
   p.key = key;
   p.whole = k->whole;
-  const std::string dist = node["distribution"] ? text(source, node["distribution"], key + ".distribution") : "";
-  // the members each distribution takes, and nothing else
-  std::vector<std::string> members;
-  const std::optional<Distribution> named = io::value_named(kDistributionNames, dist);
-  if (!named)
-    fail(source, node, key + ".distribution",
-         fmt::format("'{}': expected one of {}", dist, io::table_names(kDistributionNames)));
-  p.distribution = *named;
-  if (p.distribution != Distribution::fixed) {
-    members = {"distribution", "lo", "hi"};
-    p.lo = number(source, node["lo"], key + ".lo");
-    p.hi = number(source, node["hi"], key + ".hi");
+  // its distribution by name, then the members that distribution takes (finish() names any other)
+  const std::string prefix = "parameters." + key + ".";
+  if (!in.has(prefix + "distribution"))
+    in.fail(prefix + "distribution", "missing (one of " + io::table_names(kDistributionNames) + ")");
+  p.distribution = in.choice(prefix + "distribution", kDistributionNames, Distribution::uniform);
+  if (p.distribution == Distribution::fixed) {
+    p.lo = p.hi = in.number(prefix + "value");
   } else {
-    members = {"distribution", "value"};
-    p.lo = p.hi = number(source, node["value"], key + ".value");
+    p.lo = in.number(prefix + "lo");
+    p.hi = in.number(prefix + "hi");
   }
-  for (const auto& m : node) {
-    const std::string name = m.first.as<std::string>();
-    if (std::find(members.begin(), members.end(), name) == members.end())
-      fail(source, m.first, key + "." + name,
-           fmt::format("unknown key (a {} distribution takes {})", dist, fmt::join(members, ", ")));
-  }
-  // a range that holds values, inside the physical range, whole where the key is
+  if (!std::isfinite(p.lo) || !std::isfinite(p.hi))
+    fail(source, node, key, fmt::format("[{:g}, {:g}] is not finite", p.lo, p.hi));
+  // a range that holds values, inside the schema's range, whole where the key is
   if (p.distribution != Distribution::fixed && !(p.lo < p.hi) &&
       !(p.distribution == Distribution::integer && p.lo == p.hi))
     fail(source, node, key,
@@ -171,18 +183,15 @@ Family parse_family(std::string_view yaml, std::string_view source_view, const s
     throw std::invalid_argument(fmt::format("{}:{}: YAML syntax error: {}", source, e.mark.line + 1, e.msg));
   }
   if (!root.IsMap()) throw std::invalid_argument(source + ": a family must be a YAML mapping");
-  // only the family's own keys
-  for (const auto& m : root) {
-    const std::string key = m.first.as<std::string>();
-    if (key != "name" && key != "description" && key != "base" && key != "controllers" && key != "parameters")
-      fail(source, m.first, key, "unknown key (a family has name, description, base, controllers, parameters)");
-  }
+  // the family's own values through the key reader, each with its line
+  const std::vector<io::KeyEntry> entries = family_entries(source, root);
+  io::KeyReader in(source, entries, {.document = "family"});
   Family f;
   f.source = source;
-  f.name = root["name"] ? text(source, root["name"], "name") : std::filesystem::path(source).stem().string();
-  f.description = root["description"] ? text(source, root["description"], "description") : "";
-  if (!root["base"]) fail(source, root, "base", "missing (a built-in scenario or a scenario file)");
-  f.base = text(source, root["base"], "base");
+  f.name = in.text("name", std::filesystem::path(source).stem().string());
+  f.description = in.text("description", "");
+  if (!in.has("base")) fail(source, root, "base", "missing (a built-in scenario or a scenario file)");
+  f.base = in.text("base", "");
   // the base with the family's controllers added (a law it lacks), as one scenario
   YAML::Node scenario = YAML::Load(base_text(source, root["base"], f.base, directory));
   if (const YAML::Node extra = root["controllers"]) {
@@ -204,11 +213,13 @@ Family parse_family(std::string_view yaml, std::string_view source_view, const s
     fail(source, root["parameters"], "parameters", "missing or empty (at least one drawn parameter)");
   for (const auto& m : root["parameters"]) {
     const std::string key = "parameters." + m.first.as<std::string>();
-    ParameterDistribution p = read_parameter(source, m.first.as<std::string>(), m.second);
+    ParameterDistribution p = read_parameter(in, source, m.first.as<std::string>(), m.first);
     for (const auto& q : f.parameters)
       if (q.key == p.key) fail(source, m.first, key, "given twice");
     f.parameters.push_back(std::move(p));
   }
+  // nothing the family does not know, named with its line
+  in.finish();
   // a cell at the corners parses: the base takes every key
   std::vector<sim::Override> corner;
   for (const auto& p : f.parameters) corner.push_back({p.key, override_text(p, p.lo), ""});

@@ -210,6 +210,35 @@ TEST(Study, ReportsALawUnstableEverywhere) {
   EXPECT_NE(csv.find("a,2,avic,avic,"), std::string::npos) << csv;
 }
 
+// the family reads through the key reader: a key it does not know, at the top or in a parameter, is
+// named with its line; a distribution's name is one of the table's
+TEST(Family, UnknownKeyIsRefusedWithItsLine) {
+  const std::string drawn = "  plant.gap: {distribution: uniform, lo: 0, hi: 0.01}\n";
+  std::string message;
+  try {
+    parse_family(family_yaml(drawn) + "cels: 3\n", "lines.yaml");
+    ADD_FAILURE() << "an unknown key accepted";
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("lines.yaml:5: key 'cels': unknown key"), std::string::npos) << message;
+  try {
+    parse_family(family_yaml("  plant.gap: {distribution: uniform, lo: 0, hi: 0.01, hj: 1}\n"), "lines.yaml");
+    ADD_FAILURE() << "an unknown member accepted";
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("lines.yaml:4: key 'parameters.plant.gap.hj': unknown key"), std::string::npos) << message;
+  try {
+    parse_family(family_yaml("  plant.gap: {distribution: gaussian, lo: 0, hi: 0.01}\n"), "lines.yaml");
+    ADD_FAILURE() << "an unknown distribution accepted";
+  } catch (const std::invalid_argument& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("lines.yaml:4: key 'parameters.plant.gap.distribution'"), std::string::npos) << message;
+  EXPECT_NE(message.find("uniform | log_uniform | integer | fixed"), std::string::npos) << message;
+}
+
 TEST(Family, RefusesBadFamiliesNamingTheKey) {
   // a reversed (negative) range
   expect_refused(family_yaml("  plant.environment.damping: {distribution: uniform, lo: 30, hi: -5}\n"),
