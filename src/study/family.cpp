@@ -20,7 +20,7 @@
 namespace grindforce::study {
 namespace {
 
-// a key a family may draw, its physical range [its unit] and whether it takes whole numbers
+// a key a family may draw, its allowed range [its unit] and whether it takes whole numbers
 struct DrawableKey {
   std::string_view key;
   ranges::Range range;
@@ -31,31 +31,33 @@ struct DrawableKey {
 // the largest seed a family may draw: exact as a double
 constexpr double kMaxSeed = 9007199254740992.0;
 
-// the ends of the schema row `key` of `table` (a range that names no other field)
+// the scenario key `key` as its schema row in `table` gives it (the row named by the key's last part,
+// its ends numbers): its range, its unit and whether it takes whole numbers
 template <class S, std::size_t N>
-constexpr ranges::Range schema_range(const std::array<ranges::Field<S>, N>& table, std::string_view key) {
+constexpr DrawableKey drawn(std::string_view key, const std::array<ranges::Field<S>, N>& table) {
+  const std::string_view row = key.substr(key.rfind('.') + 1);
   for (const auto& f : table)
-    if (f.spec.key == key && f.spec.allowed.lo_ref.empty() && f.spec.allowed.hi_ref.empty())
-      return {f.spec.allowed.lo, f.spec.allowed.hi};
-  throw std::logic_error("schema: no row '" + std::string(key) + "' with numeric ends");
+    if (f.spec.key == row && f.spec.allowed.lo_ref.empty() && f.spec.allowed.hi_ref.empty())
+      return {key, {f.spec.allowed.lo, f.spec.allowed.hi}, f.whole != nullptr, f.spec.unit};
+  throw std::logic_error("schema: no row '" + std::string(row) + "' with numeric ends");
 }
 
-// the keys a family draws, each with its schema row's range (the noise's, bounded by the sensor's
-// range in the schema, by the largest range here)
+// the keys a family draws, each from its schema row; the noise (bounded by the sensor's range in the
+// schema) by the largest range, and the seed, which has no row
 constexpr std::array<DrawableKey, 15> kKeys{{
-    {"plant.environment.stiffness", schema_range(sim::kEnvironmentParameters, "stiffness"), false, "N/m"},
-    {"plant.environment.damping", schema_range(sim::kEnvironmentParameters, "damping"), false, "N*s/m"},
-    {"plant.gap", schema_range(sim::kPlantParameters, "gap"), false, "m"},
-    {"plant.environment.surface.amplitude", schema_range(sim::kSurfaceParameters, "amplitude"), false, "m"},
-    {"plant.environment.surface.wavelength", schema_range(sim::kSurfaceParameters, "wavelength"), false, "m"},
-    {"plant.robot.natural_frequency_hz", schema_range(sim::kPositionLoopParameters, "natural_frequency_hz"), false, "Hz"},
-    {"plant.robot.damping_ratio", schema_range(sim::kPositionLoopParameters, "damping_ratio"), false, ""},
-    {"plant.robot.delay_samples", schema_range(sim::kPositionLoopParameters, "delay_samples"), true, "samples"},
-    {"plant.pad.stiffness", schema_range(sim::kPadParameters, "stiffness"), false, "N/m"},
-    {"plant.pad.damping", schema_range(sim::kPadParameters, "damping"), false, "N*s/m"},
-    {"plant.panda.friction_ratio", schema_range(sim::kPandaPlantParameters, "friction_ratio"), false, ""},
-    {"sensor.cutoff_hz", schema_range(sim::kSensorParameters, "cutoff_hz"), false, "Hz"},
-    {"sensor.delay_samples", schema_range(sim::kSensorParameters, "delay_samples"), true, "samples"},
+    drawn("plant.environment.stiffness", sim::kEnvironmentParameters),
+    drawn("plant.environment.damping", sim::kEnvironmentParameters),
+    drawn("plant.gap", sim::kPlantParameters),
+    drawn("plant.environment.surface.amplitude", sim::kSurfaceParameters),
+    drawn("plant.environment.surface.wavelength", sim::kSurfaceParameters),
+    drawn("plant.robot.natural_frequency_hz", sim::kPositionLoopParameters),
+    drawn("plant.robot.damping_ratio", sim::kPositionLoopParameters),
+    drawn("plant.robot.delay_samples", sim::kPositionLoopParameters),
+    drawn("plant.pad.stiffness", sim::kPadParameters),
+    drawn("plant.pad.damping", sim::kPadParameters),
+    drawn("plant.panda.friction_ratio", sim::kPandaPlantParameters),
+    drawn("sensor.cutoff_hz", sim::kSensorParameters),
+    drawn("sensor.delay_samples", sim::kSensorParameters),
     {"sensor.noise_std", {0.0, ranges::kSensorRange.hi}, false, "N"},
     {"seed", {0.0, kMaxSeed}, true, ""},
 }};

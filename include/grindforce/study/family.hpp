@@ -7,8 +7,9 @@
 //! `name`, `description`, `base` (a built-in scenario or a scenario file, relative to the family
 //! file), `controllers` (sets in the scenario's syntax for laws the base lacks, added to it) and
 //! `parameters` (scenario key -> `{distribution: uniform | log_uniform | integer, lo, hi}` or
-//! `{distribution: fixed, value}`). An unknown key, an empty or reversed range, or a range outside the
-//! key's physical range (core/physical_ranges.hpp) is refused naming the key.
+//! `{distribution: fixed, value}`), read through io::KeyReader. An unknown key (named with its line), an
+//! empty or reversed range, or a range outside the key's schema range (its table row, as
+//! docs/parameters.md lists it) is refused naming the key.
 
 #include <cstddef>
 #include <cstdint>
