@@ -30,6 +30,7 @@ if(GRINDFORCE_BUILD_TESTS AND TARGET grindforce_cli)
     add_test(NAME example.python.sigma_sweep
              COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/sigma_sweep.py --points 6
                      --out ${CMAKE_CURRENT_BINARY_DIR}/sigma_sweep.png)
-    set_tests_properties(example.python.sigma_sweep PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:grindforce_python>")
+    set_tests_properties(example.python.sigma_sweep
+      PROPERTIES ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:grindforce_python>")
   endif()
 endif()

@@ -158,7 +158,8 @@ target_link_libraries(test_echo_robot PRIVATE fmt::fmt)
 grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserver)
 
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
-add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
+add_test(NAME layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayering.cmake)
 # docs/parameters.md is what `grindforce params --markdown` prints from the schema, so it cannot go stale
 if(TARGET grindforce_cli)
   add_test(NAME parameters_doc COMMAND grindforce_cli params --markdown --check ${PROJECT_SOURCE_DIR}/docs/parameters.md)

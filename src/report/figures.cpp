@@ -463,7 +463,8 @@ PreparedFigures prepare_runs(const FigureRequest& rq) {
   };
   const std::string band = fmt::format(
       "{0} skip 1 using 1:2:3 with filledcurves fc rgb '#bfe3bf' fs solid 0.5 noborder "
-      "title '±{1} N band', \\\n  {0} skip 1 using 1:4 with lines dt 2 lw 2 lc rgb 'black' title 'f_d (desired)', \\\n  ",
+      "title '±{1} N band', \\\n  {0} skip 1 using 1:4 with lines dt 2 lw 2 lc rgb 'black' "
+      "title 'f_d (desired)', \\\n  ",
       first, rq.band);
   auto figure = [&](const char* stem, const char* what, const char* ylabel, const std::string& range,
                     const std::string& plot) {

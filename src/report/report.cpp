@@ -184,9 +184,10 @@ std::vector<Block> document(const ReportInput& in) {
   doc.push_back(paragraph(
       "The laws of the law table (CIC, AVIC and DPAVIC of Wu, Guo & Sun, Applied Sciences 2023, and the admittance "
       "law) on each scenario's plant (the 1-D contact simulator, a tool pad in series with the workpiece, or the "
-      "Panda arm in MuJoCo), each scenario with the paper's parameter sets. Metrics on the true contact force: overshoot relative to the desired force, "
-      "settling time into the band, max and RMS error over the steady window. The paper's experimental plant is not "
-      "published; each scenario states the plant it assumes (below, and in its YAML file)."));
+      "Panda arm in MuJoCo), each scenario with the paper's parameter sets. Metrics on the true contact force: "
+      "overshoot relative to the desired force, settling time into the band, max and RMS error over the steady "
+      "window. The paper's experimental plant is not published; each scenario states the plant it assumes "
+      "(below, and in its YAML file)."));
   // the summary: the paper's claims against our figures
   doc.push_back(heading(2, "Summary: where we match the paper"));
   std::vector<std::string> matched, missed;
@@ -418,7 +419,8 @@ std::string report_markdown(const ReportInput& in) {
 
 std::string report_html(const ReportInput& in) {
   std::string out =
-      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>grindforce comparison report</title>\n"
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+      "<title>grindforce comparison report</title>\n"
       "<style>body{font-family:sans-serif;max-width:1450px;margin:2em auto;padding:0 1em;color:#222}"
       "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:right}"
       "td:first-child,th:first-child{text-align:left}th{background:#eee}img{max-width:100%;border:1px solid #ddd}"

@@ -194,7 +194,8 @@ std::string comparison_markdown(const std::vector<ComparisonRow>& rows) {
                               [&](const ComparisonRow& o) { return o.scenario == current && o.metrics.disturbed(); });
       out += fmt::format("{}## {}\n\n", out.empty() ? "" : "\n", r.scenario);
       out +=
-          "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % | paper error N |";
+          "| controller | overshoot % | settling time s | max abs error N | RMS error N | paper overshoot % "
+          "| paper error N |";
       out += disturbed ? " disturbance peak % |\n" : "\n";
       out += disturbed ? "|---|---:|---:|---:|---:|---:|---:|---:|\n" : "|---|---:|---:|---:|---:|---:|---:|\n";
     }

@@ -226,10 +226,10 @@ TEST(ReportSummary, FigureByFigureShowsBothReadings) {
   in.rows = {row("cic", 34.0, 34.0), row("avic", 12.0, 15.0)};
   in.default_rows = {row("cic", 34.0, 34.0), row("avic", 60.0, 15.0)};
   const std::string md = report_markdown(in);
-  EXPECT_NE(
-      md.find(
-          "| paper-6.1-flat | avic | 15.00 | 12.00 | -20.0 % | adapts from contact (0.1 N), on f_r | 298.15 N/m, 3.454 N·s/m, 2.371 mm gap, 196.46 Hz"),
-      std::string::npos)
+  EXPECT_NE(md.find(
+                "| paper-6.1-flat | avic | 15.00 | 12.00 | -20.0 % | adapts from contact (0.1 N), on f_r | 298.15 N/m, "
+                "3.454 N·s/m, 2.371 mm gap, 196.46 Hz"),
+            std::string::npos)
       << md;
   EXPECT_NE(md.find("| 60.00 | +300.0 % |"), std::string::npos) << md;
   // CIC does not adapt: no reading, no default-reading figure

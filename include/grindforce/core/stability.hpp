@@ -104,9 +104,9 @@ struct StabilityVerdict {
 };
 
 //! The exact verdict, at the law's sample time `params.ts` (the one sample time). Real-time safe
-//! (fixed-size storage, no allocation, no exceptions), but it needs about 100 KB of stack for its fixed-size eigen-solver: give a real-time thread that runs it
-//! at least 256 KB. The inputs must have been validated. A loop larger than kMaxStates gives
-//! spectral_radius = NaN.
+//! (fixed-size storage, no allocation, no exceptions), but it needs about 100 KB of stack for its
+//! fixed-size eigen-solver: give a real-time thread that runs it at least 256 KB. The inputs must
+//! have been validated. A loop larger than kMaxStates gives spectral_radius = NaN.
 StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlant& loop) noexcept;
 
 //! The paper's approximation (Eq. 27-31), re-derived for the law as it runs: the adaptation's sum of

@@ -11,9 +11,9 @@
 //! `contact_threshold` above the rest level. Contact: the ramp goes on until `contact_force`, the
 //! stiffness is estimated from the ramp, then a PRBS of +-min(amplitude, 0.4 contact_force / k)
 //! around that position, each move between the levels a ramp at `excitation_speed`. Retract:
-//! back to x0 at `retract_speed`. Every command stays within `travel_limit` of x0; a force above `force_limit` over the rest level, a contact not found
-//! within the travel or a press that the travel cannot reach ends the experiment by a retract,
-//! and the outcome says why.
+//! back to x0 at `retract_speed`. Every command stays within `travel_limit` of x0; a force above
+//! `force_limit` over the rest level, a contact not found within the travel or a press that the
+//! travel cannot reach ends the experiment by a retract, and the outcome says why.
 
 #include <cstdint>
 #include <string_view>
