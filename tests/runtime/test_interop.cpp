@@ -177,7 +177,8 @@ TEST(Interop, SimServerRobotsDropAStrangersFloodInTheKernel) {
 // manual's empty Delay, IPOC), sent every 4 ms from an ephemeral port that the PC's config does
 // not name; a Net F/T that answers the request's source; a stranger on another address sending
 // <Rob> too. 3 s of the runtime: every robot message answered at its source, echoing its IPOC,
-// with the configured Sen Type; the stranger's counted foreign, never answered; the 1-D contact
+// with the configured Sen Type (an answer that a stalled cycle sent after the next message is late,
+// not wrong); the stranger's counted foreign, never answered; the 1-D contact
 // the two scripts make (300 N/m, 2 mm away) pressed at 5 N
 TEST(Interop, StockKrC4AndNetFtOnEphemeralPorts) {
   const sim::Scenario scenario = sim::load_scenario("paper-6.1-flat");
@@ -227,9 +228,10 @@ TEST(Interop, StockKrC4AndNetFtOnEphemeralPorts) {
     }
   });
   // the KR C4: a message every 4 ms, the answer to the last one taken before the next
-  int sent = 0, answered = 0, wrong = 0, stranger_sent = 0;
+  int sent = 0, answered = 0, late = 0, wrong = 0, stranger_sent = 0;
   std::thread robot_thread([&] {
-    std::uint64_t ipoc = 4208163212;
+    constexpr std::uint64_t first_ipoc = 4208163213;
+    std::uint64_t ipoc = first_ipoc - 1;
     std::array<std::uint8_t, 4096> buffer{};
     for (int tick = 0; !done.load(); ++tick) {
       const double z = 200.0 - 1000.0 * (x.load() - scenario.x_start());
@@ -251,8 +253,15 @@ TEST(Interop, StockKrC4AndNetFtOnEphemeralPorts) {
         const std::span<const std::uint8_t> datagram(buffer.data(), static_cast<std::size_t>(n));
         RsiSensorMessage m;
         const std::string text(datagram.begin(), datagram.end());
-        if (decode(datagram, m) != DecodeResult::ok || m.ipoc != ipoc || text.rfind("<Sen Type=\"RSI_Grind\">", 0) != 0) {
+        if (decode(datagram, m) != DecodeResult::ok || m.ipoc < first_ipoc || m.ipoc > ipoc ||
+            text.rfind("<Sen Type=\"RSI_Grind\">", 0) != 0) {
           ++wrong;
+          continue;
+        }
+        // an answer to an earlier message (the runtime's cycle stalled past this one's 4 ms): a KR C4
+        // drops it as late, as it does here
+        if (m.ipoc != ipoc) {
+          ++late;
           continue;
         }
         ++answered;
@@ -274,7 +283,8 @@ TEST(Interop, StockKrC4AndNetFtOnEphemeralPorts) {
   EXPECT_EQ(s.fault, FaultCause::none) << stats_text(s);
   EXPECT_EQ(wrong, 0);
   // a message in flight at either end is not answered, nor the odd one a loaded machine's late cycle
-  // misses: at most 1 % of them
+  // misses (its answer late, dropped): at most 1 % of them
+  EXPECT_LE(late, sent / 100);
   EXPECT_GE(answered, sent - 3 - sent / 100);
   EXPECT_NEAR(static_cast<double>(s.robot_packets.received), sent_during, 3.0);
   EXPECT_NEAR(static_cast<double>(s.robot_packets.foreign), stranger_during, 2.0);
