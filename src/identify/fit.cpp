@@ -499,6 +499,14 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
     cell.noise_std.lo = std::max(0.0, cell.noise_std.lo);
     cell.force_rms = std::sqrt(contact.sse / static_cast<double>(std::max<std::size_t>(1, contact.rows)));
   }
+  // a contact that damps with negative damping, or a surface behind where the data started, is no
+  // contact either: refused like a negative stiffness, where its whole interval is below zero
+  if (cell.contact_damping.hi < 0.0 || cell.gap.hi < 0.0)
+    throw std::invalid_argument(fmt::format(
+        "{}: the contact fit gives no physical contact (c_e = {:.4g} N*s/m, 95 % up to {:.4g}, must be >= 0; gap "
+        "= {:.4g} mm, 95 % up to {:.4g}, must be >= 0): the data's force does not follow the position as a "
+        "spring and damper in front of the start do (an arm's tool mass, accelerated, is not in the 1-D model)",
+        src, cell.contact_damping.value, cell.contact_damping.hi, 1e3 * cell.gap.value, 1e3 * cell.gap.hi));
   cell.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return cell;
 }

@@ -1,4 +1,4 @@
-// The cell identification (issue 24): the fit recovers the simulator's own 1-D plant exactly from
+// The cell identification: the fit recovers the simulator's own 1-D plant exactly from
 // noiseless data and within its intervals from noisy data, the intervals cover the truth in a
 // seeded Monte-Carlo check, what the data cannot identify is refused, the experiment keeps its
 // limits, and the identified cell loads as a scenario and simulates.
@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -164,6 +165,29 @@ TEST(Fit, RefusesDataNeverInContact) {
     FAIL() << "fitted data that never touched the surface";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("never in contact"), std::string::npos) << e.what();
+  }
+}
+
+// a contact that pushes less the faster the tool presses (the Panda's tool mass, which the 1-D model
+// lacks, gave c_e = -236 N*s/m and a gap of -58 mm, a cell tune could only refuse): refused, naming c_e
+TEST(Fit, RefusesNegativeContactDamping) {
+  const Plant p = kPlants[1];  // 3000 N/m, no damping, 300 Hz sensor without delay
+  auto data = identify::simulate_experiment(scenario_of(p, 0.0, 0), ExperimentParams{});
+  // the measured force rebuilt as the model's, with c_e = -5 N*s/m: spring and damper, then the filter
+  const double ts = data.sample_time;
+  const double alpha = 1.0 - std::exp(-2.0 * std::numbers::pi * p.fc * ts);
+  const double surface = data.x_measured.front() + p.gap;
+  for (std::size_t k = 1; k < data.size(); ++k) {
+    const double depth = data.x_measured[k] - surface;
+    const double f = depth > 0.0 ? p.ke * depth - 5.0 * (data.x_measured[k] - data.x_measured[k - 1]) / ts : 0.0;
+    data.f_measured[k] = data.f_measured[k - 1] + alpha * (f - data.f_measured[k - 1]);
+  }
+  try {
+    const IdentifiedCell cell = identify::fit_cell(data);
+    FAIL() << "fitted a contact with negative damping: c_e " << cell.contact_damping.value << " .. "
+           << cell.contact_damping.hi << ", k_e " << cell.contact_stiffness.value;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no physical contact (c_e = -"), std::string::npos) << e.what();
   }
 }
 
