@@ -9,7 +9,7 @@ option(GRINDFORCE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(GRINDFORCE_WITH_MUJOCO "Build the Panda arm simulation (MuJoCo)" ON)
 option(GRINDFORCE_BUILD_EXAMPLES "Build (and, with the tests, run) the examples" ON)
 option(GRINDFORCE_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
-# the Python module (issue 17): on by default when Debian's Python 3, NumPy and pybind11 are found;
+# the Python module: on by default when Debian's Python 3, NumPy and pybind11 are found;
 # Debian's interpreter, not one earlier on PATH (pyenv), unless Python_EXECUTABLE says otherwise
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the grindforce module is built for")
@@ -45,7 +45,7 @@ include(cmake/GrindforceWarnings.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
-# the Panda arm simulation (issue 5); its MuJoCo headers are system headers, outside the warning set
+# the Panda arm simulation; its MuJoCo headers are system headers, outside the warning set
 if(GRINDFORCE_WITH_MUJOCO)
   find_package(mujoco REQUIRED)
   get_target_property(mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)

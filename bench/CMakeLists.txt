@@ -4,17 +4,17 @@ set_target_properties(grindforce_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PRO
 target_link_libraries(grindforce_bench PRIVATE grindforce::grindforce benchmark::benchmark benchmark::benchmark_main)
 grindforce_set_warnings(grindforce_bench)
 
-# gravity compensation (issue 3)
+# gravity compensation
 target_sources(grindforce_bench PRIVATE bench_gravity.cpp)
 
-# the Panda arm (issue 5)
+# the Panda arm
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_bench PRIVATE bench_panda.cpp)
   target_link_libraries(grindforce_bench PRIVATE mujoco::mujoco)
 endif()
 
-# the real-time runtime (issue 7)
+# the real-time runtime
 target_sources(grindforce_bench PRIVATE bench_runtime.cpp)
 
-# what the grinding leaves: the removal map (issue 16)
+# what the grinding leaves: the removal map
 target_sources(grindforce_bench PRIVATE bench_process.cpp)

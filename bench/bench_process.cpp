@@ -1,4 +1,4 @@
-// The removal map of a 10 s run at 1 kHz (issue 16): paper-6.4-grinding's DPAVIC force on Table 4's
+// The removal map of a 10 s run at 1 kHz: paper-6.4-grinding's DPAVIC force on Table 4's
 // Ø50 mm face, one stroke of 150 mm, on a 0.1 mm grid (2001 x 501 cells); and the whole process
 // evaluation of that run as `simulate` does it (0.5 mm map, 0.1 mm profile, the Gaussian filters).
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-# The Python module `grindforce` (issue 17): the same C++ as the command line, bound with pybind11.
+# The Python module `grindforce`: the same C++ as the command line, bound with pybind11.
 # Built into <build>/python (PYTHONPATH=<build>/python), installed into GRINDFORCE_PYTHON_INSTALL_DIR.
 set(GRINDFORCE_PYTHON_INSTALL_DIR
     "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages"

@@ -3,7 +3,7 @@
 # without the NTD (r = 500, h = 0.01); the desired force is 3 N for 0-2 s, then 5 N for 2-4 s.
 # The plant is the paper's simulation stand-in: an ideal position loop, an ideal sensor, the tool
 # starting on the surface. With k = 50 CIC keeps a steady error of k/(k + k_e) = 2.4 % of f_d.
-# Reproduction (issue 12): on this plant, with overshoot relative to the step (the spec's and the
+# Reproduction: on this plant, with overshoot relative to the step (the spec's and the
 # report's definition), CIC gives 9.28 % and 5.63 % (paper 18.57 and 5.0) and CIC with the NTD
 # 0.57 % and 0.00 % (paper 0.25 and 0.2). Relative to each step's final force,
 # (peak - f_final)/f_final, the same runs give 12.02, 4.81, 3.08 and 1.79 %. No plant of the family

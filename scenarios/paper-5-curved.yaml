@@ -5,7 +5,7 @@
 # 0.2 m wavelength fed at 30 mm/s, so the surface moves along the pressing axis at up to 4.7 mm/s.
 # The tool starts 1 mm above the surface. The paper gives parameters only for DPAVIC; CIC and AVIC use
 # the same impedance, and AVIC the same update rate sigma = 0.01 (stable: sigma < ts*b/m = 0.05).
-# Reproduction (issue 12): CIC overshoots 9.83 % (paper 52.34 %) and DPAVIC 0.66 % (paper 8.3 %).
+# Reproduction: CIC overshoots 9.83 % (paper 52.34 %) and DPAVIC 0.66 % (paper 8.3 %).
 # A grid over the gap (1-8 mm), the contact damping (0-20 N s/m) and DPAVIC's contact gate found
 # no plant of this family near the paper's: CIC's overshoot rises with the gap only to 14.2 % (8 mm),
 # and any contact damping makes DPAVIC's kd = 0.4 s act on the damping force's derivative (240 % and

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Measures `grindforce identify` -> `tune` -> `run` against issue 24's targets on loopback.
+"""Measures `grindforce identify` -> `tune` -> `run` against the cell workflow's targets on loopback.
 
 Not a unit test: a benchmark-style run whose table goes into docs/identify.md and the README. It
 draws seeded plants of the family a grinding cell spans (contact 150-3000 N/m log-uniform, damping

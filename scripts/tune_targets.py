@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Measures `grindforce tune` against issue 13's targets on the built-in scenarios.
+"""Measures `grindforce tune` against tune's targets on the built-in scenarios.
 
 Not a unit test: a benchmark-style run whose table goes into the README. For each scenario it tunes
 DPAVIC, then checks the result independently of the tuner, with the command line a user has:

@@ -119,7 +119,7 @@ grindforce_set_warnings(grindforce_tune)
 grindforce_install(grindforce_tune tune)
 
 # identify: the 1-D plant's own model fitted to recorded data (least squares, delays searched), the
-# identification experiment's commands, the identified cell as a scenario (issue 24)
+# identification experiment's commands, the identified cell as a scenario
 add_library(grindforce_identify identify/identification_data.cpp identify/experiment.cpp identify/fit.cpp
   identify/cell_plant.cpp identify/cell_output.cpp)
 add_library(grindforce::identify ALIAS grindforce_identify)
@@ -162,7 +162,7 @@ add_library(grindforce::simserver ALIAS grindforce_simserver)
 set_target_properties(grindforce_simserver PROPERTIES EXPORT_NAME simserver OUTPUT_NAME grindforce_simserver)
 target_link_libraries(grindforce_simserver PUBLIC grindforce_runtime grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_simserver)
-# the seeded UDP fault proxy between `run` and the hardware (issue 22)
+# the seeded UDP fault proxy between `run` and the hardware
 target_sources(grindforce_simserver PRIVATE simserver/fault_proxy.cpp)
 target_link_libraries(grindforce_simserver PRIVATE yaml-cpp)
 grindforce_install(grindforce_simserver simserver)

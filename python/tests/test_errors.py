@@ -111,7 +111,7 @@ def test_a_fault_in_the_loop_is_a_status_and_the_command_is_held():
 
 
 def test_a_non_utf8_path_says_the_argument_is_not_utf8():
-    # issue 22: load_scenario(b"\xff\xfe") raised ValueError('')
+    # load_scenario(b"\xff\xfe") raised ValueError('')
     with pytest.raises(ValueError) as e:
         g.load_scenario(b"\xff\xfe")
     assert str(e.value) == ("load_scenario: name_or_path: b'\\xff\\xfe' is not UTF-8 text (byte 0xff at offset 0); "
@@ -130,7 +130,7 @@ def test_a_non_utf8_path_says_the_argument_is_not_utf8():
 
 
 def test_a_non_utf8_scenario_file_says_where_it_is_not_utf8(tmp_path):
-    # issue 22: a key or a name that is not UTF-8 raised ValueError('')
+    # a key or a name that is not UTF-8 raised ValueError('')
     text = (pathlib.Path(__file__).resolve().parents[2] / "scenarios" / "paper-6.1-flat.yaml").read_bytes()
     # an unknown key the loader quotes, and a name it would load: both in Latin-1
     named = text.replace(b"\nname: ", b"\nname: caf\xe9", 1)

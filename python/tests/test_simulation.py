@@ -189,7 +189,7 @@ def test_a_simulation_reruns_into_its_trace_without_reallocating():
 
 
 def test_one_simulation_run_from_eight_threads_gives_each_trace_as_a_lone_run():
-    # issue 22: 8 threads x 3 runs of one Simulation corrupted 21-23 of 24 traces (no lock)
+    # 8 threads x 3 runs of one Simulation corrupted 21-23 of 24 traces (no lock)
     scenario = g.load_scenario("paper-6.1-flat")
     simulation = g.Simulation(scenario, "dpavic")
     lone = simulation.run()

@@ -377,7 +377,7 @@ TEST_F(CliStability, BadRangeAndControllerAreRefused) {
   EXPECT_TRUE(has_all(r.err, {"'pid'", "cic, avic, dpavic"}));
 }
 
-// issue 15: an output directory after a run holds exactly that run's files (and the user's own)
+// an output directory after a run holds exactly that run's files (and the user's own)
 
 // the names in a directory, sorted ("sub/" for a folder)
 std::vector<std::string> names_in(const fs::path& dir) {
@@ -472,7 +472,7 @@ TEST_F(CliSimulate, RunThatWouldNotFitIsRefused) {
   EXPECT_TRUE(absent_or_empty(at("o")));
 }
 
-// a scenario with a `process:` section (issue 16): removal.csv, profile.csv, the process metrics in
+// a scenario with a `process:` section: removal.csv, profile.csv, the process metrics in
 // metrics.json, compare.csv and the report; a bad process value writes nothing
 TEST_F(CliSimulate, ProcessSectionWritesTheRemovalMapProfileAndMetrics) {
   const fs::path out = at("run");

@@ -234,7 +234,7 @@ TEST_F(Calibrate, CurvatureWithTheWeightTaredAndCompensated) {
   EXPECT_GE(max_error(comp.out), 0.0) << comp.out;
 }
 
-// issue 15: counts within a range, spreadsheet exports, a garbage header echoed short
+// counts within a range, spreadsheet exports, a garbage header echoed short
 // a negative count wrapped to 2^64 and an unbounded one grew by gigabytes: both refused with the range
 TEST_F(Calibrate, CountsOutsideTheirRangeAreRefused) {
   for (const char* args : {"--suggest-poses -3", "--synthesize -1", "--synthesize 1e9", "--synthesize 1000001",

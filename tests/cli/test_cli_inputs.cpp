@@ -1,5 +1,5 @@
 // every input a user names, run as a real process: bounded reads, refused devices and
-// directories, empty override files, and override-file errors naming the file and line (issue 22)
+// directories, empty override files, and override-file errors naming the file and line
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -37,7 +37,7 @@ class Inputs : public ::testing::Test {
   grindforce::test::TempDir dir_{"grindforce-inputs-"};
 };
 
-// issue 22, item 10: `--set-file /dev/zero` read until std::bad_alloc
+// `--set-file /dev/zero` read until std::bad_alloc
 TEST_F(Inputs, SetFileDevZeroIsRefusedUnread) {
   const Outcome r = grindforce("simulate paper-6.1-flat --set-file /dev/zero --out out");
   EXPECT_EQ(r.code, 1) << r.err;
@@ -45,7 +45,7 @@ TEST_F(Inputs, SetFileDevZeroIsRefusedUnread) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 10: `simulate /dev/zero` read until std::bad_alloc
+// `simulate /dev/zero` read until std::bad_alloc
 TEST_F(Inputs, SimulateDevZeroIsRefusedUnread) {
   const Outcome r = grindforce("simulate /dev/zero --out out");
   EXPECT_EQ(r.code, 1) << r.err;
@@ -53,7 +53,7 @@ TEST_F(Inputs, SimulateDevZeroIsRefusedUnread) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 10: calibrate's pose CSV and --truth are bounded reads of regular files too
+// calibrate's pose CSV and --truth are bounded reads of regular files too
 TEST_F(Inputs, CalibrateDevZeroIsRefusedUnread) {
   const Outcome poses = grindforce("calibrate /dev/zero --out out/calib.yaml");
   EXPECT_EQ(poses.code, 1) << poses.err;
@@ -65,7 +65,7 @@ TEST_F(Inputs, CalibrateDevZeroIsRefusedUnread) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 10: a FIFO is refused, not waited on
+// a FIFO is refused, not waited on
 TEST_F(Inputs, SetFileFifoIsRefusedWithoutBlocking) {
   ASSERT_EQ(::mkfifo((cwd() / "pipe.yaml").c_str(), 0600), 0);
   const Outcome r = grindforce("simulate paper-6.1-flat --set-file pipe.yaml --out out");
@@ -73,7 +73,7 @@ TEST_F(Inputs, SetFileFifoIsRefusedWithoutBlocking) {
   EXPECT_TRUE(has_all(r.err, {"pipe.yaml: the override file is a FIFO (named pipe), not a regular file"})) << r.err;
 }
 
-// issue 22, item 10: a 56 MB override file took 49 s and 2.4 GB; above 1 MiB it is refused by its size
+// a 56 MB override file took 49 s and 2.4 GB; above 1 MiB it is refused by its size
 TEST_F(Inputs, OversizedSetFileIsRefusedBySize) {
   std::string text;
   for (int i = 0; text.size() <= 2 * 1024 * 1024; ++i) text.append("k").append(std::to_string(i)).append(": 1\n");
@@ -85,7 +85,7 @@ TEST_F(Inputs, OversizedSetFileIsRefusedBySize) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 15: `--set-file DIR` was ignored silently (exit 0)
+// `--set-file DIR` was ignored silently (exit 0)
 TEST_F(Inputs, SetFileDirectoryIsRefused) {
   fs::create_directories(cwd() / "tuned");
   const Outcome r = grindforce("simulate paper-6.1-flat --set-file tuned --out out");
@@ -94,7 +94,7 @@ TEST_F(Inputs, SetFileDirectoryIsRefused) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 15: an empty override file was taken as no overrides without a word
+// an empty override file was taken as no overrides without a word
 TEST_F(Inputs, EmptySetFileIsRefused) {
   write("empty.yaml", "");
   write("comments.yaml", "# tuned.yaml\n# (nothing here yet)\n");
@@ -107,7 +107,7 @@ TEST_F(Inputs, EmptySetFileIsRefused) {
   }
 }
 
-// issue 22, item 18: override-file errors said "--set KEY" instead of the file and the line
+// override-file errors said "--set KEY" instead of the file and the line
 TEST_F(Inputs, SetFileErrorsNameTheFileAndLine) {
   write("tuned.yaml", "# by hand\ncontrollers:\n  dpavic:\n    b: soft\n");
   const Outcome r = grindforce("simulate paper-6.1-flat --set-file tuned.yaml --out out");
@@ -122,7 +122,7 @@ TEST_F(Inputs, SetFileErrorsNameTheFileAndLine) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 16: a form_cutoff too long for the stroke gave NaN waviness with exit 0 and no reason
+// a form_cutoff too long for the stroke gave NaN waviness with exit 0 and no reason
 TEST_F(Inputs, FormCutoffTooLongForTheStrokeIsRefused) {
   const Outcome r = grindforce("simulate paper-6.4-grinding --set process.form_cutoff=0.03 --out out");
   EXPECT_EQ(r.code, 1) << r.err;
@@ -132,7 +132,7 @@ TEST_F(Inputs, FormCutoffTooLongForTheStrokeIsRefused) {
   EXPECT_TRUE(wrote_nothing());
 }
 
-// issue 22, item 11: duration=600 with profile_step=1e-7 passed a 2.8 GB profile; refused before the run
+// duration=600 with profile_step=1e-7 passed a 2.8 GB profile; refused before the run
 TEST_F(Inputs, ProcessProfileAboveTheBoundIsRefusedBeforeTheRun) {
   const Outcome r = grindforce(
       "simulate paper-6.4-grinding --set duration=600 --set process.profile_step=1e-7 --out out");

@@ -1,6 +1,6 @@
 // what the commands write, and only there: no output that is not a regular file is replaced, no
 // symbolic link is followed, the output directory is checked before the long work, and a signal
-// during a write leaves no staged temporary (issue 22, items 5-9, 13, 17, 19), run as real processes.
+// during a write leaves no staged temporary, run as real processes.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>

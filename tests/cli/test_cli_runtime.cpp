@@ -337,7 +337,7 @@ TEST(CliRuntime, SignalDuringStartupStopsAtOnce) {
 }
 
 // a trace.csv that is a link (here to /dev/full) is refused naming it, before the loop starts
-// (issue 22: no output that is not a regular file is replaced); nothing is said to be written
+// (no output that is not a regular file is replaced); nothing is said to be written
 TEST(CliRuntime, TraceOnAFullDeviceIsRefused) {
   test::TempDir dir("gf-cli-runtime-");
   test::write_bytes(dir.path() / "loop.yaml", test::replaced(config(1.0), "max_duration: 60", "max_duration: 2"));

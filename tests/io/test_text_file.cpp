@@ -1,4 +1,4 @@
-// read_text_file(): the one bounded read of every file a user names (issue 22, item 10)
+// read_text_file(): the one bounded read of every file a user names
 #include "grindforce/io/text_file.hpp"
 
 #include <gtest/gtest.h>

@@ -95,7 +95,7 @@ grindforce::sim::Trace constant_force(const grindforce::sim::Scenario& s, double
   return trace;
 }
 
-// issue 22, item 11: duration=600 with profile_step=1e-7 passed a 2.8 GB profile to the run
+// duration=600 with profile_step=1e-7 passed a 2.8 GB profile to the run
 TEST(ProcessSection, RefusesAProfileAboveTheBound) {
   const std::string m = refusal("paper-6.4-grinding", {{"duration", "600"}, {"process.profile_step", "1e-7"}});
   EXPECT_TRUE(holds(m, {"--set process.profile_step: process.profile_step = 1e-07 m gives a centre-line profile of "
@@ -103,7 +103,7 @@ TEST(ProcessSection, RefusesAProfileAboveTheBound) {
                         "more than 10000000: use profile_step >= 9.05e-07 m"}));
 }
 
-// issue 22, item 11: form_cutoff=10 built a 1.6 GB kernel for a NaN; item 16: a form_cutoff too long
+// form_cutoff=10 built a 1.6 GB kernel for a NaN; a form_cutoff too long
 // for the stroke gave NaN waviness with exit 0 and no reason
 TEST(ProcessSection, RefusesAFormCutoffTooLongForTheStroke) {
   const std::string m = refusal("paper-6.4-grinding", {{"process.form_cutoff", "10"}});
@@ -129,7 +129,7 @@ TEST(ProcessSection, FormCutoffLimitIsTheLongestThatEvaluates) {
             std::string::npos);
 }
 
-// issue 22, item 16: a run that ends before the footprint has passed the steady start had NaN everywhere
+// a run that ends before the footprint has passed the steady start had NaN everywhere
 TEST(ProcessSection, RefusesARunThatLeavesNothingToEvaluate) {
   const std::string m = refusal("paper-6.4-grinding", {{"duration", "3.5"}});
   EXPECT_TRUE(holds(m, {"the stroke of 0.0525 m (plant.environment.surface.feed_speed x duration) leaves no part of "
@@ -137,7 +137,7 @@ TEST(ProcessSection, RefusesARunThatLeavesNothingToEvaluate) {
                         "to x = 0.0275 m"}));
 }
 
-// issue 22, item 11: the filter's work is estimated too (a long profile under a long form filter)
+// the filter's work is estimated too (a long profile under a long form filter)
 TEST(ProcessSection, RefusesAFilterTooCostly) {
   const std::string m = refusal("paper-6.4-grinding",
                                 {{"duration", "600"}, {"process.profile_step", "1e-6"}, {"process.form_cutoff", "1"}});
@@ -145,7 +145,7 @@ TEST(ProcessSection, RefusesAFilterTooCostly) {
                         "more than 1e+10"}));
 }
 
-// issue 22, item 18: a process key from an override file is named by the file and its line
+// a process key from an override file is named by the file and its line
 TEST(ProcessSection, OverrideFileRefusalsNameTheFileAndLine) {
   const auto o = grindforce::sim::parse_override_file("# tuned\nprocess:\n  form_cutoff: 10\n", "out/tuned.yaml");
   EXPECT_TRUE(holds(refusal("paper-6.4-grinding", o),
@@ -173,7 +173,7 @@ TEST(ProcessPlan, CountsThePointsEvaluateProcessLaysOut) {
     }
 }
 
-// issue 22, item 11: a profile too short for the kernel gets NaN without building the kernel
+// a profile too short for the kernel gets NaN without building the kernel
 TEST(GaussianFilter, TooShortAProfileBuildsNoKernel) {
   const std::vector<double> z(100, 1.0);
   // 2e8 weights (1.6 GB) if it were built

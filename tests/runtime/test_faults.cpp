@@ -411,7 +411,12 @@ TEST(Faults, BurstWithinTheGapBudgetIsTolerated) {
   const RunStats s = sys.run();
   EXPECT_EQ(s.fault, FaultCause::none);
   EXPECT_GE(sys.at(Direction::sensor_to_controller).bursts, 5u);
-  expect_count(s.sensor_packets.lost, sys.at(Direction::sensor_to_controller).burst_lost, "sensor lost");
+  // every burst the runtime saw end is counted whole; one the run's start or end cuts is counted only
+  // in part (a lost record is counted when the next one comes), so up to one burst fewer
+  const double injected = static_cast<double>(sys.at(Direction::sensor_to_controller).burst_lost);
+  const double counted = static_cast<double>(s.sensor_packets.lost);
+  EXPECT_LE(counted, injected + kSlack);
+  EXPECT_GE(counted, injected - r.burst_length - kSlack);
 }
 
 // a burst of 15 lost records, beyond max_sequence_gap (10) but shorter than sensor_timeout_ms: sequence_gap

@@ -54,12 +54,16 @@ TEST(Interop, SimServerRdtAnswersAnEphemeralClient) {
   simserver::SimServer server(c, scenario, simserver::make_sim_plant(scenario), std::move(sensor), std::move(robot));
   std::atomic<bool> stop{false};
   std::thread plant([&] { server.run(&stop); });
-  // the client: start, read for a while, stop
+  // the client: start, read until the stream begins (a loaded machine may run the server's thread
+  // late) and then for 100 ms, stop, drain what was in flight
   UdpSocket client(Endpoint{"127.0.0.1", 0});
   client.send_to(rdt_request(RdtCommand::start_realtime), sensor_address);
-  const auto streamed = waiting(client, std::chrono::milliseconds(100));
+  std::vector<std::vector<std::uint8_t>> streamed;
+  for (int k = 0; k < 100 && streamed.empty(); ++k) streamed = waiting(client, std::chrono::milliseconds(20));
+  for (auto& d : waiting(client, std::chrono::milliseconds(100))) streamed.push_back(std::move(d));
   client.send_to(rdt_request(RdtCommand::stop), sensor_address);
-  waiting(client, std::chrono::milliseconds(20));
+  for (int k = 0; k < 50; ++k)
+    if (waiting(client, std::chrono::milliseconds(20)).empty()) break;  // drained: 20 ms brought nothing
   const auto after = waiting(client, std::chrono::milliseconds(50));
   stop.store(true);
   plant.join();

@@ -195,7 +195,7 @@ TEST(PandaScenario, DpavicOnTheCylinderSettlesAndStaysWithinTheBand) {
 
 // the contact transition on the arm: the hand-tuned DPAVIC (kp 0.8, r 10, adapting from contact),
 // or what `grindforce tune` found where that one misses, overshoots at most 2 % at contact and holds
-// +-0.2 N after settling, disturbances included (issue 13's arm target)
+// +-0.2 N after settling, disturbances included (tune's target on the arm)
 TEST(PandaScenario, TunedDpavicWithTheTransitionMeetsTheSurfaceGently) {
   std::size_t scenarios = 0;
   for (const std::string& name : builtin_scenario_names()) {
@@ -273,10 +273,10 @@ TEST(PandaPlant, StepAxisGivesTheContactTheRunSees) {
   EXPECT_NEAR(a.x_measured, x_hold, 1e-3);
 }
 
-// the calibration on the plant's arm recovers Table 1's tool and Table 2's drift within issue 3's
-// bounds: G 0.05 N, centre of mass 1 mm and tilt 0.2 deg on 20 seeds; the force bias's 0.03 N is
-// about 2 sigma of what 10 poses with 0.05 N noise reach (0.05 / sqrt(10) per axis), so, as in
-// issue 3, it must hold on the scenarios' seed (1) and on at least 70 % of the seeds (16 of 20
+// the calibration on the plant's arm recovers Table 1's tool and Table 2's drift within the gravity
+// compensation's bounds: G 0.05 N, centre of mass 1 mm and tilt 0.2 deg on 20 seeds; the force bias's 0.03 N is
+// about 2 sigma of what 10 poses with 0.05 N noise reach (0.05 / sqrt(10) per axis), so, as the gravity
+// compensation states, it must hold on the scenarios' seed (1) and on at least 70 % of the seeds (16 of 20
 // here; seeds 4, 7, 10 and 19 miss by up to 0.017 N). Then the plant is at rest again.
 TEST(PandaPlant, CalibrationRecoversTheToolAndTheDrift) {
   const Scenario s = load_scenario("panda-6.1-flat");

@@ -771,7 +771,7 @@ TEST(ScenarioErrors, NamesMustBePlainFileNames) {
 
 }  // namespace
 
-// issue 15: hostile YAML, oversized files and runs, and values outside their physical ranges
+// hostile YAML, oversized files and runs, and values outside their physical ranges
 namespace {
 
 // a name must also start with a letter or a digit: a leading dot hides the folder, a dash reads as an option
@@ -920,20 +920,20 @@ std::string override_error(Read read) {
   return "";
 }
 
-// issue 22, item 10: `--set-file /dev/zero` read until std::bad_alloc
+// `--set-file /dev/zero` read until std::bad_alloc
 TEST(OverrideFile, RefusesDevZeroUnread) {
   EXPECT_EQ(override_error([] { return read_override_file("/dev/zero"); }),
             "/dev/zero: the override file is a character device, not a regular file");
 }
 
-// issue 22, item 15: `--set-file DIR` was ignored silently
+// `--set-file DIR` was ignored silently
 TEST(OverrideFile, RefusesADirectory) {
   const TempDir dir;
   EXPECT_EQ(override_error([&] { return read_override_file(dir.path().string()); }),
             dir.path().string() + ": the override file is a directory, not a regular file");
 }
 
-// issue 22, item 15: an empty file was taken as no overrides without a word
+// an empty file was taken as no overrides without a word
 TEST(OverrideFile, RefusesAnEmptyOrCommentOnlyFile) {
   const TempDir dir;
   const fs::path empty = dir.path() / "empty.yaml";
@@ -946,7 +946,7 @@ TEST(OverrideFile, RefusesAnEmptyOrCommentOnlyFile) {
         << text;
 }
 
-// issue 22, item 10: a 56 MB override file took 49 s and 2.4 GB; the text is refused by its size
+// a 56 MB override file took 49 s and 2.4 GB; the text is refused by its size
 TEST(OverrideFile, RefusesATextAboveTheLimitBeforeParsing) {
   std::string text;
   for (int i = 0; text.size() <= grindforce::io::kMaxOverrideFileBytes; ++i)
@@ -960,7 +960,7 @@ TEST(OverrideFile, RefusesATextAboveTheLimitBeforeParsing) {
                       {"big.yaml: the override file is", "more than the limit of 1048576 bytes (1 MiB)"}));
 }
 
-// issue 22, item 10: what the parser keeps is bounded by counts, not by the text
+// what the parser keeps is bounded by counts, not by the text
 TEST(OverrideFile, RefusesMoreOverridesThanAScenarioHasKeys) {
   std::string text;
   for (std::size_t i = 0; i <= grindforce::sim::kMaxScenarioKeys; ++i)
@@ -999,7 +999,7 @@ TEST(OverrideFile, ReadsKeysValuesAndTheirLines) {
             "dup.yaml:3: key 'a.b': given twice");
 }
 
-// issue 22, item 18: an override file's errors said "--set KEY" instead of the file and the line
+// an override file's errors said "--set KEY" instead of the file and the line
 TEST(OverrideFile, ErrorsNameTheFileAndLineNotSet) {
   const auto in_file = [](const std::string& yaml) {
     std::string message;
@@ -1021,7 +1021,7 @@ TEST(OverrideFile, ErrorsNameTheFileAndLineNotSet) {
   EXPECT_TRUE(has_all(set, {kSource, "--set plant.environment.stiffness"})) << set;
 }
 
-// issue 22, item 10: `simulate /dev/zero` read until std::bad_alloc
+// `simulate /dev/zero` read until std::bad_alloc
 TEST(ScenarioLoad, RefusesDevZeroUnread) {
   EXPECT_EQ(load_error("/dev/zero"), "/dev/zero: the scenario file is a character device, not a regular file");
 }

@@ -161,7 +161,7 @@ TEST(StabilityAgreement, RefusalCoversDisturbanceSizeAndForm) {
   EXPECT_NE(stability_json(literal, {report}).find("\"exact\": false"), std::string::npos);
 }
 
-// issue 15: the verdict at the ends of every physical range (physical_ranges.hpp) agrees with a run
+// the verdict at the ends of every physical range (physical_ranges.hpp) agrees with a run
 
 // the base of the range cases: CIC and DPAVIC behind a second-order robot and a filtering sensor
 constexpr const char* kRangeBase = R"(

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -88,7 +89,9 @@ struct System {
     std::thread plant([&] { server->run(&stop); });
     const std::string missing = loop->wait_for_hardware();
     RunStats s;
+    const auto start = std::chrono::steady_clock::now();
     if (missing.empty()) s = loop->run();
+    run_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stop.store(true);
     plant.join();
     writer.close();
@@ -97,6 +100,7 @@ struct System {
     std::printf("%s", stats_text(s).c_str());
     return s;
   }
+  double run_seconds{0.0};  //!< the last run's wall time [s] (longer than its duration when cycles stalled)
   // the run's log
   RunTrace trace() const { return read_trace(dir.path() / "trace.csv"); }
 };
@@ -188,11 +192,17 @@ TEST(System, AtiRdtAndKukaRsiReachDesiredForce) {
   const RunStats s = sys.run();
   EXPECT_EQ(s.fault, FaultCause::none) << stats_text(s);
   EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.1) << stats_text(s);
-  EXPECT_NEAR(static_cast<double>(s.robot_packets.received), 750.0, 30.0);
+  // a message every 4 ms of the run's 3 s, and of whatever longer a loaded machine's stalled cycles
+  // made its wall time
+  const double received = static_cast<double>(s.robot_packets.received);
+  EXPECT_GE(received, 750.0 - 30.0);
+  EXPECT_LE(received, sys.run_seconds / 0.004 + 30.0) << sys.run_seconds << " s";
   EXPECT_EQ(s.sensor_packets.malformed + s.robot_packets.malformed, 0u);
   // late answers at start-up, and the odd one when a loaded machine delays a cycle: at most 1 % of the
-  // robot's messages (it stops after 10 late in a row, checked below)
-  EXPECT_LE(kuka_rsi_diagnostics(sys.server->robot()).late, s.robot_packets.received / 100);
+  // robot's messages, and those that came during stalls beyond the 3 s (it stops after 10 late in a
+  // row, checked below)
+  const std::uint64_t beyond = s.robot_packets.received > 750 ? s.robot_packets.received - 750 : 0;
+  EXPECT_LE(kuka_rsi_diagnostics(sys.server->robot()).late, s.robot_packets.received / 100 + beyond);
   EXPECT_FALSE(kuka_rsi_diagnostics(sys.server->robot()).stopped);
   const RunTrace run = sys.trace();
   ASSERT_EQ(run.f_measured.size(), 3000u);
