@@ -22,6 +22,7 @@
 
 #include "grindforce/identify/experiment.hpp"
 #include "grindforce/sim/scenario.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 
@@ -55,18 +56,7 @@ std::string run_trace(const sim::Scenario& s) {
   return out;
 }
 
-// a loopback UDP port free right now (bound and released)
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+using grindforce::test::free_port;
 
 // a cell config on paper-6.1-flat's plant (x_start -2.371 mm: the gap) on four fresh ports, with a short
 // experiment (0.3 s at rest, 1 s free, 1.5 s in contact) and `identify_extra` lines in its identify: section;

@@ -47,18 +47,7 @@ std::vector<std::string> leftovers(const fs::path& dir) {
   return out;
 }
 
-// a loopback UDP port free right now (bound and released)
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+using test::free_port;
 
 // a runtime config on four fresh ports whose start-up gives up after 0.3 s (no sim-server answers)
 std::string run_config() {

@@ -26,18 +26,7 @@ namespace {
 
 using test::quote;
 
-// a loopback UDP port free right now (bound and released; the kernel does not hand it out again at once)
-int free_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  ::close(fd);
-  return ntohs(a.sin_port);
-}
+using test::free_port;
 
 // a config for a short run on four fresh ports, with the protocols given; the safety section is
 // last (a test adds its keys to it) and, as the test process has no real-time priority, gives a

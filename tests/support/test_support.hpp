@@ -2,8 +2,12 @@
 // running the grindforce binary as a real process.
 #pragma once
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -22,6 +26,20 @@
 #include "grindforce/sim/scenario.hpp"
 
 namespace grindforce::test {
+
+//! a loopback UDP port free right now (bound and released; the kernel does not hand it out again at
+//! once), for a config a test writes
+inline int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
 
 //! a directory of its own under the system temp directory, removed with everything in it
 //! (named by `prefix`, the test, a counter and the working directory's hash: build trees do not share it)
