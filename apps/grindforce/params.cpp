@@ -2,9 +2,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,6 +10,7 @@
 #include "commands.hpp"
 #include "grindforce/core/impedance_params.hpp"
 #include "grindforce/core/validation.hpp"
+#include "grindforce/io/text_file.hpp"
 #include "grindforce/process/process_params.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
@@ -167,11 +166,7 @@ int run_params(const ParamsOptions& o) {
     return 0;
   }
   // the file against what this prints
-  std::ifstream in(o.check, std::ios::binary);
-  if (!in) throw std::runtime_error("--check " + o.check + ": cannot read the file");
-  std::ostringstream file;
-  file << in.rdbuf();
-  if (file.str() == out) return 0;
+  if (io::read_text_file(o.check, io::kMaxSmallOutputBytes, "--check file") == out) return 0;
   fmt::print(stderr, "grindforce params: {} differs from `grindforce params{}`: regenerate it with that command\n",
              o.check, o.markdown ? " --markdown" : "");
   return 1;

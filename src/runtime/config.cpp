@@ -21,16 +21,6 @@ constexpr io::NameTable<CommandMode, 2> kCommandModeNames{{{"axis", CommandMode:
 // a runtime config as the key reader names it
 constexpr io::KeyReaderOptions kConfigOptions{.document = "config"};
 
-// an endpoint "A.B.C.D:PORT" at `key`, or `fallback` when not given
-Endpoint endpoint(io::KeyReader& in, const std::string& key, const Endpoint& fallback) {
-  const std::string text = in.text(key, fmt::format("{}:{}", fallback.address, fallback.port));
-  try {
-    return Endpoint::parse(text);
-  } catch (const std::invalid_argument& e) {
-    in.fail(key, e.what());
-  }
-}
-
 // an int within [lo, hi] at `key`, or `fallback` when not given
 int integer(io::KeyReader& in, const std::string& key, int fallback, int lo, int hi, std::string_view note = {}) {
   return static_cast<int>(in.integer(key, fallback, lo, hi, note));
@@ -81,8 +71,8 @@ RuntimeConfig read_config(io::KeyReader& in) {
   if (const auto p = sensor_protocol_named(sensor_protocol)) c.sensor.protocol = *p;
   else
     in.fail("sensor.protocol", fmt::format("'{}' is not one of {}", sensor_protocol, sensor_protocol_names()));
-  c.sensor.local = endpoint(in, "sensor.local", c.sensor.local);
-  c.sensor.remote = endpoint(in, "sensor.remote", c.sensor.remote);
+  c.sensor.local = read_endpoint(in, "sensor.local", c.sensor.local);
+  c.sensor.remote = read_endpoint(in, "sensor.remote", c.sensor.remote);
   // every protocol's own keys, whichever is chosen
   ConfigSection sensor_section(in, "sensor.");
   for (const SensorProtocolInfo& p : sensor_protocols())
@@ -97,8 +87,8 @@ RuntimeConfig read_config(io::KeyReader& in) {
   else
     in.fail("robot.protocol", fmt::format("'{}' is not one of {}", robot_protocol_name, robot_protocol_names()));
   c.robot.command = in.choice("robot.command", kCommandModeNames, c.robot.command);
-  c.robot.local = endpoint(in, "robot.local", c.robot.local);
-  c.robot.remote = endpoint(in, "robot.remote", c.robot.remote);
+  c.robot.local = read_endpoint(in, "robot.local", c.robot.local);
+  c.robot.remote = read_endpoint(in, "robot.remote", c.robot.remote);
   // every protocol's own keys, whichever is chosen
   ConfigSection robot_section(in, "robot.");
   for (const RobotProtocolInfo& p : robot_protocols())
@@ -244,6 +234,16 @@ RuntimeConfig load_runtime_config(const std::string& path, const std::vector<Con
 RuntimeConfig load_runtime_config(const std::string& path) {
   // a config is a few KB: a device, a directory or a huge file is refused before it is read
   return parse_runtime_config(io::read_text_file(path, io::kMaxConfigBytes, "runtime config"), path);
+}
+
+Endpoint read_endpoint(io::KeyReader& in, const std::string& key, const Endpoint& fallback) {
+  // the text, or the fallback's, parsed; a bad one named at its key
+  const std::string text = in.text(key, fmt::format("{}:{}", fallback.address, fallback.port));
+  try {
+    return Endpoint::parse(text);
+  } catch (const std::invalid_argument& e) {
+    in.fail(key, e.what());
+  }
 }
 
 }  // namespace grindforce::runtime

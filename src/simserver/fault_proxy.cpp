@@ -17,6 +17,7 @@
 
 #include "grindforce/io/key_reader.hpp"
 #include "grindforce/runtime/clock.hpp"
+#include "grindforce/runtime/config.hpp"
 #include "grindforce/runtime/realtime.hpp"
 
 namespace grindforce::simserver {
@@ -161,23 +162,13 @@ void read_faults(io::KeyReader& in, const std::string& prefix, FaultRates& r) {
     in.fail(prefix + "corrupt_last", fmt::format("{} is before corrupt_first ({})", r.corrupt_last, r.corrupt_first));
 }
 
-// an endpoint "A.B.C.D:PORT" at `key`, or `fallback` when not given
-Endpoint endpoint(io::KeyReader& in, const std::string& key, const Endpoint& fallback) {
-  const std::string text = in.text(key, fmt::format("{}:{}", fallback.address, fallback.port));
-  try {
-    return Endpoint::parse(text);
-  } catch (const std::invalid_argument& e) {
-    in.fail(key, e.what());
-  }
-}
-
 // one link's endpoints and its two directions' faults, each starting from `defaults`
 void read_link(io::KeyReader& in, const std::string& name, const FaultRates& defaults, ProxyLinkConfig& link) {
   if (!in.has_section(name)) in.fail(name, "missing (the link's four endpoints)");
-  link.controller = endpoint(in, name + ".controller", link.controller);
-  link.controller_side = endpoint(in, name + ".controller_side", link.controller_side);
-  link.hardware_side = endpoint(in, name + ".hardware_side", link.hardware_side);
-  link.hardware = endpoint(in, name + ".hardware", link.hardware);
+  link.controller = runtime::read_endpoint(in, name + ".controller", link.controller);
+  link.controller_side = runtime::read_endpoint(in, name + ".controller_side", link.controller_side);
+  link.hardware_side = runtime::read_endpoint(in, name + ".hardware_side", link.hardware_side);
+  link.hardware = runtime::read_endpoint(in, name + ".hardware", link.hardware);
   link.to_controller = defaults;
   link.to_hardware = defaults;
   read_faults(in, name + ".to_controller.", link.to_controller);

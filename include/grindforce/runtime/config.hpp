@@ -19,6 +19,10 @@
 #include "grindforce/runtime/runtime_params.hpp"
 #include "grindforce/runtime/udp.hpp"
 
+namespace grindforce::io {
+class KeyReader;
+}  // namespace grindforce::io
+
 namespace grindforce::runtime {
 
 //! The wire protocol of the force sensor.
@@ -158,6 +162,10 @@ RuntimeConfig load_runtime_config(const std::string& path, const std::vector<Con
 //! naming the file, the key, the value and what is allowed. Paths in it (scenario, calibration,
 //! output) are taken as given, relative to the working directory.
 RuntimeConfig load_runtime_config(const std::string& path);
+//! The endpoint "A.B.C.D:PORT" at `key` of `in`, or `fallback` when the key is not given; a bad one
+//! fails through `in`, naming the key and its line (the runtime config and the fault proxy read theirs).
+Endpoint read_endpoint(io::KeyReader& in, const std::string& key, const Endpoint& fallback);
+
 //! Parses the config from YAML text (`source` names it in errors).
 RuntimeConfig parse_runtime_config(const std::string& yaml, const std::string& source);
 
