@@ -186,8 +186,8 @@ def check_fit(p, v):
     return miss
 
 
-def one_cell(exe, out, name, scenario, template, x_start, budget, rate_limit, truth, command="axis"):
-    """identify -> tune -> run on one cell; the table's row."""
+def one_cell(exe, out, name, scenario, template, x_start, budget, rate_limit, truth, command="axis", fit_targets=True):
+    """identify -> tune -> run on one cell; the table's row (the fit's targets checked with `fit_targets`)."""
     d = out / name
     d.mkdir(parents=True, exist_ok=True)
     # identify, the safety limits from the shipped config
@@ -202,7 +202,7 @@ def one_cell(exe, out, name, scenario, template, x_start, budget, rate_limit, tr
         return row
     v = identified(d / "id")
     row["id"] = v
-    if truth is not None:
+    if truth is not None and fit_targets:
         row["miss"] += check_fit(truth, v)
     # tune on the identified twin with the run's limits
     gap, k = v["gap"], v["contact_stiffness"]
@@ -258,22 +258,30 @@ def main():
     if a.panda:
         # the arm's sim-server with a cell config's control: section, commanded along its axis
         panda = (ROOT / "configs" / "panda-loopback.yaml").read_text()
-        rows.append(one_cell(exe, out, "panda-6.1-flat", "panda-6.1-flat", panda, None, a.budget, a.rate_limit, None))
+        # what the arm's scenario sets (its position loop is the joints' PD through the IK, no second-order
+        # lag, so it has no truth); the issue's target on the arm is the tuned set's run, not the fit
+        arm = {"fn": None, "zeta": None, "nc": None, "k": 300.0, "c": 5.0, "gap": 0.002, "fs": 20.0, "ns": 1,
+               "mt": 8.542 / 9.81}
+        rows.append(one_cell(exe, out, "panda-6.1-flat", "panda-6.1-flat", panda, None, a.budget, a.rate_limit, arm,
+                             fit_targets=False))
         print(f"panda: {rows[-1]['miss'] or 'all targets met'}", file=sys.stderr, flush=True)
     # the table: truth / identified per value, then the run
-    print("| plant | fn Hz | zeta | N_c | k_e N/m | c_e N*s/m | gap mm | f_s Hz | N_s | identify s | tune s |"
+    print("| plant | fn Hz | zeta | N_c | k_e N/m | c_e N*s/m | gap mm | f_s Hz | N_s | m_t kg | identify s | tune s |"
           " overshoot % | max error N | misses |")
-    print("|---|---|---|---|---|---|---|---|---|---:|---:|---:|---:|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---:|---:|---:|---:|---|")
     for r in rows:
         t, v = r["truth"], r.get("id")
         def pair(key, tkey, scale=1.0, f="{:.4g}"):
             got = "—" if v is None else f.format(v[key] * scale)
-            return got if t is None else f"{f.format(t[tkey] * scale)} / {got}"
+            truth = None if t is None else t.get(tkey, 0.0)
+            return f"— / {got}" if t is not None and truth is None else (
+                got if t is None else f"{f.format(truth * scale)} / {got}")
         num = lambda x, f: "—" if x is None else f.format(x)
         print(f"| {r['name']} | {pair('natural_frequency_hz', 'fn')} | {pair('damping_ratio', 'zeta', f='{:.3f}')} |"
               f" {pair('command_delay_samples', 'nc', f='{:.0f}')} | {pair('contact_stiffness', 'k')} |"
               f" {pair('contact_damping', 'c', f='{:.3g}')} | {pair('gap', 'gap', 1e3, '{:.3f}')} |"
               f" {pair('sensor_cutoff_hz', 'fs')} | {pair('sensor_delay_samples', 'ns', f='{:.0f}')} |"
+              f" {pair('tool_mass', 'mt', f='{:.3g}')} |"
               f" {r['t_identify']:.1f} | {num(r.get('t_tune'), '{:.1f}')} | {num(r.get('overshoot'), '{:.2f}')} |"
               f" {num(r.get('error'), '{:.3f}')} | {', '.join(r['miss']) if r['miss'] else '—'} |")
     print(f"\nload average before/after: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cores")

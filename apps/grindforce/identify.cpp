@@ -137,8 +137,10 @@ int run_identify_cell(const IdentifyOptions& o) {
   e.rest_time = id.rest_time;
   e.free_time = id.free_time;
   e.contact_time = id.contact_time;
-  // a tool's inertial force from the last free-space step rings out before the approach (an arm's)
+  // a tool's inertial force from the last free-space step rings out before the approach, and the
+  // approach's start pushes less than the contact threshold (an arm's)
   e.free_settle_time = e.settle_time;
+  e.approach_ramp_time = 0.1;
   e.retract_speed = std::min(e.retract_speed, c.safety.command_rate_limit);
   e.excitation_speed = std::min(e.excitation_speed, c.safety.command_rate_limit);
   e.validate("identify");
@@ -156,8 +158,9 @@ int run_identify_cell(const IdentifyOptions& o) {
   c.safety.displacement_rate_limit = 1e3;
   // long enough for every phase: rest, free, the approach over the whole travel, the press, the
   // contact, the retract; the experiment ends the run itself
-  c.duration = e.rest_time + e.free_time + e.free_settle_time + 2.0 * e.travel_limit / e.approach_speed + e.contact_time +
-               e.travel_limit / e.retract_speed + 4.0 * e.settle_time + 2.0;
+  c.duration = e.rest_time + e.free_time + e.free_settle_time + e.approach_ramp_time +
+               2.0 * e.travel_limit / e.approach_speed + e.contact_time + e.travel_limit / e.retract_speed +
+               4.0 * e.settle_time + 2.0;
   ExperimentSource source(identify::identification_experiment(e, params.law.ts, params.x_start));
   // the outputs checked before anything moves; ours alone while it runs
   const std::filesystem::path dir(o.out);

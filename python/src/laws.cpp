@@ -403,7 +403,8 @@ void bind_stability(py::module_& m) {
       .def_readwrite("robot_damping_ratio", &LoopPlant::robot_damping_ratio,
                      plant_doc(sim::kPositionLoopParameters, "damping_ratio").c_str())
       .def_readwrite("sensor_cutoff_hz", &LoopPlant::sensor_cutoff_hz,
-                     plant_doc(sim::kSensorParameters, "cutoff_hz").c_str());
+                     plant_doc(sim::kSensorParameters, "cutoff_hz").c_str())
+      .def_readwrite("tool_mass", &LoopPlant::tool_mass, plant_doc(kLoopPlantParameters, "plant.tool_mass").c_str());
 
   py::class_<StabilityVerdict>(m, "StabilityVerdict", "The exact discrete verdict on one configuration.")
       .def_readonly("stable", &StabilityVerdict::stable, "spectral radius < 1")

@@ -20,7 +20,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // the loop's state, numbered: each entry is the index of a state variable, or -1 when absent
 struct Layout {
-  int x{-1}, vr{-1}, xp{-1}, yf{-1};
+  int x{-1}, vr{-1}, xp{-1}, xpp{-1}, yf{-1};
   int dx{-1}, v{-1}, gamma{-1}, integral{-1}, e1{-1}, ed1{-1};
   int cmd0{-1}, sdl0{-1};  // first of the command and sensor delay lines
   int n{0};
@@ -41,7 +41,8 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   Layout s;
   s.x = s.add();
   if (m.robot_second_order) s.vr = s.add();
-  if (m.damping > 0.0) s.xp = s.add();
+  if (m.damping > 0.0 || m.tool_mass > 0.0) s.xp = s.add();
+  if (m.tool_mass > 0.0) s.xpp = s.add();
   if (m.sensor_cutoff_hz > 0.0) s.yf = s.add();
   s.dx = s.add();
   s.v = s.add();
@@ -64,9 +65,10 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
     return r;
   };
   const Row zero = Row::Zero(n);
-  // 1. contact force from the position (and the penetration rate)
+  // 1. contact force from the position (and the penetration rate), and the tool's inertia the sensor carries
   Row fe = m.stiffness * unit(s.x);
-  if (s.xp >= 0) fe += m.damping / ts * (unit(s.x) - unit(s.xp));
+  if (m.damping > 0.0) fe += m.damping / ts * (unit(s.x) - unit(s.xp));
+  if (s.xpp >= 0) fe += m.tool_mass / (ts * ts) * (unit(s.x) - 2.0 * unit(s.xp) + unit(s.xpp));
   // 2. the sensor: low-pass, then delay
   Row yf = fe;
   if (s.yf >= 0) {
@@ -104,6 +106,7 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   a.row(s.x) = x;
   if (s.vr >= 0) a.row(s.vr) = vr;
   if (s.xp >= 0) a.row(s.xp) = unit(s.x);
+  if (s.xpp >= 0) a.row(s.xpp) = unit(s.xp);
   if (s.yf >= 0) a.row(s.yf) = yf;
   a.row(s.dx) = dx;
   a.row(s.v) = v;
@@ -204,7 +207,7 @@ void LoopPlant::validate() const {
   }
   // both delays together within the analysis's size
   v::require_closed_interval("plant.robot.delay_samples + sensor.delay_samples",
-                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 10.0);
+                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 11.0);
 }
 
 StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlant& loop) noexcept {

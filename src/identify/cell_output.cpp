@@ -55,8 +55,8 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       "name: {name}\n"
       "description: >-\n"
       "  Identified cell: position loop {fn:.4g} Hz, zeta {zeta:.3g}, {dc} samples of command delay; contact\n"
-      "  {ke:.4g} N/m and {ce:.3g} N*s/m, {gap_mm:.4g} mm from the start; sensor {fs:.4g} Hz, {ds} samples,\n"
-      "  noise {sigma:.3g} N.\n"
+      "  {ke:.4g} N/m and {ce:.3g} N*s/m, {gap_mm:.4g} mm from the start; tool mass beyond the sensor\n"
+      "  {mt:.3g} kg; sensor {fs:.4g} Hz, {ds} samples, noise {sigma:.3g} N.\n"
       "duration: 10.0\n"
       "sample_time: {ts}\n"
       "seed: 1\n"
@@ -64,6 +64,7 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       "  desired: 5.0\n"
       "plant:\n"
       "  gap: {gap:.10g}\n"
+      "  tool_mass: {mt:.10g}\n"
       "  robot:\n"
       "    model: second_order\n"
       "    natural_frequency_hz: {fn:.10g}\n"
@@ -107,9 +108,10 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       fmt::arg("clamped", clamped), fmt::arg("name", yaml_quoted(name)), fmt::arg("fn", p.robot.natural_frequency_hz),
       fmt::arg("zeta", p.robot.damping_ratio), fmt::arg("dc", p.robot.delay_samples), fmt::arg("ke", k),
       fmt::arg("ce", p.environment.damping), fmt::arg("gap", p.gap), fmt::arg("gap_mm", p.gap * 1e3),
-      fmt::arg("fs", p.sensor.cutoff_hz), fmt::arg("ds", p.sensor.delay_samples), fmt::arg("sigma", p.sensor.noise_std),
-      fmt::arg("bias", p.sensor.bias), fmt::arg("quoted_source", yaml_quoted(cell.source)), fmt::arg("k_lo", k_lo),
-      fmt::arg("k_hi", k_hi), fmt::arg("d_lo", cell.command_delay.lo), fmt::arg("d_hi", cell.command_delay.hi));
+      fmt::arg("mt", p.tool_mass), fmt::arg("fs", p.sensor.cutoff_hz), fmt::arg("ds", p.sensor.delay_samples),
+      fmt::arg("sigma", p.sensor.noise_std), fmt::arg("bias", p.sensor.bias),
+      fmt::arg("quoted_source", yaml_quoted(cell.source)), fmt::arg("k_lo", k_lo), fmt::arg("k_hi", k_hi),
+      fmt::arg("d_lo", cell.command_delay.lo), fmt::arg("d_hi", cell.command_delay.hi));
 }
 
 sim::Scenario cell_scenario(const IdentifiedCell& cell, const std::string& name) {
@@ -138,6 +140,7 @@ std::string identify_json(const IdentifiedCell& cell) {
       "  \"sensor_delay_samples\": {},\n"
       "  \"noise_std\": {},\n"
       "  \"bias\": {},\n"
+      "  \"tool_mass\": {},\n"
       "  \"position_residual_rms\": {},\n"
       "  \"force_residual_rms\": {},\n"
       "  \"free_samples\": {},\n"
@@ -150,8 +153,9 @@ std::string identify_json(const IdentifiedCell& cell) {
       json_delay(cell.command_delay), json_estimate(cell.contact_stiffness, "N/m"),
       json_estimate(cell.contact_damping, "N*s/m"), json_estimate(cell.surface_position, "m"),
       json_estimate(cell.gap, "m"), json_estimate(cell.sensor_cutoff_hz, "Hz"), json_delay(cell.sensor_delay),
-      json_estimate(cell.noise_std, "N"), json_estimate(cell.bias, "N"), io::json_number(cell.position_rms),
-      io::json_number(cell.force_rms), cell.free_samples, cell.contact_samples, io::json_number(cell.seconds), clamped);
+      json_estimate(cell.noise_std, "N"), json_estimate(cell.bias, "N"), json_estimate(cell.tool_mass, "kg"),
+      io::json_number(cell.position_rms), io::json_number(cell.force_rms), cell.free_samples, cell.contact_samples,
+      io::json_number(cell.seconds), clamped);
 }
 
 std::string identify_md(const IdentifiedCell& cell) {
@@ -174,6 +178,7 @@ std::string identify_md(const IdentifiedCell& cell) {
                      cell.sensor_delay.hi);
   out += md_row("sensor noise sigma", cell.noise_std, 1.0, "N");
   out += md_row("sensor bias", cell.bias, 1.0, "N");
+  out += md_row("tool mass beyond the sensor", cell.tool_mass, 1.0, "kg");
   out += fmt::format("\nOne-step residual RMS: position {:.3g} m, force {:.3g} N.\n", cell.position_rms, cell.force_rms);
   for (const auto& c : cell_plant(cell).clamped) out += fmt::format("\ncell.yaml clamps {}.\n", c);
   return out;

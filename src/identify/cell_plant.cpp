@@ -34,6 +34,9 @@ CellPlant cell_plant(const IdentifiedCell& cell) {
   p.environment.damping = clamp_into(cell.contact_damping.value, ranges::kContactDamping.lo, ranges::kContactDamping.hi,
                                      "plant.environment.damping", p.clamped);
   p.gap = clamp_into(cell.gap.value, 0.0, ranges::kLength.hi, "plant.gap", p.clamped);
+  // the tool's mass beyond the sensor: none when the data cannot tell it from none
+  if (!cell.tool_mass.covers(0.0))
+    p.tool_mass = clamp_into(cell.tool_mass.value, 0.0, 100.0, "plant.tool_mass", p.clamped);
   // the sensor: realistic, 16 bits over +-200 N
   p.sensor.model = sim::SensorModelKind::realistic;
   p.sensor.bits = 16;

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "grindforce/core/validation.hpp"
-#include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
-#include "grindforce/sim/position_loop.hpp"
+#include "grindforce/sim/plant.hpp"
 
 namespace grindforce::identify {
 
@@ -41,6 +41,7 @@ void ExperimentParams::validate(std::string_view prefix) const {
   v::require_closed_interval(p + "contact_time", contact_time, 0.1, 600.0);
   v::require_closed_interval(p + "settle_time", settle_time, 0.0, 10.0);
   v::require_closed_interval(p + "free_settle_time", free_settle_time, 0.0, 10.0);
+  v::require_closed_interval(p + "approach_ramp_time", approach_ramp_time, 0.0, 10.0);
 }
 
 std::string_view outcome_text(ExperimentOutcome outcome) noexcept {
@@ -115,7 +116,7 @@ ExperimentCommand IdentificationExperiment::step(double f_measured) noexcept {
       break;
     }
     case Phase::approach: {
-      // towards the part at the approach speed until the force says contact
+      // towards the part, up to the approach speed over approach_ramp_time, until the force says contact
       if (f >= p_.contact_threshold) {
         phase_ = Phase::contact;
         k_ = 0;
@@ -123,7 +124,10 @@ ExperimentCommand IdentificationExperiment::step(double f_measured) noexcept {
         pressing_ = true;
         break;
       }
-      x_ = std::min(x_ + p_.approach_speed * ts_, x0_ + p_.travel_limit);
+      const double ramp = p_.approach_ramp_time > 0.0
+                              ? std::min(1.0, static_cast<double>(++k_) * ts_ / p_.approach_ramp_time)
+                              : 1.0;
+      x_ = std::min(x_ + ramp * p_.approach_speed * ts_, x0_ + p_.travel_limit);
       if (x_ >= x0_ + p_.travel_limit) return retract(ExperimentOutcome::no_contact);
       break;
     }
@@ -188,17 +192,14 @@ IdentificationData simulate_experiment(const sim::Scenario& scenario, const Expe
   if (scenario.plant.model != sim::PlantKind::one_d)
     throw std::invalid_argument(scenario.name + ": plant.model: the identification experiment runs on the 1-D plant");
   v::require_closed_interval("max_duration", max_duration, 0.1, 3600.0);
-  // the plant's parts as sim::Simulation configures them, at rest at the start
+  // the plant of the plant table (the 1-D plant's robot, contact and tool) and the sensor, at rest at the start
   const double ts = scenario.sample_time;
-  sim::PositionLoop robot;
-  sim::Environment environment;
+  const std::unique_ptr<sim::Plant> plant = sim::plant_traits(scenario.plant.model).make(scenario);
   sim::ForceSensor sensor;
-  robot.configure(scenario.plant.robot, ts);
-  environment.configure(scenario.plant.environment, ts);
   sensor.configure(scenario.sensor, ts);
   const double x_start = scenario.x_start();
-  robot.reset(x_start);
-  environment.reset(x_start);
+  sim::PlantReading reading;
+  plant->reset(reading);
   sensor.reset(scenario.seed, 0.0);
   IdentificationExperiment experiment = identification_experiment(params, ts, x_start);
   // the loop in sim::Simulation's order, recording each sample
@@ -207,19 +208,19 @@ IdentificationData simulate_experiment(const sim::Scenario& scenario, const Expe
   data.phases_labelled = true;
   data.source = scenario.name + " (simulated)";
   const auto n = static_cast<std::size_t>(std::llround(max_duration / ts));
-  double x = x_start;
+  sim::PlantCommand command;
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) * ts;
-    const double f_contact = environment.contact_force(x, t);
-    const double f_measured = sensor.measure(f_contact);
+    const double f_measured = sensor.measure(reading.f_sensed);
     const ExperimentCommand c = experiment.step(f_measured);
     data.t.push_back(t);
     data.x_command.push_back(c.x_command);
-    data.x_measured.push_back(x);
+    data.x_measured.push_back(reading.x_measured);
     data.f_measured.push_back(f_measured);
     data.phase.push_back(c.phase);
     if (c.done) break;
-    x = robot.step(c.x_command);
+    command.x_command = c.x_command;
+    plant->step(command, reading);
   }
   if (outcome != nullptr) *outcome = experiment.outcome();
   return data;

@@ -25,8 +25,9 @@ constexpr double kZ95 = 1.959963984540054;
 constexpr double kChi2_95 = 3.841458820694124;
 // the smallest interval half-width relative to its value: the fit's numerical resolution [-]
 constexpr double kResolution = 1e-7;
-// the scales of the contact fit's parameters: alpha [-], k_e [N/m], c_e [N*s/m], x_s [m], bias [N]
-constexpr double kScale[5] = {1.0, 1000.0, 10.0, 1e-3, 1.0};
+// the contact fit's parameters, and their scales: alpha [-], k_e [N/m], c_e [N*s/m], x_s [m], bias [N], m_t [kg]
+constexpr int kContactParameters = 6;
+constexpr double kScale[kContactParameters] = {1.0, 1000.0, 10.0, 1e-3, 1.0, 1.0};
 
 // an estimate with the interval value +- 1.96 sd, at least the numerical resolution wide
 Estimate estimate(double value, double sd) {
@@ -143,16 +144,16 @@ struct ContactModel {
 
   const IdentificationData* d{nullptr};
   std::size_t delay{0};
-  std::size_t first{0};  // the first row k: k - delay >= 1
+  std::size_t first{0};  // the first row k: k - delay >= 2 (the acceleration's backward difference)
   double x_ref{0.0};     // the surface's scaled parameter is (x_s - x_ref) / kScale[3]
 
-  int inputs() const { return 5; }
+  int inputs() const { return kContactParameters; }
   int values() const { return static_cast<int>(d->size() - first); }
-  // 1 for a row whose readings and contact force come from fresh samples, every one from the position
-  // the sensor saw (k - delay - 1) to the reading (k): a stale or late cycle in between may have shifted
+  // 1 for a row whose readings and contact force come from fresh samples, every one from the positions
+  // the sensor saw (k - delay - 2) to the reading (k): a stale or late cycle in between may have shifted
   // the hardware's sensor against its robot by a step; 0 for one left out
   double weight(std::size_t k) const {
-    for (std::size_t i = k - delay - 1; i <= k; ++i)
+    for (std::size_t i = k - delay - 2; i <= k; ++i)
       if (!fresh(*d, i) || !force_fresh(*d, i)) return 0.0;
     return 1.0;
   }
@@ -164,29 +165,36 @@ struct ContactModel {
   }
 
   // the parameters in SI units
-  std::array<double, 5> unscale(const Eigen::VectorXd& q) const {
-    return {q(0) * kScale[0], q(1) * kScale[1], q(2) * kScale[2], x_ref + q(3) * kScale[3], q(4) * kScale[4]};
+  std::array<double, kContactParameters> unscale(const Eigen::VectorXd& q) const {
+    return {q(0) * kScale[0],         q(1) * kScale[1], q(2) * kScale[2],
+            x_ref + q(3) * kScale[3], q(4) * kScale[4], q(5) * kScale[5]};
+  }
+  // the tool's acceleration at sample j, the backward second difference the 1-D plant's sensor sees [m/s^2]
+  double accel(std::size_t j) const {
+    const double ts = d->sample_time;
+    return (d->x_measured[j] - 2.0 * d->x_measured[j - 1] + d->x_measured[j - 2]) / (ts * ts);
   }
 
   int operator()(const Eigen::VectorXd& q, Eigen::VectorXd& r) const {
-    const auto [alpha, ke, ce, xs, bias] = unscale(q);
+    const auto [alpha, ke, ce, xs, bias, mt] = unscale(q);
     const double ts = d->sample_time;
     for (std::size_t k = first; k < d->size(); ++k) {
-      // the contact force the sensor saw delay samples ago
+      // the contact force and the tool's inertia the sensor saw delay samples ago
       const std::size_t j = k - delay;
       const double p = d->x_measured[j] - xs, p_prev = d->x_measured[j - 1] - xs;
       const double f = p > 0.0 ? std::max(0.0, ke * p + ce * (p - std::max(0.0, p_prev)) / ts) : 0.0;
       r(static_cast<Eigen::Index>(k - first)) = weight(k) * (d->f_measured[k] - (1.0 - alpha) * d->f_measured[k - 1] -
-                                                             alpha * (f + bias));
+                                                             alpha * (f + mt * accel(j) + bias));
     }
     return 0;
   }
 
   int df(const Eigen::VectorXd& q, Eigen::MatrixXd& jac) const {
-    const auto [alpha, ke, ce, xs, bias] = unscale(q);
+    const auto [alpha, ke, ce, xs, bias, mt] = unscale(q);
     const double ts = d->sample_time;
     for (std::size_t k = first; k < d->size(); ++k) {
       const std::size_t j = k - delay;
+      const double a = accel(j);
       const double p = d->x_measured[j] - xs, p_prev = d->x_measured[j - 1] - xs;
       const double rate = (p - std::max(0.0, p_prev)) / ts;
       const double spring = ke * p + ce * rate;
@@ -195,12 +203,13 @@ struct ContactModel {
       // d r / d parameter, each times its scale
       const auto i = static_cast<Eigen::Index>(k - first);
       const double w = weight(k);
-      jac(i, 0) = w * (d->f_measured[k - 1] - f - bias) * kScale[0];
+      jac(i, 0) = w * (d->f_measured[k - 1] - f - mt * a - bias) * kScale[0];
       jac(i, 1) = pushing ? -w * alpha * p * kScale[1] : 0.0;
       jac(i, 2) = pushing ? -w * alpha * rate * kScale[2] : 0.0;
       const double dxs = pushing ? -ke + ce * (-1.0 + (p_prev > 0.0 ? 1.0 : 0.0)) / ts : 0.0;
       jac(i, 3) = -w * alpha * dxs * kScale[3];
       jac(i, 4) = -w * alpha * kScale[4];
+      jac(i, 5) = -w * alpha * a * kScale[5];
     }
     return 0;
   }
@@ -210,33 +219,35 @@ struct ContactModel {
 struct ContactFit {
   double sse{std::numeric_limits<double>::infinity()};
   std::size_t rows{0};
-  std::array<double, 5> theta{};                                             // alpha, k_e, c_e, x_s, bias [SI]
-  Eigen::Matrix<double, 5, 5> inverse{Eigen::Matrix<double, 5, 5>::Zero()};  // (J^T J)^-1, SI units
+  std::array<double, kContactParameters> theta{};  // alpha, k_e, c_e, x_s, bias, m_t [SI]
+  Eigen::Matrix<double, kContactParameters, kContactParameters> inverse{
+      Eigen::Matrix<double, kContactParameters, kContactParameters>::Zero()};  // (J^T J)^-1, SI units
   double condition{0.0};
 };
 
-// linear least squares of y(k) = a y(k-1) + c1 p+ + c2 rate + c3 at a fixed surface x_s
-std::optional<Eigen::Vector4d> linear_contact(const ContactModel& m, double xs, double& sse) {
+// linear least squares of y(k) = a y(k-1) + c1 p+ + c2 rate + c3 + c4 x'' at a fixed surface x_s
+using LinearContact = Eigen::Matrix<double, 5, 1>;
+std::optional<LinearContact> linear_contact(const ContactModel& m, double xs, double& sse) {
   const IdentificationData& d = *m.d;
   const auto rows = static_cast<Eigen::Index>(d.size() - m.first);
-  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
-  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+  Eigen::Matrix<double, 5, 5> ata = Eigen::Matrix<double, 5, 5>::Zero();
+  LinearContact atb = LinearContact::Zero();
   double btb = 0.0;
   for (std::size_t k = m.first; k < d.size(); ++k) {
     if (m.weight(k) == 0.0) continue;
     const std::size_t j = k - m.delay;
     const double p = d.x_measured[j] - xs, p_prev = d.x_measured[j - 1] - xs;
     const bool in = p > 0.0;
-    const Eigen::Vector4d row(d.f_measured[k - 1], in ? p : 0.0, in ? (p - std::max(0.0, p_prev)) / d.sample_time : 0.0,
-                              1.0);
+    LinearContact row;
+    row << d.f_measured[k - 1], in ? p : 0.0, in ? (p - std::max(0.0, p_prev)) / d.sample_time : 0.0, 1.0, m.accel(j);
     ata += row * row.transpose();
     atb += row * d.f_measured[k];
     btb += d.f_measured[k] * d.f_measured[k];
   }
   if (rows < 10) return std::nullopt;
-  const Eigen::LDLT<Eigen::Matrix4d> ldlt(ata);
+  const Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(ata);
   if (ldlt.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Vector4d c = ldlt.solve(atb);
+  const LinearContact c = ldlt.solve(atb);
   if (!c.allFinite()) return std::nullopt;
   sse = btb - 2.0 * c.dot(atb) + c.dot(ata * c);
   return c;
@@ -246,12 +257,12 @@ ContactFit fit_contact(const IdentificationData& d, int delay, double x_on, doub
   ContactModel m;
   m.d = &d;
   m.delay = static_cast<std::size_t>(delay);
-  m.first = m.delay + 1;
+  m.first = m.delay + 2;
   ContactFit fit;
   if (d.size() < m.first + 10) return fit;
   // the start: the grid point of x_s whose linear fit leaves the least residual
   double best_sse = std::numeric_limits<double>::infinity(), best_xs = x_on;
-  Eigen::Vector4d best_c = Eigen::Vector4d::Zero();
+  LinearContact best_c = LinearContact::Zero();
   constexpr int kGrid = 80;
   for (int g = 0; g <= kGrid; ++g) {
     const double xs = x_on - span + (span * 1.05) * static_cast<double>(g) / kGrid;
@@ -262,9 +273,9 @@ ContactFit fit_contact(const IdentificationData& d, int delay, double x_on, doub
   if (!std::isfinite(best_sse)) return fit;
   const double alpha0 = std::clamp(1.0 - best_c(0), 1e-3, 1.0);
   m.x_ref = best_xs;
-  Eigen::VectorXd q(5);
+  Eigen::VectorXd q(kContactParameters);
   q << alpha0 / kScale[0], best_c(1) / alpha0 / kScale[1], best_c(2) / alpha0 / kScale[2], 0.0,
-      best_c(3) / alpha0 / kScale[4];
+      best_c(3) / alpha0 / kScale[4], best_c(4) / alpha0 / kScale[5];
   // Levenberg-Marquardt (Eigen's MINPACK) on the full model, the push-only clip included
   Eigen::LevenbergMarquardt<ContactModel> lm(m);
   lm.parameters.ftol = 1e-15;
@@ -277,16 +288,16 @@ ContactFit fit_contact(const IdentificationData& d, int delay, double x_on, doub
   fit.rows = m.used();
   fit.theta = m.unscale(q);
   // the covariance's shape: (J^T J)^-1 in scaled units, then in SI
-  Eigen::MatrixXd jac(m.values(), 5);
+  Eigen::MatrixXd jac(m.values(), kContactParameters);
   m.df(q, jac);
   const Eigen::MatrixXd jtj = jac.transpose() * jac;
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(jtj);
-  const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(4);
+  const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(kContactParameters - 1);
   fit.condition = lo > 0.0 ? hi / lo : std::numeric_limits<double>::infinity();
   if (!(fit.condition < 1e14)) return fit;
   const Eigen::MatrixXd inv = jtj.inverse();
-  for (int i = 0; i < 5; ++i)
-    for (int j = 0; j < 5; ++j) fit.inverse(i, j) = inv(i, j) * kScale[i] * kScale[j];
+  for (int i = 0; i < kContactParameters; ++i)
+    for (int j = 0; j < kContactParameters; ++j) fit.inverse(i, j) = inv(i, j) * kScale[i] * kScale[j];
   return fit;
 }
 
@@ -390,9 +401,11 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
         "is needed to identify the position loop: steps or a PRBS of up to 0.5 mm, as the identification "
         "experiment commands)",
         src, hi - lo, cell.free_samples, options.min_excitation));
+  // contact: a force over the threshold outside the labelled rest and free space, where a tool's mass
+  // accelerated also pushes the sensor
   std::size_t first_contact = n;
   for (std::size_t k = 0; k < n; ++k)
-    if (d.f_measured[k] - rest_mean > threshold) {
+    if (d.f_measured[k] - rest_mean > threshold && !(d.phases_labelled && free[k])) {
       first_contact = std::min(first_contact, k);
       ++cell.contact_samples;
     }
@@ -458,7 +471,7 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
   std::vector<std::size_t> contact_rows;
   for (int delay = 0; delay <= options.max_delay; ++delay) {
     contacts.push_back(fit_contact(d, delay, x_on, span));
-    // a delay whose fresh rows are too few for the five parameters, or leave them singular, is no candidate
+    // a delay whose fresh rows are too few for the six parameters, or leave them singular, is no candidate
     const ContactFit& c = contacts.back();
     contact_sse.push_back(c.rows >= 10 && c.condition < 1e14 ? c.sse : std::numeric_limits<double>::infinity());
     contact_rows.push_back(contacts.back().rows);
@@ -471,7 +484,7 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
         "filter and bias (the fit is singular, condition {:.3g}): excite the position in contact (a PRBS of a "
         "fraction of a millimetre at a low force, as the identification experiment does)",
         src, contact.condition));
-  const auto [alpha, ke, ce, xs, bias] = contact.theta;
+  const auto [alpha, ke, ce, xs, bias, mt] = contact.theta;
   if (!(alpha > 0.0 && alpha <= 1.0) || !(ke > 0.0))
     throw std::invalid_argument(fmt::format(
         "{}: the contact fit gives no physical sensor and contact (alpha = {:.4g}, must be in (0, 1]; k_e = {:.4g} "
@@ -479,7 +492,7 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
         src, alpha, ke));
   {
     // the intervals: residual variance times (J^T J)^-1, through the maps to f_s and sigma
-    const double dof = std::max(1.0, static_cast<double>(contact.rows) - 5.0);
+    const double dof = std::max(1.0, static_cast<double>(contact.rows) - kContactParameters);
     const double s2 = contact.sse / dof;
     const auto sd = [&](int i) { return std::sqrt(std::max(0.0, s2 * contact.inverse(i, i))); };
     cell.contact_stiffness = estimate(ke, sd(1));
@@ -487,6 +500,7 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
     cell.surface_position = estimate(xs, sd(3));
     cell.gap = estimate(xs - cell.x_start, sd(3));
     cell.bias = estimate(bias, sd(4));
+    cell.tool_mass = estimate(mt, sd(5));
     const double a = std::min(alpha, 1.0 - 1e-12);
     const double fc = -std::log(1.0 - a) / (2.0 * std::numbers::pi * ts);
     cell.sensor_cutoff_hz = estimate(fc, sd(0) / ((1.0 - a) * 2.0 * std::numbers::pi * ts));
@@ -505,7 +519,7 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
     throw std::invalid_argument(fmt::format(
         "{}: the contact fit gives no physical contact (c_e = {:.4g} N*s/m, 95 % up to {:.4g}, must be >= 0; gap "
         "= {:.4g} mm, 95 % up to {:.4g}, must be >= 0): the data's force does not follow the position as a "
-        "spring and damper in front of the start do (an arm's tool mass, accelerated, is not in the 1-D model)",
+        "spring and damper in front of the start and a tool's mass do",
         src, cell.contact_damping.value, cell.contact_damping.hi, 1e3 * cell.gap.value, 1e3 * cell.gap.hi));
   cell.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return cell;
@@ -541,8 +555,13 @@ ModelResponse model_response(const IdentifiedCell& cell, const IdentificationDat
   const double xs = cell.surface_position.value;
   environment.reset(data.x_measured[0] - xs);
   sensor.reset(0, 0.0);
-  for (std::size_t k = 0; k < n; ++k)
-    out.f_model[k] = sensor.measure(environment.contact_force(data.x_measured[k] - xs, data.t[k] - data.t[0]));
+  for (std::size_t k = 0; k < n; ++k) {
+    // the contact force, and the tool's inertia from the measured position's backward second difference
+    const double f = environment.contact_force(data.x_measured[k] - xs, data.t[k] - data.t[0]);
+    const double accel = k >= 2 ? (data.x_measured[k] - 2.0 * data.x_measured[k - 1] + data.x_measured[k - 2]) / (ts * ts)
+                                : 0.0;
+    out.f_model[k] = sensor.measure(plant.tool_mass > 0.0 ? f + plant.tool_mass * accel : f);
+  }
   return out;
 }
 

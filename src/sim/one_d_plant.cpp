@@ -46,11 +46,12 @@ GravityIdentification AxisSensor::calibrate() const {
 
 namespace {
 
-// robot lag and delay, contact, and the axis sensor
+// robot lag and delay, contact, the tool's mass beyond the sensor, and the axis sensor
 class OneDimensionalPlant final : public Plant {
  public:
   // configures every part from the scenario, at rest at the start
-  explicit OneDimensionalPlant(const Scenario& scenario) : ts_(scenario.sample_time) {
+  explicit OneDimensionalPlant(const Scenario& scenario)
+      : ts_(scenario.sample_time), tool_mass_(scenario.plant.tool_mass) {
     robot_.configure(scenario.plant.robot, ts_);
     environment_.configure(scenario.plant.environment, ts_);
     axis_.configure(scenario);
@@ -58,7 +59,7 @@ class OneDimensionalPlant final : public Plant {
     OneDimensionalPlant::reset(rest);
   }
   void reset(PlantReading& out) noexcept override {
-    x_ = axis_.x_start();
+    x_ = x1_ = x2_ = axis_.x_start();
     robot_.reset(x_);
     environment_.reset(x_);
     k_ = 0;
@@ -66,6 +67,8 @@ class OneDimensionalPlant final : public Plant {
     observe(out);
   }
   double step(const PlantCommand& command, PlantReading& out) noexcept override {
+    x2_ = x1_;
+    x1_ = x_;
     x_ = robot_.step(command.x_command);
     ++k_;
     return observe(out);
@@ -79,14 +82,20 @@ class OneDimensionalPlant final : public Plant {
     const double t = static_cast<double>(k_) * ts_;
     const double f_contact = environment_.contact_force(x_, t);
     out.f_contact = f_contact;
-    return axis_.observe(t, x_, f_contact, out);
+    // the tool beyond the sensor, accelerated: the sensor also carries m_t x''
+    if (tool_mass_ == 0.0) return axis_.observe(t, x_, f_contact, out);
+    const double accel = (x_ - 2.0 * x1_ + x2_) / (ts_ * ts_);
+    return axis_.observe(t, x_, f_contact + tool_mass_ * accel, out);
   }
 
   double ts_{0.001};
   PositionLoop robot_{};
   Environment environment_{};
   AxisSensor axis_{};
-  double x_{0.0};
+  double tool_mass_{0.0};  // m_t [kg]
+  double x_{0.0};          // the tool's position at this sample [m]
+  double x1_{0.0};         // ... one sample before [m]
+  double x2_{0.0};         // ... two samples before [m]
   std::uint64_t k_{0};
 };
 

@@ -127,6 +127,11 @@ void Scenario::validate() const {
   // the desired force and every part of the plant and the sensor, each by its table
   v::require_fields("force", force, kForceParameters);
   v::require_fields("plant", plant, kPlantParameters);
+  if (plant.tool_mass != 0.0 && plant.model != PlantKind::one_d)
+    throw std::invalid_argument("plant.tool_mass = " + v::show(plant.tool_mass) + " kg on the " +
+                                std::string(plant_traits(plant.model).title) +
+                                ": the tool's mass beyond the sensor is a term of the 1-D plant only (plant.model: "
+                                "1d); the arm's tool has its own mass (sensor.gravity.truth)");
   plant.robot.validate("plant.robot");
   plant.panda.validate("plant.panda");
   plant.pad.validate("plant.pad");
@@ -254,6 +259,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   wall.frequency_hz = in.number("plant.environment.thin_wall.frequency_hz", wall.frequency_hz);
   wall.damping_ratio = in.number("plant.environment.thin_wall.damping_ratio", wall.damping_ratio);
   s.plant.gap = in.number("plant.gap", 0.0);
+  s.plant.tool_mass = in.number("plant.tool_mass", 0.0);
 
   // the sensor
   SensorParams& sensor = s.sensor;

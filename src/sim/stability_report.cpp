@@ -40,6 +40,7 @@ LoopPlant loop_plant_at(const Scenario& s, double stiffness) {
   const bool realistic = s.sensor.model == SensorModelKind::realistic;
   m.sensor_cutoff_hz = realistic ? s.sensor.cutoff_hz : 0.0;
   m.sensor_delay_samples = realistic ? s.sensor.delay_samples : 0;
+  m.tool_mass = s.plant.tool_mass;
   // the plant's own reading of that loop (its row)
   if (const auto loop = plant_traits(s.plant.model).loop) loop(s.plant, m);
   return m;

@@ -3,9 +3,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "grindforce/sim/comparison.hpp"
@@ -350,6 +352,54 @@ TEST(PlantTable, EveryRowIsItsOwnKindAndNameReadsBack) {
     FAIL() << "plant.model: 2d was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'2d' is not one of 1d | panda | pad"), std::string::npos) << e.what();
+  }
+}
+
+// the tool's mass beyond the sensor: the sensor reads m_t times the position's backward second
+// difference on top of the contact force, which it leaves alone; no term on a plant without one
+TEST(OneDPlant, ToolMassAddsItsInertiaToTheSensorOnly) {
+  const double mass = 0.87;
+  const auto run = [](const std::string& tool_mass) {
+    const Scenario s = load_scenario("paper-6.1-flat",
+                                     {{"plant.gap", "0.001"}, {"plant.tool_mass", tool_mass}, {"sensor.model", "ideal"}});
+    std::unique_ptr<Plant> plant = plant_traits(s.plant.model).make(s);
+    PlantReading reading;
+    plant->reset(reading);
+    // a step of 0.5 mm and back in free space, then 0.8 mm into the surface (1 mm away)
+    std::vector<double> x{reading.x_measured}, sensed{reading.f_sensed}, contact{reading.f_contact};
+    PlantCommand command;
+    for (int k = 0; k < 600; ++k) {
+      command.x_command = (k < 200 ? 0.0005 : (k < 400 ? 0.0 : 0.0018)) - 0.001;
+      sensed.push_back(plant->step(command, reading));
+      x.push_back(reading.x_measured);
+      contact.push_back(reading.f_contact);
+    }
+    return std::tuple{x, sensed, contact};
+  };
+  const auto [x, sensed, contact] = run(std::to_string(mass));
+  const auto [x0, sensed0, contact0] = run("0");
+  EXPECT_EQ(x, x0);
+  EXPECT_EQ(contact, contact0);
+  EXPECT_EQ(sensed0, contact0);
+  double largest = 0.0;
+  for (std::size_t k = 2; k < x.size(); ++k) {
+    const double accel = (x[k] - 2.0 * x[k - 1] + x[k - 2]) / (kTs * kTs);
+    EXPECT_NEAR(sensed[k], contact[k] + mass * accel, 1e-9 * (1.0 + std::abs(mass * accel))) << k;
+    largest = std::max(largest, std::abs(mass * accel));
+  }
+  EXPECT_GT(largest, 0.1);
+  // and a plant with a tool of its own refuses the term, naming it
+  try {
+    load_scenario("pad-6.1-flat", {{"plant.tool_mass", "0.5"}});
+    FAIL() << "plant.tool_mass was accepted on the pad plant";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.tool_mass = 0.5"), std::string::npos) << e.what();
+  }
+  try {
+    load_scenario("paper-6.1-flat", {{"plant.tool_mass", "101"}});
+    FAIL() << "a tool of 101 kg was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("plant.tool_mass = 101 is out of range"), std::string::npos) << e.what();
   }
 }
 

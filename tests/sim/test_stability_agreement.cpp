@@ -84,8 +84,9 @@ bool settles(const Scenario& s) {
 
 // the verdict against 20 s runs of 200 random sets that are not within 1e-3 of the unit circle;
 // with `transition`, each starts in free space behind a gap, its adaptation gated until contact
-// and, for half of them, a guarded approach: the verdict is the law's in contact
-void expect_agreement(std::uint64_t seed, bool transition) {
+// and, for half of them, a guarded approach: the verdict is the law's in contact; with
+// `tool_mass`, a tool of 0.01..3 kg beyond the sensor, whose inertia the sensor reads too
+void expect_agreement(std::uint64_t seed, bool transition, bool tool_mass = false) {
   RandomEngine rng(seed);
   int compared = 0, stable = 0, unstable = 0, skipped = 0;
   const int sets = grindforce::test::property_cases(200);
@@ -98,6 +99,7 @@ void expect_agreement(std::uint64_t seed, bool transition) {
       q.approach_speed = uniform_open01(rng) < 0.5 ? 0.0 : uniform(rng, 0.002, 0.02);
       s.plant.gap = uniform(rng, 0.0, 0.003);
     }
+    if (tool_mass) s.plant.tool_mass = log_uniform(rng, 0.01, 3.0);
     ImpedanceParams p = s.controllers.front().params;
     const StabilityVerdict v = analyze_stability(p, loop_plant(s));
     // within 1e-3 of the unit circle a 20 s run cannot tell
@@ -110,7 +112,7 @@ void expect_agreement(std::uint64_t seed, bool transition) {
     EXPECT_EQ(settles(s), v.stable) << "set " << i << ": law " << to_string(p.law) << " m=" << p.m << " b=" << p.b
                                     << " k=" << p.k << " sigma=" << p.sigma << " kp=" << p.kp << " kd=" << p.kd
                                     << " ki=" << p.ki << " k_e=" << s.plant.environment.stiffness
-                                    << " rho=" << v.spectral_radius;
+                                    << " m_t=" << s.plant.tool_mass << " rho=" << v.spectral_radius;
   }
   EXPECT_EQ(compared, sets);
   // both verdicts are well represented
@@ -121,6 +123,9 @@ void expect_agreement(std::uint64_t seed, bool transition) {
 }
 
 TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) { expect_agreement(4242, false); }
+
+// a tool's mass beyond the sensor (an arm's tool): its inertia is in the loop the verdict judges
+TEST(StabilityAgreement, VerdictMatchesTheSimulationWithAToolMass) { expect_agreement(9191, false, true); }
 
 // the contact transition: the verdict covers the law after the gate (and the guarded approach)
 TEST(StabilityAgreement, VerdictMatchesTheGatedLawOnRandomSets) { expect_agreement(777, true); }
@@ -178,7 +183,8 @@ controllers:
 )";
 
 // a run decays when its force error over the last quarter is under half that of the second, or
-// already negligible; one that faults, leaves the finite numbers or keeps ringing does not
+// already negligible; one that faults, leaves the finite numbers, keeps ringing or ends with an error
+// as large as the desired force (out of contact: a runaway whose middle went far past it) does not
 bool decays(const Scenario& s, const ControllerSpec& c) {
   Trace trace;
   Simulation(s, c).run(trace);
@@ -190,7 +196,8 @@ bool decays(const Scenario& s, const ControllerSpec& c) {
     return e;
   };
   const double mid = worst(n / 4, n / 2), last = worst(3 * n / 4, n);
-  return std::isfinite(mid) && std::isfinite(last) && (last < 1e-6 || last < 0.5 * mid);
+  return std::isfinite(mid) && std::isfinite(last) && (last < 1e-6 || last < 0.5 * mid) &&
+         last < std::abs(trace.f_desired.back());
 }
 
 TEST(StabilityAgreement, VerdictMatchesTheSimulationAtTheEndsOfEveryRange) {
@@ -210,7 +217,7 @@ TEST(StabilityAgreement, VerdictMatchesTheSimulationAtTheEndsOfEveryRange) {
         ends("controllers.NAME.m", r::kMass), ends("controllers.NAME.b", r::kDamping),
         ends("controllers.NAME.k", r::kTargetStiffness), ends("controllers.NAME.kd", r::kGain),
         std::vector<End>{{"controllers.NAME.kp", 1e-6}, {"controllers.NAME.kp", r::kGain.hi}},
-        ends("controllers.NAME.ki", r::kGain)})
+        ends("controllers.NAME.ki", r::kGain), std::vector<End>{{"plant.tool_mass", 0.05}, {"plant.tool_mass", 100.0}}})
     cases.insert(cases.end(), list.begin(), list.end());
   int compared = 0, stable = 0, marginal = 0;
   for (const std::string law : {"cic", "dpavic"}) {

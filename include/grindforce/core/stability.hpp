@@ -42,19 +42,22 @@ struct LoopPlant {
   int robot_delay_samples{0};               //!< command delay [samples]; >= 0
   double sensor_cutoff_hz{0.0};             //!< sensor low-pass cutoff [Hz]; 0 = none
   int sensor_delay_samples{0};              //!< sensor delay [samples]; >= 0
+  //! the tool's mass beyond the sensor m_t [kg]; 0..100: the sensor reads f_c + m_t (x(k) - 2 x(k-1)
+  //! + x(k-2)) / ts^2 (two more states when > 0)
+  double tool_mass{0.0};
 
   //! Largest loop the analysis handles [states]: 10 for the law and the plant, plus one per sample
-  //! of robot and sensor delay (so at most 30 delay samples in all).
-  static constexpr int kMaxStates = 40;
+  //! of robot and sensor delay (so at most 30 delay samples in all), plus one for a tool mass.
+  static constexpr int kMaxStates = 41;
 
   //! Throws std::invalid_argument naming the field (by its scenario key), the value, the allowed range
-  //! and the unit (kLoopPlantParameters), or the two delays' sum beyond kMaxStates - 10.
+  //! and the unit (kLoopPlantParameters), or the two delays' sum beyond kMaxStates - 11.
   void validate() const;
 };
 
 //! The schema of LoopPlant, each field under the scenario key it comes from; the ranges are the
 //! plant's and the sensor's (physical_ranges.hpp), the delays bounded by the analysis's size.
-inline constexpr std::array<ranges::Field<LoopPlant>, 7> kLoopPlantParameters{{
+inline constexpr std::array<ranges::Field<LoopPlant>, 8> kLoopPlantParameters{{
     {{"plant.environment.stiffness", "N/m", ranges::within(ranges::kStiffness), "contact stiffness k_e"},
      &LoopPlant::stiffness},
     {{"plant.environment.damping", "N*s/m", ranges::within(ranges::kContactDamping), "contact damping c_e"},
@@ -68,7 +71,7 @@ inline constexpr std::array<ranges::Field<LoopPlant>, 7> kLoopPlantParameters{{
      &LoopPlant::robot_damping_ratio,
      nullptr,
      [](const LoopPlant& p) noexcept { return p.robot_second_order; }},
-    {{"plant.robot.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 10.0), "command delay"},
+    {{"plant.robot.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 11.0), "command delay"},
      nullptr,
      &LoopPlant::robot_delay_samples},
     {{"sensor.cutoff_hz",
@@ -76,9 +79,11 @@ inline constexpr std::array<ranges::Field<LoopPlant>, 7> kLoopPlantParameters{{
       {.lo = ranges::kFrequency.lo, .hi = ranges::kFrequency.hi, .zero_off = true},
       "sensor low-pass cutoff (0: none)"},
      &LoopPlant::sensor_cutoff_hz},
-    {{"sensor.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 10.0), "sensor delay"},
+    {{"sensor.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 11.0), "sensor delay"},
      nullptr,
      &LoopPlant::sensor_delay_samples},
+    {{"plant.tool_mass", "kg", ranges::closed(0.0, 100.0), "the tool's mass beyond the sensor m_t"},
+     &LoopPlant::tool_mass},
 }};
 
 //! The exact discrete verdict on one configuration.

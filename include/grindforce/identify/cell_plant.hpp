@@ -19,12 +19,14 @@ struct CellPlant {
   sim::EnvironmentParams environment{};  //!< the contact on a flat surface at 0
   sim::SensorParams sensor{};            //!< realistic sensor: 16 bits over +-200 N, cutoff, delay, noise, bias
   double gap{0.0};                       //!< the surface's distance from the start [m]; >= 0
+  double tool_mass{0.0};                 //!< the tool's mass beyond the sensor m_t [kg]; >= 0
   std::vector<std::string> clamped;      //!< each value moved into its range, said as "key: from -> to"
 };
 
 //! The cell's plant: a negative damping or gap becomes 0, a cutoff at or above Nyquist (0.5 / ts)
 //! no filter, a damping ratio or natural frequency out of the position loop's range its nearest
-//! end; each such change is listed in `clamped`.
+//! end; each such change is listed in `clamped`. A tool mass whose 95 % interval holds 0 is 0 (the
+//! data cannot tell it from none, and the twin keeps no term it cannot support), not listed.
 CellPlant cell_plant(const IdentifiedCell& cell);
 
 }  // namespace grindforce::identify

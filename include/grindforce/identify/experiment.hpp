@@ -44,6 +44,10 @@ struct ExperimentParams {
   //! pushes the sensor at each step, a force the approach would take for contact (identify CONFIG
   //! holds settle_time)
   double free_settle_time{0.0};
+  //! the approach reaches its speed over this long [s]; 0..10 (0: at once): a tool's mass beyond the
+  //! sensor, accelerated at once behind a slow loop, pushes the sensor past the contact threshold
+  //! (0.87 kg to 5 mm/s behind a 10 Hz loop: about 0.3 N; over 0.1 s, 0.04 N) (identify CONFIG: 0.1 s)
+  double approach_ramp_time{0.0};
   std::uint64_t seed{1};  //!< seed of the PRBS levels' hold times
 
   //! Throws std::invalid_argument naming `prefix.field`, the value and the allowed range.
@@ -118,10 +122,10 @@ class IdentificationExperiment {
 //! phase from `params`, for a loop of period `sample_time` [s] starting at `x_start` [m].
 IdentificationExperiment identification_experiment(const ExperimentParams& params, double sample_time, double x_start);
 
-//! The experiment on the simulator's own 1-D plant of `scenario` (sim::PositionLoop,
-//! sim::Environment, sim::ForceSensor, in sim::Simulation's order: contact at x(k), its
-//! measurement, the command, the robot's step), recorded with its phases; at most `max_duration`
-//! [s]. Throws std::invalid_argument for a scenario that is not a 1-D plant.
+//! The experiment on the simulator's own 1-D plant of `scenario` (the plant table's, with its
+//! tool mass, and sim::ForceSensor, in sim::Simulation's order: contact at x(k), its measurement,
+//! the command, the robot's step), recorded with its phases; at most `max_duration` [s]. Throws
+//! std::invalid_argument for a scenario that is not a 1-D plant.
 IdentificationData simulate_experiment(const sim::Scenario& scenario, const ExperimentParams& params,
                                        double max_duration = 120.0, ExperimentOutcome* outcome = nullptr);
 

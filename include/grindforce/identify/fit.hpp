@@ -9,10 +9,12 @@
 //!   fitted by linear least squares (Eigen) for each N_c; wn and zeta from the poles of
 //!   z^2 - a1 z - a2 (z = exp(s ts));
 //! - contact: p = x - x_s, f_c = max(0, k_e p + c_e (p+(k) - p+(k-1)) / ts) while p > 0, else 0;
-//! - sensor: y(k) = (1 - alpha) y(k-1) + alpha (f_c(k - N_s) + bias) + alpha n(k - N_s), alpha =
-//!   1 - exp(-2 pi f_s ts): fitted in its one-step prediction error (white: alpha n) by Eigen's
-//!   Levenberg-Marquardt over (alpha, k_e, c_e, x_s, bias) for each N_s, started from linear least
-//!   squares on a grid of x_s.
+//! - the tool beyond the sensor: its mass m_t accelerated adds m_t x''(k) to what the sensor feels,
+//!   x'' = (x(k) - 2 x(k-1) + x(k-2)) / ts^2 (an arm's tool; 0 on a bare 1-D cell);
+//! - sensor: y(k) = (1 - alpha) y(k-1) + alpha (f_c(k - N_s) + m_t x''(k - N_s) + bias) + alpha n(k - N_s),
+//!   alpha = 1 - exp(-2 pi f_s ts): fitted in its one-step prediction error (white: alpha n) by Eigen's
+//!   Levenberg-Marquardt over (alpha, k_e, c_e, x_s, bias, m_t) for each N_s, started from linear
+//!   least squares on a grid of x_s.
 //! Each value's 95 % interval is +-1.96 standard errors from the Jacobian and the residual variance
 //! (the delta method through the maps to wn, zeta and f_s); a delay's interval holds every delay
 //! whose fit the data cannot reject at 95 % (likelihood ratio, chi^2_1 = 3.84).
@@ -69,6 +71,7 @@ struct IdentifiedCell {
   DelayEstimate sensor_delay;      //!< sensor transport delay [samples]
   Estimate noise_std;              //!< sensor noise before the filter, sensor.noise_std's [N]
   Estimate bias;                   //!< sensor bias [N]
+  Estimate tool_mass;              //!< the tool's mass beyond the sensor m_t [kg]
   double position_rms{0.0};        //!< the position loop's one-step residual RMS [m]
   double force_rms{0.0};           //!< the sensor's one-step residual RMS [N]
   std::size_t samples{0};          //!< samples in the data

@@ -72,12 +72,18 @@ struct PlantParams {
   PositionLoopParams robot{};         //!< the robot's position loop (`plant.robot.*`)
   EnvironmentParams environment{};    //!< the contact (`plant.environment.*`)
   double gap{0.0};                    //!< free distance from the tool's start to the surface [m]; >= 0
+  //! the tool's mass beyond the sensor m_t [kg]; 0..100, the 1-D plant only: its sensor reads
+  //! f_c + m_t x'', x'' the position's backward second difference (x(k) - 2 x(k-1) + x(k-2)) / ts^2
+  double tool_mass{0.0};
 };
 
 //! The schema of `plant.*`'s own numbers.
-inline constexpr std::array<ranges::Field<PlantParams>, 1> kPlantParameters{{
+inline constexpr std::array<ranges::Field<PlantParams>, 2> kPlantParameters{{
     {{"gap", "m", ranges::within(ranges::kLength), "free distance from the tool's start to the surface"},
      &PlantParams::gap},
+    {{"tool_mass", "kg", ranges::closed(0.0, 100.0),
+      "the tool's mass beyond the sensor m_t: the sensor reads f_c + m_t x'' (the 1-D plant; 0: none)"},
+     &PlantParams::tool_mass},
 }};
 
 //! The schema of `force.*`, the desired force (core/force_profile.hpp).
