@@ -402,6 +402,8 @@ void bind_stability(py::module_& m) {
                      plant_doc(sim::kPositionLoopParameters, "natural_frequency_hz").c_str())
       .def_readwrite("robot_damping_ratio", &LoopPlant::robot_damping_ratio,
                      plant_doc(sim::kPositionLoopParameters, "damping_ratio").c_str())
+      .def_readwrite("robot_velocity_feedforward", &LoopPlant::robot_velocity_feedforward,
+                     plant_doc(sim::kPositionLoopParameters, "velocity_feedforward").c_str())
       .def_readwrite("sensor_cutoff_hz", &LoopPlant::sensor_cutoff_hz,
                      plant_doc(sim::kSensorParameters, "cutoff_hz").c_str())
       .def_readwrite("tool_mass", &LoopPlant::tool_mass, plant_doc(kLoopPlantParameters, "plant.tool_mass").c_str());

@@ -20,7 +20,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // the loop's state, numbered: each entry is the index of a state variable, or -1 when absent
 struct Layout {
-  int x{-1}, vr{-1}, xp{-1}, xpp{-1}, yf{-1};
+  int x{-1}, vr{-1}, up{-1}, xp{-1}, xpp{-1}, yf{-1};
   int dx{-1}, v{-1}, gamma{-1}, integral{-1}, e1{-1}, ed1{-1};
   int cmd0{-1}, sdl0{-1};  // first of the command and sensor delay lines
   int n{0};
@@ -41,6 +41,10 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   Layout s;
   s.x = s.add();
   if (m.robot_second_order) s.vr = s.add();
+  const double kick = m.robot_second_order ? second_order_lag_kick(m.robot_natural_frequency_hz, m.robot_damping_ratio,
+                                                                   m.robot_velocity_feedforward)
+                                           : 0.0;
+  if (kick != 0.0) s.up = s.add();
   if (m.damping > 0.0 || m.tool_mass > 0.0) s.xp = s.add();
   if (m.tool_mass > 0.0) s.xpp = s.add();
   if (m.sensor_cutoff_hz > 0.0) s.yf = s.add();
@@ -96,15 +100,18 @@ int build_loop(const ImpedanceParams& p, const LoopPlant& m, Matrix& a) {
   const Row u = nr > 0 ? unit(s.cmd0 + nr - 1) : dx;
   Row x = u, vr = zero;
   if (s.vr >= 0) {
+    // the velocity feed-forward's kick by the command's step, then the held command's exact step
+    const Row v_kicked = s.up >= 0 ? Row(unit(s.vr) + kick * (u - unit(s.up))) : unit(s.vr);
     const SecondOrderLagStep lag = discretize_second_order_lag(m.robot_natural_frequency_hz, m.robot_damping_ratio, ts);
-    x = lag.phi[0][0] * unit(s.x) + lag.phi[0][1] * unit(s.vr) + lag.gamma[0] * u;
-    vr = lag.phi[1][0] * unit(s.x) + lag.phi[1][1] * unit(s.vr) + lag.gamma[1] * u;
+    x = lag.phi[0][0] * unit(s.x) + lag.phi[0][1] * v_kicked + lag.gamma[0] * u;
+    vr = lag.phi[1][0] * unit(s.x) + lag.phi[1][1] * v_kicked + lag.gamma[1] * u;
   }
 
   // the next state, row by row
   a.setZero(n, n);
   a.row(s.x) = x;
   if (s.vr >= 0) a.row(s.vr) = vr;
+  if (s.up >= 0) a.row(s.up) = u;
   if (s.xp >= 0) a.row(s.xp) = unit(s.x);
   if (s.xpp >= 0) a.row(s.xpp) = unit(s.xp);
   if (s.yf >= 0) a.row(s.yf) = yf;
@@ -207,7 +214,7 @@ void LoopPlant::validate() const {
   }
   // both delays together within the analysis's size
   v::require_closed_interval("plant.robot.delay_samples + sensor.delay_samples",
-                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 11.0);
+                             robot_delay_samples + sensor_delay_samples, 0.0, kMaxStates - 12.0);
 }
 
 StabilityVerdict analyze_stability(const ImpedanceParams& params, const LoopPlant& loop) noexcept {

@@ -54,7 +54,8 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       "{clamped}"
       "name: {name}\n"
       "description: >-\n"
-      "  Identified cell: position loop {fn:.4g} Hz, zeta {zeta:.3g}, {dc} samples of command delay; contact\n"
+      "  Identified cell: position loop {fn:.4g} Hz, zeta {zeta:.3g}, velocity feed-forward {beta:.3g},\n"
+      "  {dc} samples of command delay; contact\n"
       "  {ke:.4g} N/m and {ce:.3g} N*s/m, {gap_mm:.4g} mm from the start; tool mass beyond the sensor\n"
       "  {mt:.3g} kg; sensor {fs:.4g} Hz, {ds} samples, noise {sigma:.3g} N.\n"
       "duration: 10.0\n"
@@ -69,6 +70,7 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       "    model: second_order\n"
       "    natural_frequency_hz: {fn:.10g}\n"
       "    damping_ratio: {zeta:.10g}\n"
+      "    velocity_feedforward: {beta:.10g}\n"
       "    delay_samples: {dc}\n"
       "  environment:\n"
       "    stiffness: {ke:.10g}\n"
@@ -106,12 +108,12 @@ std::string cell_yaml(const IdentifiedCell& cell, const std::string& name) {
       "    contact_threshold: 0.1\n",
       fmt::arg("source", cell.source), fmt::arg("samples", cell.samples), fmt::arg("ts", cell.sample_time),
       fmt::arg("clamped", clamped), fmt::arg("name", yaml_quoted(name)), fmt::arg("fn", p.robot.natural_frequency_hz),
-      fmt::arg("zeta", p.robot.damping_ratio), fmt::arg("dc", p.robot.delay_samples), fmt::arg("ke", k),
-      fmt::arg("ce", p.environment.damping), fmt::arg("gap", p.gap), fmt::arg("gap_mm", p.gap * 1e3),
-      fmt::arg("mt", p.tool_mass), fmt::arg("fs", p.sensor.cutoff_hz), fmt::arg("ds", p.sensor.delay_samples),
-      fmt::arg("sigma", p.sensor.noise_std), fmt::arg("bias", p.sensor.bias),
-      fmt::arg("quoted_source", yaml_quoted(cell.source)), fmt::arg("k_lo", k_lo), fmt::arg("k_hi", k_hi),
-      fmt::arg("d_lo", cell.command_delay.lo), fmt::arg("d_hi", cell.command_delay.hi));
+      fmt::arg("zeta", p.robot.damping_ratio), fmt::arg("beta", p.robot.velocity_feedforward),
+      fmt::arg("dc", p.robot.delay_samples), fmt::arg("ke", k), fmt::arg("ce", p.environment.damping),
+      fmt::arg("gap", p.gap), fmt::arg("gap_mm", p.gap * 1e3), fmt::arg("mt", p.tool_mass),
+      fmt::arg("fs", p.sensor.cutoff_hz), fmt::arg("ds", p.sensor.delay_samples), fmt::arg("sigma", p.sensor.noise_std),
+      fmt::arg("bias", p.sensor.bias), fmt::arg("quoted_source", yaml_quoted(cell.source)), fmt::arg("k_lo", k_lo),
+      fmt::arg("k_hi", k_hi), fmt::arg("d_lo", cell.command_delay.lo), fmt::arg("d_hi", cell.command_delay.hi));
 }
 
 sim::Scenario cell_scenario(const IdentifiedCell& cell, const std::string& name) {
@@ -131,6 +133,7 @@ std::string identify_json(const IdentifiedCell& cell) {
       "delay's interval holds the delays not rejected at 95 % (likelihood ratio)\",\n"
       "  \"natural_frequency_hz\": {},\n"
       "  \"damping_ratio\": {},\n"
+      "  \"velocity_feedforward\": {},\n"
       "  \"command_delay_samples\": {},\n"
       "  \"contact_stiffness\": {},\n"
       "  \"contact_damping\": {},\n"
@@ -150,12 +153,12 @@ std::string identify_json(const IdentifiedCell& cell) {
       "}}\n",
       io::json_string(cell.source), cell.samples, io::json_number(cell.sample_time),
       json_estimate(cell.natural_frequency_hz, "Hz"), json_estimate(cell.damping_ratio, "-"),
-      json_delay(cell.command_delay), json_estimate(cell.contact_stiffness, "N/m"),
-      json_estimate(cell.contact_damping, "N*s/m"), json_estimate(cell.surface_position, "m"),
-      json_estimate(cell.gap, "m"), json_estimate(cell.sensor_cutoff_hz, "Hz"), json_delay(cell.sensor_delay),
-      json_estimate(cell.noise_std, "N"), json_estimate(cell.bias, "N"), json_estimate(cell.tool_mass, "kg"),
-      io::json_number(cell.position_rms), io::json_number(cell.force_rms), cell.free_samples, cell.contact_samples,
-      io::json_number(cell.seconds), clamped);
+      json_estimate(cell.velocity_feedforward, "-"), json_delay(cell.command_delay),
+      json_estimate(cell.contact_stiffness, "N/m"), json_estimate(cell.contact_damping, "N*s/m"),
+      json_estimate(cell.surface_position, "m"), json_estimate(cell.gap, "m"), json_estimate(cell.sensor_cutoff_hz, "Hz"),
+      json_delay(cell.sensor_delay), json_estimate(cell.noise_std, "N"), json_estimate(cell.bias, "N"),
+      json_estimate(cell.tool_mass, "kg"), io::json_number(cell.position_rms), io::json_number(cell.force_rms),
+      cell.free_samples, cell.contact_samples, io::json_number(cell.seconds), clamped);
 }
 
 std::string identify_md(const IdentifiedCell& cell) {
@@ -167,6 +170,7 @@ std::string identify_md(const IdentifiedCell& cell) {
       cell.source, cell.samples, cell.sample_time, cell.free_samples, cell.contact_samples, cell.seconds);
   out += md_row("position loop natural frequency", cell.natural_frequency_hz, 1.0, "Hz");
   out += md_row("position loop damping ratio", cell.damping_ratio, 1.0, "-");
+  out += md_row("position loop velocity feed-forward", cell.velocity_feedforward, 1.0, "-");
   out += fmt::format("| command delay | {} | {} .. {} | samples |\n", cell.command_delay.value, cell.command_delay.lo,
                      cell.command_delay.hi);
   out += md_row("contact stiffness", cell.contact_stiffness, 1.0, "N/m");

@@ -28,6 +28,10 @@ CellPlant cell_plant(const IdentifiedCell& cell) {
   p.robot.damping_ratio = clamp_into(cell.damping_ratio.value, ranges::kDampingRatio.lo, ranges::kDampingRatio.hi,
                                      "plant.robot.damping_ratio", p.clamped);
   p.robot.delay_samples = cell.command_delay.value;
+  // the velocity feed-forward: none when the data cannot tell it from none
+  if (!cell.velocity_feedforward.covers(0.0))
+    p.robot.velocity_feedforward = clamp_into(cell.velocity_feedforward.value, 0.0, 10.0,
+                                              "plant.robot.velocity_feedforward", p.clamped);
   // the contact on a flat, still surface
   p.environment.stiffness = clamp_into(cell.contact_stiffness.value, ranges::kStiffness.lo, ranges::kStiffness.hi,
                                        "plant.environment.stiffness", p.clamped);

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <unsupported/Eigen/NonLinearOptimization>
 
+#include "grindforce/core/second_order_lag.hpp"
 #include "grindforce/identify/cell_plant.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
@@ -29,10 +30,11 @@ constexpr double kResolution = 1e-7;
 constexpr int kContactParameters = 6;
 constexpr double kScale[kContactParameters] = {1.0, 1000.0, 10.0, 1e-3, 1.0, 1.0};
 
-// an estimate with the interval value +- 1.96 sd, at least the numerical resolution wide
-Estimate estimate(double value, double sd) {
+// an estimate with the interval value +- 1.96 sd, at least the numerical resolution wide (of the value,
+// or of `scale` for a value whose truth may be 0)
+Estimate estimate(double value, double sd, double scale = 0.0) {
   const double half = std::max(kZ95 * (std::isfinite(sd) ? sd : std::numeric_limits<double>::infinity()),
-                               kResolution * std::abs(value));
+                               kResolution * std::max(std::abs(value), scale));
   return {value, value - half, value + half};
 }
 
@@ -79,6 +81,20 @@ std::optional<std::pair<double, double>> loop_from_poles(double a1, double a2, d
   }
   const double wn = std::sqrt(wn2);
   return std::pair{wn / (2.0 * std::numbers::pi), -sigma_sum / (2.0 * wn)};
+}
+
+// the velocity feed-forward beta of the loop whose ZOH step has the ARX's b1 (the step response's first
+// sample: gamma0 with no feed-forward, plus phi01 times the kick 2 zeta wn beta), from its fn [Hz] and zeta
+double feedforward_from_b1(double b1, double fn, double zeta, double ts) {
+  const SecondOrderLagStep lag = discretize_second_order_lag(fn, zeta, ts);
+  return (b1 - lag.gamma[0]) / (lag.phi[0][1] * second_order_lag_kick(fn, zeta, 1.0));
+}
+
+// the position loop's (fn [Hz], zeta, beta) from the ARX's (a1, a2, b1)
+std::optional<std::array<double, 3>> loop_from_arx(double a1, double a2, double b1, double ts) {
+  const auto poles = loop_from_poles(a1, a2, ts);
+  if (!poles) return std::nullopt;
+  return std::array<double, 3>{poles->first, poles->second, feedforward_from_b1(b1, poles->first, poles->second, ts)};
 }
 
 // the ARX fit of the position loop for one command delay
@@ -433,31 +449,30 @@ IdentifiedCell fit_cell(const IdentificationData& data, const FitOptions& option
         "{}: no excitation in free space: the position loop's least squares are singular (condition {:.3g}) over "
         "the {} free-space samples; command steps or a PRBS there",
         src, loop.condition, cell.free_samples));
-  const auto mapped = loop_from_poles(loop.theta(0), loop.theta(1), ts);
+  const auto mapped = loop_from_arx(loop.theta(0), loop.theta(1), loop.theta(2), ts);
   if (!mapped)
     throw std::invalid_argument(fmt::format(
         "{}: the position loop's fit (a1 = {:.6g}, a2 = {:.6g}) has poles outside (0, 1) or on the negative axis: "
         "not a stable second-order lag sampled at {} s",
         src, loop.theta(0), loop.theta(1), ts));
-  // its intervals: the delta method through the poles' map, by central differences
+  // its intervals: the delta method through the map to (fn, zeta, beta), by central differences
   {
     const double dof = std::max(1.0, static_cast<double>(loop.rows) - 3.0);
-    const Eigen::Matrix2d cov = (loop.sse / dof) * loop.inverse.topLeftCorner<2, 2>();
-    Eigen::Matrix2d jac = Eigen::Matrix2d::Zero();
-    for (int i = 0; i < 2; ++i) {
+    const Eigen::Matrix3d cov = (loop.sse / dof) * loop.inverse;
+    Eigen::Matrix3d jac = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < 3; ++i) {
       const double h = 1e-7 * std::max(1.0, std::abs(loop.theta(i)));
-      Eigen::Vector2d up(loop.theta(0), loop.theta(1)), down = up;
+      Eigen::Vector3d up = loop.theta, down = up;
       up(i) += h;
       down(i) -= h;
-      const auto a = loop_from_poles(up(0), up(1), ts), b = loop_from_poles(down(0), down(1), ts);
-      if (a && b) {
-        jac(0, i) = (a->first - b->first) / (2.0 * h);
-        jac(1, i) = (a->second - b->second) / (2.0 * h);
-      }
+      const auto a = loop_from_arx(up(0), up(1), up(2), ts), b = loop_from_arx(down(0), down(1), down(2), ts);
+      if (a && b)
+        for (int j = 0; j < 3; ++j) jac(j, i) = ((*a)[j] - (*b)[j]) / (2.0 * h);
     }
-    const Eigen::Matrix2d var = jac * cov * jac.transpose();
-    cell.natural_frequency_hz = estimate(mapped->first, std::sqrt(std::max(0.0, var(0, 0))));
-    cell.damping_ratio = estimate(mapped->second, std::sqrt(std::max(0.0, var(1, 1))));
+    const Eigen::Matrix3d var = jac * cov * jac.transpose();
+    cell.natural_frequency_hz = estimate((*mapped)[0], std::sqrt(std::max(0.0, var(0, 0))));
+    cell.damping_ratio = estimate((*mapped)[1], std::sqrt(std::max(0.0, var(1, 1))));
+    cell.velocity_feedforward = estimate((*mapped)[2], std::sqrt(std::max(0.0, var(2, 2))), 1.0);
     cell.position_rms = std::sqrt(loop.sse / static_cast<double>(std::max<std::size_t>(1, loop.rows)));
   }
 

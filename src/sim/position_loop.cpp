@@ -16,6 +16,7 @@ void PositionLoop::configure(const PositionLoopParams& params, double ts) {
   params_ = params;
   if (params.model == PositionLoopKind::second_order) {
     lag_ = discretize_second_order_lag(params.natural_frequency_hz, params.damping_ratio, ts);
+    kick_ = second_order_lag_kick(params.natural_frequency_hz, params.damping_ratio, params.velocity_feedforward);
   }
   reset(0.0);
 }
@@ -25,6 +26,7 @@ void PositionLoop::reset(double x0) noexcept {
   head_ = 0;
   x_ = x0;
   v_ = 0.0;
+  u_prev_ = x0;
 }
 
 double PositionLoop::step(double x_command) noexcept {
@@ -40,6 +42,9 @@ double PositionLoop::step(double x_command) noexcept {
     v_ = 0.0;
     x_ = u;
   } else {
+    // the command's step kicks the velocity (velocity feed-forward), then the held command's exact step
+    if (kick_ != 0.0) v_ += kick_ * (u - u_prev_);
+    u_prev_ = u;
     const double x = lag_.phi[0][0] * x_ + lag_.phi[0][1] * v_ + lag_.gamma[0] * u;
     const double v = lag_.phi[1][0] * x_ + lag_.phi[1][1] * v_ + lag_.gamma[1] * u;
     x_ = x;

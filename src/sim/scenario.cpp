@@ -226,6 +226,7 @@ Scenario parse_scenario(std::string_view yaml, std::string_view source, const st
   robot.model = in.choice("plant.robot.model", kPositionLoopNames, PositionLoopKind::ideal);
   robot.natural_frequency_hz = in.number("plant.robot.natural_frequency_hz", robot.natural_frequency_hz);
   robot.damping_ratio = in.number("plant.robot.damping_ratio", robot.damping_ratio);
+  robot.velocity_feedforward = in.number("plant.robot.velocity_feedforward", robot.velocity_feedforward);
   robot.delay_samples = whole(in, "plant.robot.", kPositionLoopParameters, "delay_samples", 0);
 
   // the environment and its surface

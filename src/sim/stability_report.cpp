@@ -36,6 +36,7 @@ LoopPlant loop_plant_at(const Scenario& s, double stiffness) {
   m.robot_second_order = s.plant.robot.model == PositionLoopKind::second_order;
   m.robot_natural_frequency_hz = s.plant.robot.natural_frequency_hz;
   m.robot_damping_ratio = s.plant.robot.damping_ratio;
+  m.robot_velocity_feedforward = s.plant.robot.velocity_feedforward;
   m.robot_delay_samples = s.plant.robot.delay_samples;
   const bool realistic = s.sensor.model == SensorModelKind::realistic;
   m.sensor_cutoff_hz = realistic ? s.sensor.cutoff_hz : 0.0;

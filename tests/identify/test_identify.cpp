@@ -29,13 +29,15 @@ using namespace grindforce;
 using identify::ExperimentParams;
 using identify::IdentifiedCell;
 
-// a plant of the family: position loop, contact, sensor, and the tool's mass beyond the sensor
+// a plant of the family: position loop, contact, sensor, the tool's mass beyond the sensor and the
+// loop's velocity feed-forward
 struct Plant {
   double fn, zeta;
   int command_delay;
   double ke, ce, gap, fc;
   int sensor_delay;
   double tool_mass;
+  double beta;
 };
 
 // the scenario of a plant: paper-6.1-flat with its plant replaced, noise and quantisation as given
@@ -54,18 +56,20 @@ sim::Scenario scenario_of(const Plant& p, double noise, int bits, std::uint64_t 
                                                set("sensor.cutoff_hz", p.fc),
                                                set("sensor.delay_samples", p.sensor_delay),
                                                set("plant.tool_mass", p.tool_mass),
+                                               set("plant.robot.velocity_feedforward", p.beta),
                                                set("sensor.noise_std", noise),
                                                {"sensor.bits", std::to_string(bits)},
                                                {"seed", std::to_string(seed)}});
 }
 
 // the plants the tests use: the paper's 6.1 cell, two corners of the family, and an arm's cell as
-// its 1-D twin (a slow joint-space loop carrying a 0.87 kg tool beyond the sensor)
+// its 1-D twin (a slow joint-space loop with velocity feed-forward carrying a 0.87 kg tool beyond the
+// sensor)
 const std::vector<Plant> kPlants{
-    {196.46, 0.524, 1, 298.15, 3.454, 0.002371, 90.2, 1, 0.0},
-    {30.0, 1.0, 3, 3000.0, 0.0, 0.0005, 300.0, 0, 0.0},
-    {250.0, 0.4, 0, 150.0, 30.0, 0.010, 30.0, 3, 0.0},
-    {9.76, 0.63, 0, 285.0, 4.45, 0.00189, 18.9, 1, 0.871},
+    {196.46, 0.524, 1, 298.15, 3.454, 0.002371, 90.2, 1, 0.0, 0.0},
+    {30.0, 1.0, 3, 3000.0, 0.0, 0.0005, 300.0, 0, 0.0, 0.0},
+    {250.0, 0.4, 0, 150.0, 30.0, 0.010, 30.0, 3, 0.0, 0.0},
+    {9.76, 0.63, 0, 285.0, 4.45, 0.00189, 18.9, 1, 0.871, 0.225},
 };
 
 // identifies a plant from the default experiment; with a tool mass, as `identify CONFIG` runs it: x0
@@ -105,6 +109,7 @@ TEST(Fit, RecoversAKnownPlantExactlyFromNoiselessData) {
     EXPECT_NEAR(c.bias.value, 0.0, 1e-9);
     EXPECT_NEAR(c.noise_std.value, 0.0, 1e-9);
     EXPECT_NEAR(c.tool_mass.value, p.tool_mass, 1e-6 * std::max(1.0, p.tool_mass));
+    EXPECT_NEAR(c.velocity_feedforward.value, p.beta, 1e-6);
   }
 }
 
@@ -123,6 +128,10 @@ TEST(Fit, NoisyDataWithinItsIntervals) {
     EXPECT_TRUE(c.noise_std.covers(0.03)) << c.noise_std.value;
     EXPECT_TRUE(c.bias.covers(0.0)) << c.bias.value;
     EXPECT_TRUE(c.tool_mass.covers(p.tool_mass)) << c.tool_mass.value;
+    EXPECT_TRUE(c.velocity_feedforward.covers(p.beta)) << c.velocity_feedforward.value;
+    if (p.beta == 0.0) {
+      EXPECT_EQ(identify::cell_plant(c).robot.velocity_feedforward, 0.0) << c.velocity_feedforward.value;
+    }
     // the twin carries a tool mass only where the data tells one from none
     if (p.tool_mass == 0.0) {
       EXPECT_EQ(identify::cell_plant(c).tool_mass, 0.0) << c.tool_mass.lo << " .. " << c.tool_mass.hi;
@@ -142,11 +151,12 @@ TEST(Fit, IntervalsCoverTheTruthInASeededMonteCarloCheck) {
   int runs = 100;
   if (const char* env = std::getenv("GRINDFORCE_IDENTIFY_MC")) runs = std::max(10, std::atoi(env));
   const Plant& p = kPlants[0];
-  int fn = 0, zeta = 0, ke = 0, ce = 0, gap = 0, fc = 0, sigma = 0, bias = 0, mass = 0, delays = 0;
+  int fn = 0, zeta = 0, beta = 0, ke = 0, ce = 0, gap = 0, fc = 0, sigma = 0, bias = 0, mass = 0, delays = 0;
   for (int seed = 1; seed <= runs; ++seed) {
     const IdentifiedCell c = identify_plant(p, 0.03, 16, static_cast<std::uint64_t>(seed));
     fn += c.natural_frequency_hz.covers(p.fn);
     zeta += c.damping_ratio.covers(p.zeta);
+    beta += c.velocity_feedforward.covers(p.beta);
     ke += c.contact_stiffness.covers(p.ke);
     ce += c.contact_damping.covers(p.ce);
     gap += c.gap.covers(p.gap);
@@ -157,12 +167,14 @@ TEST(Fit, IntervalsCoverTheTruthInASeededMonteCarloCheck) {
     delays += c.command_delay.value == p.command_delay && c.sensor_delay.value == p.sensor_delay;
   }
   std::printf(
-      "coverage of %d: fn %d, zeta %d, k_e %d, c_e %d, gap %d, f_s %d, sigma %d, bias %d, m_t %d; delays exact %d\n",
-      runs, fn, zeta, ke, ce, gap, fc, sigma, bias, mass, delays);
+      "coverage of %d: fn %d, zeta %d, beta %d, k_e %d, c_e %d, gap %d, f_s %d, sigma %d, bias %d, m_t %d; delays "
+      "exact %d\n",
+      runs, fn, zeta, beta, ke, ce, gap, fc, sigma, bias, mass, delays);
   // at least 90 of 100 for a 95 % interval
   const int need = (9 * runs) / 10;
   EXPECT_GE(fn, need);
   EXPECT_GE(zeta, need);
+  EXPECT_GE(beta, need);
   EXPECT_GE(ke, need);
   EXPECT_GE(ce, need);
   EXPECT_GE(gap, need);
@@ -342,7 +354,7 @@ TEST(Trace, UnlabelledPhasesFoundFromTheData) {
 // keep; leaving them out as held readings (they fall where the force changes little) put the cutoff
 // 27 % high on loopback
 TEST(Trace, ChanceRepeatsOfAQuantisedReadingDoNotBiasTheCutoff) {
-  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0};
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0, 0.0};
   const auto data = identify::simulate_experiment(scenario_of(p, 0.03, 16, 3), ExperimentParams{});
   // the runtime's trace: every cycle on time, every robot report fresh
   std::string csv = "t,x_command,x_measured,f_measured,period_ns,latency_ns,phase\n";
@@ -373,7 +385,7 @@ TEST(Trace, ChanceRepeatsOfAQuantisedReadingDoNotBiasTheCutoff) {
 // model's, though their own positions are fresh. Before they were left out a 60 Hz, zeta 0.58 loop
 // behind 2 samples came out at 63.7 Hz, zeta 0.655 on loopback
 TEST(Fit, StaleReportsInTheCommandDelayLineAreLeftOut) {
-  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0};
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0, 0.0};
   const sim::Scenario s = scenario_of(p, 0.0, 0);
   auto data = identify::simulate_experiment(s, ExperimentParams{});
   // the commands the hardware stepped: at the first 8 steps of the free-space PRBS, the previous one
@@ -413,7 +425,7 @@ TEST(Fit, StaleReportsInTheCommandDelayLineAreLeftOut) {
 // fewer, left out as off the median), half the reports of one run put a 60 Hz loop behind 2 samples
 // at 68.6 Hz with no delay
 TEST(Trace, ReportsThatTookACycleLongerAreMovedToTheirSample) {
-  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0};
+  const Plant p{59.99, 0.583, 2, 1086.0, 1.0, 0.00253, 65.47, 0, 0.0, 0.0};
   const auto data = identify::simulate_experiment(scenario_of(p, 0.0, 0), ExperimentParams{});
   std::string csv = "t,x_command,x_measured,f_measured,period_ns,latency_ns,phase\n";
   for (std::size_t k = 0; k < data.size(); ++k) {

@@ -57,6 +57,38 @@ TEST(PositionLoop, SecondOrderMatchesTheContinuousStepResponse) {
   }
 }
 
+// with the velocity feed-forward, x'' = wn^2 (u - x) + 2 zeta wn (beta u' - x'): the step response
+// plus 2 zeta wn beta times the impulse response (the held command's step is an impulse of u'); and
+// beta = 0 is the lag bit for bit
+TEST(PositionLoop, VelocityFeedForwardMatchesTheContinuousStepResponse) {
+  const double fn = 10.0, zeta = 0.63, beta = 0.225;
+  PositionLoop robot, plain, zero;
+  PositionLoopParams p{PositionLoopKind::second_order, fn, zeta, 0};
+  plain.configure(p, kTs);
+  zero.configure(p, kTs);
+  p.velocity_feedforward = beta;
+  robot.configure(p, kTs);
+  for (PositionLoop* r : {&robot, &plain, &zero}) r->reset(0.0);
+  const double wn = 2.0 * std::numbers::pi * fn, wd = wn * std::sqrt(1.0 - zeta * zeta);
+  double largest = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const double x = robot.step(1.0), x_plain = plain.step(1.0);
+    const double t = (k + 1) * kTs;
+    const double step = 1.0 - std::exp(-zeta * wn * t) *
+                                  (std::cos(wd * t) + zeta / std::sqrt(1.0 - zeta * zeta) * std::sin(wd * t));
+    const double impulse = std::exp(-zeta * wn * t) * std::sin(wd * t) / wd;
+    ASSERT_NEAR(x, step + 2.0 * zeta * wn * beta * impulse, 1e-12) << "k=" << k;
+    largest = std::max(largest, std::abs(x - x_plain));
+  }
+  EXPECT_GT(largest, 0.05);
+  // no feed-forward: the lag's own numbers, every sample
+  p.velocity_feedforward = 0.0;
+  zero.configure(p, kTs);
+  plain.reset(0.3);
+  zero.reset(0.3);
+  for (int k = 0; k < 100; ++k) ASSERT_EQ(zero.step(k % 7 < 3 ? 1.0 : -0.5), plain.step(k % 7 < 3 ? 1.0 : -0.5));
+}
+
 TEST(PositionLoop, ValidationNamesTheField) {
   PositionLoopParams p{PositionLoopKind::second_order, -1.0, 0.8, 0};
   try {

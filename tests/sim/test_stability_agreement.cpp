@@ -85,8 +85,9 @@ bool settles(const Scenario& s) {
 // the verdict against 20 s runs of 200 random sets that are not within 1e-3 of the unit circle;
 // with `transition`, each starts in free space behind a gap, its adaptation gated until contact
 // and, for half of them, a guarded approach: the verdict is the law's in contact; with
-// `tool_mass`, a tool of 0.01..3 kg beyond the sensor, whose inertia the sensor reads too
-void expect_agreement(std::uint64_t seed, bool transition, bool tool_mass = false) {
+// `tool_mass`, a tool of 0.01..3 kg beyond the sensor, whose inertia the sensor reads too; with
+// `feedforward`, a second-order loop whose velocity feed-forward beta is 0..1.5
+void expect_agreement(std::uint64_t seed, bool transition, bool tool_mass = false, bool feedforward = false) {
   RandomEngine rng(seed);
   int compared = 0, stable = 0, unstable = 0, skipped = 0;
   const int sets = grindforce::test::property_cases(200);
@@ -100,6 +101,12 @@ void expect_agreement(std::uint64_t seed, bool transition, bool tool_mass = fals
       s.plant.gap = uniform(rng, 0.0, 0.003);
     }
     if (tool_mass) s.plant.tool_mass = log_uniform(rng, 0.01, 3.0);
+    if (feedforward) {
+      s.plant.robot.model = PositionLoopKind::second_order;
+      s.plant.robot.natural_frequency_hz = uniform(rng, 8.0, 80.0);
+      s.plant.robot.damping_ratio = uniform(rng, 0.4, 1.0);
+      s.plant.robot.velocity_feedforward = uniform(rng, 0.0, 1.5);
+    }
     ImpedanceParams p = s.controllers.front().params;
     const StabilityVerdict v = analyze_stability(p, loop_plant(s));
     // within 1e-3 of the unit circle a 20 s run cannot tell
@@ -112,7 +119,8 @@ void expect_agreement(std::uint64_t seed, bool transition, bool tool_mass = fals
     EXPECT_EQ(settles(s), v.stable) << "set " << i << ": law " << to_string(p.law) << " m=" << p.m << " b=" << p.b
                                     << " k=" << p.k << " sigma=" << p.sigma << " kp=" << p.kp << " kd=" << p.kd
                                     << " ki=" << p.ki << " k_e=" << s.plant.environment.stiffness
-                                    << " m_t=" << s.plant.tool_mass << " rho=" << v.spectral_radius;
+                                    << " m_t=" << s.plant.tool_mass << " beta=" << s.plant.robot.velocity_feedforward
+                                    << " rho=" << v.spectral_radius;
   }
   EXPECT_EQ(compared, sets);
   // both verdicts are well represented
@@ -126,6 +134,12 @@ TEST(StabilityAgreement, VerdictMatchesTheSimulationOnRandomSets) { expect_agree
 
 // a tool's mass beyond the sensor (an arm's tool): its inertia is in the loop the verdict judges
 TEST(StabilityAgreement, VerdictMatchesTheSimulationWithAToolMass) { expect_agreement(9191, false, true); }
+
+// a loop with velocity feed-forward (an arm's joint PD on the error), with and without a tool mass
+TEST(StabilityAgreement, VerdictMatchesTheSimulationWithVelocityFeedForward) {
+  expect_agreement(5151, false, false, true);
+  expect_agreement(5152, true, true, true);
+}
 
 // the contact transition: the verdict covers the law after the gate (and the guarded approach)
 TEST(StabilityAgreement, VerdictMatchesTheGatedLawOnRandomSets) { expect_agreement(777, true); }
@@ -217,7 +231,8 @@ TEST(StabilityAgreement, VerdictMatchesTheSimulationAtTheEndsOfEveryRange) {
         ends("controllers.NAME.m", r::kMass), ends("controllers.NAME.b", r::kDamping),
         ends("controllers.NAME.k", r::kTargetStiffness), ends("controllers.NAME.kd", r::kGain),
         std::vector<End>{{"controllers.NAME.kp", 1e-6}, {"controllers.NAME.kp", r::kGain.hi}},
-        ends("controllers.NAME.ki", r::kGain), std::vector<End>{{"plant.tool_mass", 0.05}, {"plant.tool_mass", 100.0}}})
+        ends("controllers.NAME.ki", r::kGain), std::vector<End>{{"plant.tool_mass", 0.05}, {"plant.tool_mass", 100.0}},
+        std::vector<End>{{"plant.robot.velocity_feedforward", 1.0}, {"plant.robot.velocity_feedforward", 10.0}}})
     cases.insert(cases.end(), list.begin(), list.end());
   int compared = 0, stable = 0, marginal = 0;
   for (const std::string law : {"cic", "dpavic"}) {

@@ -5,6 +5,8 @@
 //! Shared by the simulated robot's position loop and the stability analysis of the loop around it,
 //! so both see the same discrete system.
 
+#include <numbers>
+
 namespace grindforce {
 
 //! One sample of the lag: [x; v](k+1) = phi [x; v](k) + gamma u(k), u held over the sample.
@@ -16,5 +18,11 @@ struct SecondOrderLagStep {
 //! The exact discretisation for natural frequency `natural_frequency_hz` [Hz] > 0, damping ratio
 //! `damping_ratio` > 0 and sample time `ts` [s] > 0 (matrix exponential of the augmented system).
 SecondOrderLagStep discretize_second_order_lag(double natural_frequency_hz, double damping_ratio, double ts);
+
+//! The velocity feed-forward's kick 2 zeta wn beta [1/s]: x'' = wn^2 (u - x) + 2 zeta wn (beta u' - x')
+//! with u held over each sample jumps the velocity by it times each step of u.
+constexpr double second_order_lag_kick(double natural_frequency_hz, double damping_ratio, double beta) noexcept {
+  return 2.0 * damping_ratio * (2.0 * std::numbers::pi * natural_frequency_hz) * beta;
+}
 
 }  // namespace grindforce

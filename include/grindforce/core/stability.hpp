@@ -39,25 +39,29 @@ struct LoopPlant {
   bool robot_second_order{false};           //!< robot: ideal (false) or second-order lag (true)
   double robot_natural_frequency_hz{30.0};  //!< lag natural frequency [Hz]; 0.1..1e4 (second order)
   double robot_damping_ratio{0.8};          //!< lag damping ratio [-]; 0.01..10 (second order)
-  int robot_delay_samples{0};               //!< command delay [samples]; >= 0
-  double sensor_cutoff_hz{0.0};             //!< sensor low-pass cutoff [Hz]; 0 = none
-  int sensor_delay_samples{0};              //!< sensor delay [samples]; >= 0
+  //! the lag's velocity feed-forward beta [-]; 0..10 (second order): x'' = wn^2 (u - x) + 2 zeta wn
+  //! (beta u' - x'), one more state when > 0
+  double robot_velocity_feedforward{0.0};
+  int robot_delay_samples{0};    //!< command delay [samples]; >= 0
+  double sensor_cutoff_hz{0.0};  //!< sensor low-pass cutoff [Hz]; 0 = none
+  int sensor_delay_samples{0};   //!< sensor delay [samples]; >= 0
   //! the tool's mass beyond the sensor m_t [kg]; 0..100: the sensor reads f_c + m_t (x(k) - 2 x(k-1)
   //! + x(k-2)) / ts^2 (two more states when > 0)
   double tool_mass{0.0};
 
   //! Largest loop the analysis handles [states]: 10 for the law and the plant, plus one per sample
-  //! of robot and sensor delay (so at most 30 delay samples in all), plus one for a tool mass.
-  static constexpr int kMaxStates = 41;
+  //! of robot and sensor delay (so at most 30 delay samples in all), plus one for a tool mass and
+  //! one for the velocity feed-forward.
+  static constexpr int kMaxStates = 42;
 
   //! Throws std::invalid_argument naming the field (by its scenario key), the value, the allowed range
-  //! and the unit (kLoopPlantParameters), or the two delays' sum beyond kMaxStates - 11.
+  //! and the unit (kLoopPlantParameters), or the two delays' sum beyond kMaxStates - 12.
   void validate() const;
 };
 
 //! The schema of LoopPlant, each field under the scenario key it comes from; the ranges are the
 //! plant's and the sensor's (physical_ranges.hpp), the delays bounded by the analysis's size.
-inline constexpr std::array<ranges::Field<LoopPlant>, 8> kLoopPlantParameters{{
+inline constexpr std::array<ranges::Field<LoopPlant>, 9> kLoopPlantParameters{{
     {{"plant.environment.stiffness", "N/m", ranges::within(ranges::kStiffness), "contact stiffness k_e"},
      &LoopPlant::stiffness},
     {{"plant.environment.damping", "N*s/m", ranges::within(ranges::kContactDamping), "contact damping c_e"},
@@ -71,7 +75,11 @@ inline constexpr std::array<ranges::Field<LoopPlant>, 8> kLoopPlantParameters{{
      &LoopPlant::robot_damping_ratio,
      nullptr,
      [](const LoopPlant& p) noexcept { return p.robot_second_order; }},
-    {{"plant.robot.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 11.0), "command delay"},
+    {{"plant.robot.velocity_feedforward", "", ranges::closed(0.0, 10.0), "lag's velocity feed-forward", "second_order"},
+     &LoopPlant::robot_velocity_feedforward,
+     nullptr,
+     [](const LoopPlant& p) noexcept { return p.robot_second_order; }},
+    {{"plant.robot.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 12.0), "command delay"},
      nullptr,
      &LoopPlant::robot_delay_samples},
     {{"sensor.cutoff_hz",
@@ -79,7 +87,7 @@ inline constexpr std::array<ranges::Field<LoopPlant>, 8> kLoopPlantParameters{{
       {.lo = ranges::kFrequency.lo, .hi = ranges::kFrequency.hi, .zero_off = true},
       "sensor low-pass cutoff (0: none)"},
      &LoopPlant::sensor_cutoff_hz},
-    {{"sensor.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 11.0), "sensor delay"},
+    {{"sensor.delay_samples", "samples", ranges::closed(0.0, LoopPlant::kMaxStates - 12.0), "sensor delay"},
      nullptr,
      &LoopPlant::sensor_delay_samples},
     {{"plant.tool_mass", "kg", ranges::closed(0.0, 100.0), "the tool's mass beyond the sensor m_t"},

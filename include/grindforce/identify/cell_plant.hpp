@@ -25,8 +25,9 @@ struct CellPlant {
 
 //! The cell's plant: a negative damping or gap becomes 0, a cutoff at or above Nyquist (0.5 / ts)
 //! no filter, a damping ratio or natural frequency out of the position loop's range its nearest
-//! end; each such change is listed in `clamped`. A tool mass whose 95 % interval holds 0 is 0 (the
-//! data cannot tell it from none, and the twin keeps no term it cannot support), not listed.
+//! end; each such change is listed in `clamped`. A tool mass or a velocity feed-forward whose 95 %
+//! interval holds 0 is 0 (the data cannot tell it from none, and the twin keeps no term it cannot
+//! support), not listed.
 CellPlant cell_plant(const IdentifiedCell& cell);
 
 }  // namespace grindforce::identify

@@ -5,9 +5,10 @@
 //!
 //! The model (the simulator's, sample by sample; docs/identify.md):
 //! - position loop: x(k+1) = a1 x(k) + a2 x(k-1) + b1 u(k) + (1 - a1 - a2 - b1) u(k-1), u(k) =
-//!   x_c(k - N_c): the exact zero-order-hold step of x'' = wn^2 (u - x) - 2 zeta wn x' in ARX form,
-//!   fitted by linear least squares (Eigen) for each N_c; wn and zeta from the poles of
-//!   z^2 - a1 z - a2 (z = exp(s ts));
+//!   x_c(k - N_c): the exact zero-order-hold step of x'' = wn^2 (u - x) + 2 zeta wn (beta u' - x')
+//!   in ARX form, fitted by linear least squares (Eigen) for each N_c; wn and zeta from the poles of
+//!   z^2 - a1 z - a2 (z = exp(s ts)), the velocity feed-forward beta from b1 (the step response's
+//!   first sample);
 //! - contact: p = x - x_s, f_c = max(0, k_e p + c_e (p+(k) - p+(k-1)) / ts) while p > 0, else 0;
 //! - the tool beyond the sensor: its mass m_t accelerated adds m_t x''(k) to what the sensor feels,
 //!   x'' = (x(k) - 2 x(k-1) + x(k-2)) / ts^2 (an arm's tool; 0 on a bare 1-D cell);
@@ -62,6 +63,7 @@ struct IdentifiedCell {
   double x_start{0.0};             //!< the position at the first sample [m]
   Estimate natural_frequency_hz;   //!< position-loop natural frequency [Hz]
   Estimate damping_ratio;          //!< position-loop damping ratio [-]
+  Estimate velocity_feedforward;   //!< position-loop velocity feed-forward beta [-]
   DelayEstimate command_delay;     //!< command delay of the position loop [samples]
   Estimate contact_stiffness;      //!< contact stiffness k_e [N/m]
   Estimate contact_damping;        //!< contact damping c_e [N*s/m]
