@@ -21,7 +21,7 @@ end; identify + tune <= 120 s. Prints a markdown table; exits 1 on a miss.
 The runtime config's safety limits are set as a cell integrator would from the identified cell:
 displacement_limit 1.25 (gap + 3 f_d / k_e) (the run's |dx| on the softest plant tune covers), at
 least the shipped 0.03 m; displacement_rate_limit and command_rate_limit --rate-limit (default
-0.5 m/s, as the shipped 0.1 m/s admits no tuned set on these cells); tune is given the same two
+0.5 m/s: with the shipped 0.1 m/s tune finds no set on two of these cells); tune is given the same two
 limits, so a set it returns is one the supervisor accepts.
 
 usage: scripts/identify_targets.py [--bin build/ci/bin/grindforce] [--plants 6] [--seed 24]
