@@ -16,6 +16,7 @@
 #include "grindforce/identify/cell_plant.hpp"
 #include "grindforce/sim/environment.hpp"
 #include "grindforce/sim/force_sensor.hpp"
+#include "grindforce/sim/one_d_plant.hpp"
 #include "grindforce/sim/position_loop.hpp"
 
 namespace grindforce::identify {
@@ -187,8 +188,7 @@ struct ContactModel {
   }
   // the tool's acceleration at sample j, the backward second difference the 1-D plant's sensor sees [m/s^2]
   double accel(std::size_t j) const {
-    const double ts = d->sample_time;
-    return (d->x_measured[j] - 2.0 * d->x_measured[j - 1] + d->x_measured[j - 2]) / (ts * ts);
+    return sim::tool_acceleration(d->x_measured[j], d->x_measured[j - 1], d->x_measured[j - 2], d->sample_time);
   }
 
   int operator()(const Eigen::VectorXd& q, Eigen::VectorXd& r) const {
@@ -573,8 +573,8 @@ ModelResponse model_response(const IdentifiedCell& cell, const IdentificationDat
   for (std::size_t k = 0; k < n; ++k) {
     // the contact force, and the tool's inertia from the measured position's backward second difference
     const double f = environment.contact_force(data.x_measured[k] - xs, data.t[k] - data.t[0]);
-    const double accel = k >= 2 ? (data.x_measured[k] - 2.0 * data.x_measured[k - 1] + data.x_measured[k - 2]) / (ts * ts)
-                                : 0.0;
+    const double accel =
+        k >= 2 ? sim::tool_acceleration(data.x_measured[k], data.x_measured[k - 1], data.x_measured[k - 2], ts) : 0.0;
     out.f_model[k] = sensor.measure(plant.tool_mass > 0.0 ? f + plant.tool_mass * accel : f);
   }
   return out;

@@ -84,8 +84,7 @@ class OneDimensionalPlant final : public Plant {
     out.f_contact = f_contact;
     // the tool beyond the sensor, accelerated: the sensor also carries m_t x''
     if (tool_mass_ == 0.0) return axis_.observe(t, x_, f_contact, out);
-    const double accel = (x_ - 2.0 * x1_ + x2_) / (ts_ * ts_);
-    return axis_.observe(t, x_, f_contact + tool_mass_ * accel, out);
+    return axis_.observe(t, x_, f_contact + tool_mass_ * tool_acceleration(x_, x1_, x2_, ts_), out);
   }
 
   double ts_{0.001};

@@ -14,6 +14,13 @@
 
 namespace grindforce::sim {
 
+//! The acceleration the 1-D plant's sensor carries `plant.tool_mass` times: the backward second
+//! difference (x(k) - 2 x(k-1) + x(k-2)) / ts^2 of the tool's positions [m/s^2]; the identification's
+//! fit reads the same difference of the measured positions.
+constexpr double tool_acceleration(double x, double x1, double x2, double ts) noexcept {
+  return (x - 2.0 * x1 + x2) / (ts * ts);
+}
+
 //! The sensor of a plant along one axis: its pose and what the weight and drift add to its reading.
 //! configure() may allocate and throw; observe() and tare() are real-time safe.
 class AxisSensor {
