@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/simulation.hpp"
 
@@ -44,9 +45,9 @@ void BM_PandaFlatSetup(benchmark::State& state) {
 }
 BENCHMARK(BM_PandaFlatSetup)->Unit(benchmark::kMillisecond);
 
-// the MuJoCo calls of a 10 s run and nothing else: per 1 ms sample the IK's kinematics and TCP
-// Jacobian on a second mjData, then two 0.5 ms physics steps (the F/T sensor on the second) with a
-// joint PD on a slow ramp; the floor under BM_PandaFlat10s while the arm keeps MuJoCo's pipeline
+// the MuJoCo calls of a 10 s run and nothing else: per 1 ms sample two 0.5 ms physics steps (the
+// F/T sensor on the second) with a joint PD on a slow ramp; the floor under BM_PandaFlat10s while
+// the arm keeps MuJoCo's pipeline (the IK's kinematics are SerialChainKinematics, BM_TcpJacobianChain)
 void BM_PandaMujocoCalls10s(benchmark::State& state) {
   // the project's model, through a file
   const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda.xml";
@@ -59,25 +60,19 @@ void BM_PandaMujocoCalls10s(benchmark::State& state) {
     return;
   }
   mjData* d = mj_makeData(m);
-  mjData* ik = mj_makeData(m);
   const PandaVector q0 = PandaArm::rest_posture();
   const PandaVector kp = PandaArm::stiffness();
-  const int tcp = mj_name2id(m, mjOBJ_SITE, "tcp");
-  mjtNum jacp[3 * kPandaJoints];
-  mjtNum jacr[3 * kPandaJoints];
   for (auto _ : state) {
     // at rest in the ready pose, then 10^4 samples, the targets 1e-5 rad further each [rad]
     mj_resetData(m, d);
     for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
     mj_forward(m, d);
     for (int k = 0; k < 10000; ++k) {
-      for (int j = 0; j < kPandaJoints; ++j) ik->qpos[j] = q0[static_cast<std::size_t>(j)] + 1e-5 * k;
-      mj_kinematics(m, ik);
-      mj_comPos(m, ik);
-      mj_jacSite(m, ik, jacp, jacr, tcp);
       for (int step = 0; step < 2; ++step) {
-        for (int j = 0; j < kPandaJoints; ++j)
-          d->qfrc_applied[j] = d->qfrc_bias[j] + kp[static_cast<std::size_t>(j)] * (ik->qpos[j] - d->qpos[j]);
+        for (int j = 0; j < kPandaJoints; ++j) {
+          const double target = q0[static_cast<std::size_t>(j)] + 1e-5 * k;
+          d->qfrc_applied[j] = d->qfrc_bias[j] + kp[static_cast<std::size_t>(j)] * (target - d->qpos[j]);
+        }
         if (step == 0) m->opt.disableflags |= mjDSBL_SENSOR;
         mj_step2(m, d);
         m->opt.disableflags &= ~mjDSBL_SENSOR;
@@ -85,14 +80,70 @@ void BM_PandaMujocoCalls10s(benchmark::State& state) {
       }
     }
     benchmark::DoNotOptimize(d->qpos);
-    benchmark::DoNotOptimize(jacp);
   }
   state.counters["real_time_factor"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()),
                                                           benchmark::Counter::kIsRate);
-  mj_deleteData(ik);
   mj_deleteData(d);
   mj_deleteModel(m);
 }
 BENCHMARK(BM_PandaMujocoCalls10s)->Unit(benchmark::kMillisecond);
+
+// the IK's kinematics at one configuration: the TCP's frame and Jacobian by MuJoCo's calls on an
+// mjData (mj_kinematics, mj_comPos, mj_jacSite), and by SerialChainKinematics (the same numbers)
+void BM_TcpJacobianMujoco(benchmark::State& state) {
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda-ik.xml";
+  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
+  std::filesystem::remove(path);
+  if (m == nullptr) {
+    state.SkipWithError(error);
+    return;
+  }
+  mjData* d = mj_makeData(m);
+  const int tcp = mj_name2id(m, mjOBJ_SITE, "tcp");
+  const PandaVector q0 = PandaArm::rest_posture();
+  mjtNum jacp[3 * kPandaJoints];
+  mjtNum jacr[3 * kPandaJoints];
+  double k = 0.0;
+  for (auto _ : state) {
+    // the targets 1e-9 rad further each call [rad]
+    k += 1e-9;
+    for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)] + k;
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    mj_jacSite(m, d, jacp, jacr, tcp);
+    benchmark::DoNotOptimize(jacp);
+  }
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+BENCHMARK(BM_TcpJacobianMujoco);
+
+void BM_TcpJacobianChain(benchmark::State& state) {
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda-chain.xml";
+  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
+  std::filesystem::remove(path);
+  if (m == nullptr) {
+    state.SkipWithError(error);
+    return;
+  }
+  const grindforce::sim::SerialChainKinematics chain(m, mj_name2id(m, mjOBJ_SITE, "tcp"));
+  const PandaVector q0 = PandaArm::rest_posture();
+  grindforce::sim::SiteKinematics site;
+  double k = 0.0;
+  for (auto _ : state) {
+    // the targets 1e-9 rad further each call [rad]
+    k += 1e-9;
+    PandaVector q = q0;
+    for (double& qj : q) qj += k;
+    chain.evaluate(q, site);
+    benchmark::DoNotOptimize(site.jacp.data());
+  }
+  mj_deleteModel(m);
+}
+BENCHMARK(BM_TcpJacobianChain);
 
 }  // namespace

@@ -80,7 +80,9 @@ set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grin
 target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
-  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp)
+  target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/chain_kinematics.cpp)
+  # MuJoCo's operations one by one, none fused into a multiply-add (chain_kinematics.hpp)
+  set_source_files_properties(sim/chain_kinematics.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)
   target_compile_definitions(grindforce_sim PUBLIC GRINDFORCE_WITH_MUJOCO=1)
 else()

@@ -119,6 +119,7 @@ endif()
 # the Panda arm in MuJoCo: KDL, when present, is the independent inverse dynamics
 if(GRINDFORCE_WITH_MUJOCO)
   grindforce_add_test(test_panda sim/test_panda.cpp)
+  target_link_libraries(test_panda PRIVATE mujoco::mujoco)
   find_package(orocos_kdl QUIET)
   if(orocos_kdl_FOUND)
     target_link_libraries(test_panda PRIVATE ${orocos_kdl_LIBRARIES})

@@ -7,8 +7,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <optional>
 #include <stdexcept>
 
+#include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
@@ -76,7 +78,7 @@ double Workpiece::path_position(const Eigen::Vector3d& p) const noexcept {
 struct PandaArm::Impl {
   mjModel* m{nullptr};
   mjData* d{nullptr};
-  mjData* ik{nullptr};  // the joint targets' kinematics, for the differential IK
+  std::optional<SerialChainKinematics> chain;  // the joint targets' kinematics, for the differential IK
   int tcp{-1};
   int ft{-1};
   int tool{-1};
@@ -112,12 +114,12 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   impl_->m = mj_loadXML("panda.xml", vfs.get(), error, static_cast<int>(sizeof error));
   mj_deleteVFS(vfs.get());
   if (impl_->m == nullptr) throw std::runtime_error(std::string("MuJoCo: the Panda model does not load: ") + error);
-  // the state, and the joint targets' kinematics, each in the capacities the MJCF sizes for this arm
+  // the state in the capacities the MJCF sizes for this arm
   impl_->d = mj_makeData(impl_->m);
-  impl_->ik = mj_makeData(impl_->m);
-  // the names the model defines
+  // the names the model defines, and the chain to the TCP for the IK
   Impl& s = *impl_;
   s.tcp = mj_name2id(s.m, mjOBJ_SITE, "tcp");
+  s.chain.emplace(s.m, s.tcp);
   s.ft = mj_name2id(s.m, mjOBJ_SITE, "ft_site");
   s.tool = mj_name2id(s.m, mjOBJ_BODY, "tool");
   s.flange = mj_name2id(s.m, mjOBJ_BODY, "flange");
@@ -127,7 +129,6 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
 }
 
 PandaArm::~PandaArm() {
-  mj_deleteData(impl_->ik);
   mj_deleteData(impl_->d);
   mj_deleteModel(impl_->m);
 }
@@ -203,16 +204,15 @@ Wrench PandaArm::static_sensor_wrench() noexcept {
 
 void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept {
   Impl& s = *impl_;
-  // the targets' kinematics and the TCP Jacobian there
-  for (int j = 0; j < kPandaJoints; ++j) s.ik->qpos[j] = q_ref_[static_cast<std::size_t>(j)];
-  mj_kinematics(s.m, s.ik);
-  mj_comPos(s.m, s.ik);
-  const Eigen::Isometry3d T = pose_of(s.ik->site_xpos + 3 * s.tcp, s.ik->site_xmat + 9 * s.tcp);
-  Eigen::Matrix<double, 3, kPandaJoints, Eigen::RowMajor> jacp, jacr;
-  mj_jacSite(s.m, s.ik, jacp.data(), jacr.data(), s.tcp);
+  // the targets' kinematics and the TCP Jacobian there (MuJoCo's mj_kinematics, mj_comPos and
+  // mj_jacSite would give the same numbers)
+  SiteKinematics site;
+  s.chain->evaluate(q_ref_, site);
+  const Eigen::Isometry3d T = pose_of(site.position.data(), site.rotation.data());
+  using Rows = Eigen::Matrix<double, 3, kPandaJoints, Eigen::RowMajor>;
   Eigen::Matrix<double, 6, kPandaJoints> J;
-  J.topRows<3>() = jacp;
-  J.bottomRows<3>() = jacr;
+  J.topRows<3>() = Eigen::Map<const Rows>(site.jacp.data());
+  J.bottomRows<3>() = Eigen::Map<const Rows>(site.jacr.data());
   // the pose error: position, then orientation as a rotation vector in the base frame
   Eigen::Matrix<double, 6, 1> e;
   e.head<3>() = p - T.translation();

@@ -1,15 +1,21 @@
 // the Panda model in MuJoCo against the published kinematics and an independent inverse dynamics,
 // the simulated F/T sensor in free air, and the arm grinding the built-in Panda scenarios
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
@@ -48,6 +54,70 @@ TEST(PandaModel, FlangePoseEqualsTheModifiedDhKinematics) {
   std::printf("flange: worst position error %.3g m, worst rotation error %.3g\n", worst_p, worst_r);
   EXPECT_LT(worst_p, 1e-9);
   EXPECT_LT(worst_r, 1e-9);
+}
+
+// an MJCF text compiled by MuJoCo (through a file of the test's own)
+std::unique_ptr<mjModel, decltype(&mj_deleteModel)> compile(const std::string& xml, const std::string& name) {
+  const auto path = std::filesystem::temp_directory_path() / (name + ".xml");
+  std::ofstream(path) << xml;
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
+  std::filesystem::remove(path);
+  EXPECT_NE(m, nullptr) << error;
+  return {m, &mj_deleteModel};
+}
+
+// the IK's kinematics are MuJoCo's own numbers: the TCP's frame and Jacobian from
+// SerialChainKinematics equal mj_kinematics + mj_comPos + mj_jacSite's bit for bit, at random
+// configurations inside and beyond the joint limits, at zero and at the rest posture
+TEST(PandaModel, ChainKinematicsAreMujocosBitForBit) {
+  const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain");
+  ASSERT_NE(m, nullptr);
+  const int tcp = mj_name2id(m.get(), mjOBJ_SITE, "tcp");
+  const SerialChainKinematics chain(m.get(), tcp);
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> d(mj_makeData(m.get()), &mj_deleteData);
+  RandomEngine rng(11);
+  int differ = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 5000; ++i) {
+    // the configuration: zero, the rest posture, then random, every fifth one beyond the limits
+    PandaVector q{};
+    if (i == 1) q = PandaArm::rest_posture();
+    if (i > 1) q = random_configuration(rng);
+    if (i > 1 && i % 5 == 0)
+      for (double& qj : q) qj = 2.0 * qj + 0.25;
+    // MuJoCo's calls, then the chain's
+    for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q[static_cast<std::size_t>(j)];
+    mj_kinematics(m.get(), d.get());
+    mj_comPos(m.get(), d.get());
+    std::array<mjtNum, 3 * kPandaJoints> jacp{}, jacr{};
+    mj_jacSite(m.get(), d.get(), jacp.data(), jacr.data(), tcp);
+    SiteKinematics site;
+    chain.evaluate(q, site);
+    // every double the same, bit for bit
+    const bool same = std::memcmp(site.position.data(), d->site_xpos + 3 * tcp, sizeof site.position) == 0 &&
+                      std::memcmp(site.rotation.data(), d->site_xmat + 9 * tcp, sizeof site.rotation) == 0 &&
+                      std::memcmp(site.jacp.data(), jacp.data(), sizeof site.jacp) == 0 &&
+                      std::memcmp(site.jacr.data(), jacr.data(), sizeof site.jacr) == 0;
+    if (!same) ++differ;
+    for (std::size_t k = 0; k < site.jacp.size(); ++k) worst = std::max(worst, std::abs(site.jacp[k] - jacp[k]));
+  }
+  EXPECT_EQ(differ, 0) << "of 5000 configurations; the largest Jacobian difference " << worst;
+}
+
+// a model that is not a serial chain of seven hinges to the site is refused, saying why
+TEST(PandaModel, ChainKinematicsRefuseAnotherModel) {
+  const auto m = compile(
+      "<mujoco><worldbody><body name=\"a\"><joint type=\"hinge\"/><geom size=\"0.1\" mass=\"1\"/>"
+      "<site name=\"s\"/></body></worldbody></mujoco>",
+      "grindforce-test-chain-other");
+  ASSERT_NE(m, nullptr);
+  try {
+    const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "s"));
+    FAIL() << "a one-body model was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("2 bodies, not 11"), std::string::npos) << e.what();
+  }
 }
 
 #ifdef GRINDFORCE_HAVE_KDL

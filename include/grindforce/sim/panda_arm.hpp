@@ -3,8 +3,9 @@
 //! \brief The Panda in MuJoCo: the model, its position loop and the tool, and the workpiece's surface.
 //!
 //! The robot side is an industrial arm that opens only a position loop: every control sample a TCP
-//! pose command becomes joint targets by damped-least-squares differential IK on MuJoCo's site
-//! Jacobian (with a null-space posture term and joint-limit avoidance), and a joint PD with gravity
+//! pose command becomes joint targets by damped-least-squares differential IK on the TCP site's
+//! Jacobian (MuJoCo's numbers, by SerialChainKinematics; a null-space posture term and joint-limit
+//! avoidance), and a joint PD with gravity
 //! compensation tracks them at the physics rate (`plant.panda.physics_substeps` steps per control
 //! sample; 2 by default, 0.5 ms). The tool-workpiece contact force is computed outside (PandaPlant,
 //! panda_plant.hpp) and applied to the tool body through `xfrc_applied`, so the F/T sensor between
