@@ -82,12 +82,16 @@ std::array<double, N> copy_of(const mjtNum* p) {
 }  // namespace
 
 SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
-  // the shape evaluate() assumes: a chain of bodies, hinges in order, the site on the last body
+  // the shape the evaluation assumes: a chain of bodies, hinges in order, the site on the last body
   if (m->nbody != kBodies + 1) refuse(std::to_string(m->nbody) + " bodies, not " + std::to_string(kBodies + 1));
   if (m->njnt != kPandaJoints || m->nv != kPandaJoints || m->nq != kPandaJoints)
     refuse(std::to_string(m->njnt) + " joints, not " + std::to_string(kPandaJoints));
   if (site < 0 || site >= m->nsite || m->site_bodyid[site] != kBodies) refuse("the site is not on the last body");
   if (m->nmocap != 0) refuse("it has mocap bodies");
+  if (m->ngeom > kMaxAttached || m->nsite > kMaxAttached)
+    refuse(std::to_string(m->ngeom) + " geoms and " + std::to_string(m->nsite) + " sites, more than " +
+           std::to_string(kMaxAttached) + " each");
+  world_mass_ = m->body_mass[0];
   int joints = 0;
   for (int i = 1; i <= kBodies; ++i) {
     if (m->body_parentid[i] != i - 1 || m->body_rootid[i] != 1) refuse("body " + std::to_string(i) + " is off the chain");
@@ -96,6 +100,8 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
     b.pos = copy_of<3>(m->body_pos + 3 * i);
     b.quat = copy_of<4>(m->body_quat + 4 * i);
     b.ipos = copy_of<3>(m->body_ipos + 3 * i);
+    b.iquat = copy_of<4>(m->body_iquat + 4 * i);
+    b.inertia = copy_of<3>(m->body_inertia + 3 * i);
     b.sameframe = m->body_sameframe[i] != 0;
     b.mass = m->body_mass[i];
     if (m->body_jntnum[i] == 1) {
@@ -111,102 +117,268 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
     }
   }
   if (joints != kPandaJoints) refuse(std::to_string(joints) + " hinges on the chain");
-  site_pos_ = copy_of<3>(m->site_pos + 3 * site);
-  site_quat_ = copy_of<4>(m->site_quat + 4 * site);
-  site_sameframe_ = m->site_sameframe[site] != 0;
+  // what rides on the bodies: the geoms and the sites, each placed in its body's frame
+  const auto attach = [](int body, const mjtNum* pos, const mjtNum* quat, mjtByte sameframe) {
+    Attached a;
+    a.body = body;
+    a.pos = copy_of<3>(pos);
+    a.quat = copy_of<4>(quat);
+    a.sameframe = sameframe != 0;
+    return a;
+  };
+  geoms_ = m->ngeom;
+  for (int g = 0; g < m->ngeom; ++g)
+    geom_[static_cast<std::size_t>(g)] = attach(m->geom_bodyid[g], m->geom_pos + 3 * g, m->geom_quat + 4 * g,
+                                                m->geom_sameframe[g]);
+  sites_ = m->nsite;
+  for (int k = 0; k < m->nsite; ++k)
+    site_[static_cast<std::size_t>(k)] = attach(m->site_bodyid[k], m->site_pos + 3 * k, m->site_quat + 4 * k,
+                                                m->site_sameframe[k]);
+  ik_site_ = site;
 }
 
-void SerialChainKinematics::evaluate(const PandaVector& q, SiteKinematics& out) const noexcept {
-  // the bodies' frames from the base outwards (mj_kinematics), the world at the origin
-  // (every element is written before it is read: no clearing)
-  std::array<Vec3, kBodies> xpos;
-  std::array<Quat, kBodies> xquat;
-  std::array<Mat3, kBodies> xmat;
-  std::array<Vec3, kPandaJoints> xaxis;
-  std::array<Vec3, kPandaJoints> xanchor;
+template <std::size_t N>
+void SerialChainKinematics::frames(const std::array<const PandaVector*, N>& q,
+                                   const std::array<Frames*, N>& f) const noexcept {
+  // N configurations side by side, body by body: each a chain of dependent operations that the
+  // processor overlaps with the others' (the numbers are each configuration's alone)
+  for (std::size_t n = 0; n < N; ++n) {
+    // the world at the origin
+    f[n]->xpos[0] = {0, 0, 0};
+    f[n]->xquat[0] = {1, 0, 0, 0};
+    f[n]->xmat[0] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  }
   // each hinge's rotation (independent of the chain, so computed first)
-  std::array<Quat, kPandaJoints> local;
+  std::array<std::array<Quat, kPandaJoints>, N> local;
   for (const Body& b : bodies_) {
     if (b.joint < 0) continue;
     const auto j = static_cast<std::size_t>(b.joint);
-    const double angle = q[j] - b.qpos0;
-    local[j] = {1, 0, 0, 0};
-    if (angle != 0) {
-      const double s = std::sin(angle * 0.5);
-      local[j] = {std::cos(angle * 0.5), b.axis[0] * s, b.axis[1] * s, b.axis[2] * s};
+    for (std::size_t n = 0; n < N; ++n) {
+      const double angle = (*q[n])[j] - b.qpos0;
+      local[n][j] = {1, 0, 0, 0};
+      if (angle != 0) {
+        const double s = std::sin(angle * 0.5);
+        local[n][j] = {std::cos(angle * 0.5), b.axis[0] * s, b.axis[1] * s, b.axis[2] * s};
+      }
     }
   }
-  Vec3 parent_pos{0, 0, 0};
-  Quat parent_quat{1, 0, 0, 0};
-  Mat3 parent_mat{1, 0, 0, 0, 1, 0, 0, 0, 1};
-  for (std::size_t i = 0; i < kBodies; ++i) {
-    const Body& b = bodies_[i];
-    // the fixed offset from the parent
-    const Vec3 offset = rot_vec_mat(b.pos, parent_mat);
-    Vec3 pos{parent_pos[0] + offset[0], parent_pos[1] + offset[1], parent_pos[2] + offset[2]};
-    Quat quat = mul_quat(parent_quat, b.quat);
-    // the hinge: its axis and anchor in the base, the rotation about it, the anchor kept in place
-    if (b.joint >= 0) {
-      const auto j = static_cast<std::size_t>(b.joint);
-      const Vec3 axis = rot_vec_quat(b.axis, quat);
-      Vec3 anchor = rot_vec_quat(b.anchor, quat);
-      for (std::size_t a = 0; a < 3; ++a) anchor[a] += pos[a];
-      quat = mul_quat(quat, local[j]);
-      const Vec3 moved = rot_vec_quat(b.anchor, quat);
-      for (std::size_t a = 0; a < 3; ++a) pos[a] += ((anchor[a] - pos[a]) - moved[a]);
-      xaxis[j] = axis;
-      xanchor[j] = anchor;
+  // the bodies from the base outwards (mj_kinematics)
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const Body& b = bodies_[i - 1];
+    for (std::size_t n = 0; n < N; ++n) {
+      Frames& g = *f[n];
+      // the fixed offset from the parent
+      const Vec3 offset = rot_vec_mat(b.pos, g.xmat[i - 1]);
+      Vec3 pos{g.xpos[i - 1][0] + offset[0], g.xpos[i - 1][1] + offset[1], g.xpos[i - 1][2] + offset[2]};
+      Quat quat = mul_quat(g.xquat[i - 1], b.quat);
+      // the hinge: its axis and anchor in the base, the rotation about it, the anchor kept in place
+      if (b.joint >= 0) {
+        const auto j = static_cast<std::size_t>(b.joint);
+        const Vec3 axis = rot_vec_quat(b.axis, quat);
+        Vec3 anchor = rot_vec_quat(b.anchor, quat);
+        for (std::size_t a = 0; a < 3; ++a) anchor[a] += pos[a];
+        quat = mul_quat(quat, local[n][j]);
+        const Vec3 moved = rot_vec_quat(b.anchor, quat);
+        for (std::size_t a = 0; a < 3; ++a) pos[a] += ((anchor[a] - pos[a]) - moved[a]);
+        g.xaxis[j] = axis;
+        g.xanchor[j] = anchor;
+      }
+      normalize(quat);
+      g.xpos[i] = pos;
+      g.xquat[i] = quat;
+      g.xmat[i] = quat_to_mat(quat);
     }
-    normalize(quat);
-    xpos[i] = pos;
-    xquat[i] = quat;
-    xmat[i] = quat_to_mat(quat);
-    parent_pos = pos;
-    parent_quat = quat;
-    parent_mat = xmat[i];
   }
-  // the chain's centre of mass, summed from the tip inwards (mj_comPos's subtree_com of the root)
-  Vec3 moment{0, 0, 0};
-  double mass = 0.0;
-  for (std::size_t k = kBodies; k-- > 0;) {
-    const Body& b = bodies_[k];
-    Vec3 xipos = xpos[k];
-    if (!b.sameframe) {
-      const Vec3 r = rot_vec_mat(b.ipos, xmat[k]);
-      for (std::size_t a = 0; a < 3; ++a) xipos[a] = r[a] + xpos[k][a];
+  for (std::size_t n = 0; n < N; ++n) {
+    Frames& g = *f[n];
+    // the centres of mass (mj_local2Global), the world's at the origin
+    g.xipos[0] = {0, 0, 0};
+    for (std::size_t i = 1; i <= kBodies; ++i) {
+      const Body& b = bodies_[i - 1];
+      g.xipos[i] = g.xpos[i];
+      if (!b.sameframe) {
+        const Vec3 r = rot_vec_mat(b.ipos, g.xmat[i]);
+        for (std::size_t a = 0; a < 3; ++a) g.xipos[i][a] = r[a] + g.xpos[i][a];
+      }
     }
-    Vec3 subtree{0 + moment[0], 0 + moment[1], 0 + moment[2]};
-    for (std::size_t a = 0; a < 3; ++a) subtree[a] += xipos[a] * b.mass;
-    moment = subtree;
-    mass = (0 + mass) + b.mass;
-    if (k == 0 && mass < mjMINVAL) moment = xipos;
+    // the subtrees' centres of mass, summed from the tip inwards (mj_comPos)
+    Vec3 moment{0, 0, 0};
+    double mass = 0.0;
+    for (std::size_t i = kBodies + 1; i-- > 0;) {
+      const double m_i = i == 0 ? world_mass_ : bodies_[i - 1].mass;
+      Vec3 subtree{0 + moment[0], 0 + moment[1], 0 + moment[2]};
+      if (i == kBodies) subtree = {0, 0, 0};
+      for (std::size_t a = 0; a < 3; ++a) subtree[a] += g.xipos[i][a] * m_i;
+      mass = (i == kBodies ? 0.0 : 0 + mass) + m_i;
+      moment = subtree;
+      if (mass < mjMINVAL) {
+        g.subtree_com[i] = g.xipos[i];
+      } else {
+        const double inverse = 1.0 / std::max(mjMINVAL, mass);
+        for (std::size_t a = 0; a < 3; ++a) g.subtree_com[i][a] = subtree[a] * inverse;
+      }
+    }
   }
-  Vec3 com = moment;
-  if (!(mass < mjMINVAL)) {
-    const double inverse = 1.0 / std::max(mjMINVAL, mass);
-    for (std::size_t a = 0; a < 3; ++a) com[a] = moment[a] * inverse;
+}
+
+void SerialChainKinematics::place(const Attached& a, const Frames& f, Vec3& pos, Mat3& mat) noexcept {
+  const auto b = static_cast<std::size_t>(a.body);
+  if (a.sameframe) {
+    pos = f.xpos[b];
+    mat = f.xmat[b];
+    return;
   }
+  const Vec3 r = rot_vec_mat(a.pos, f.xmat[b]);
+  for (std::size_t k = 0; k < 3; ++k) pos[k] = r[k] + f.xpos[b][k];
+  mat = quat_to_mat(mul_quat(f.xquat[b], a.quat));
+}
+
+void SerialChainKinematics::evaluate(const PandaVector& q, SiteKinematics& out) const noexcept {
+  // the frames, then the site's frame and Jacobian
+  Frames f;
+  frames<1>({&q}, {&f});
+  site_jacobian(f, out);
+}
+
+void SerialChainKinematics::site_jacobian(const Frames& f, SiteKinematics& out) const noexcept {
   // the site's frame (mj_local2Global)
-  const std::size_t last = kBodies - 1;
-  if (site_sameframe_) {
-    out.position = xpos[last];
-    out.rotation = xmat[last];
-  } else {
-    const Vec3 r = rot_vec_mat(site_pos_, xmat[last]);
-    for (std::size_t a = 0; a < 3; ++a) out.position[a] = r[a] + xpos[last][a];
-    out.rotation = quat_to_mat(mul_quat(xquat[last], site_quat_));
-  }
-  // the Jacobian's columns from the motion dofs about the centre of mass (mj_comPos, mj_jac)
+  place(site_[static_cast<std::size_t>(ik_site_)], f, out.position, out.rotation);
+  // the Jacobian's columns from the motion dofs about the chain's centre of mass (mj_comPos, mj_jac)
+  const Vec3& com = f.subtree_com[1];
   const Vec3 lever{out.position[0] - com[0], out.position[1] - com[1], out.position[2] - com[2]};
   for (std::size_t j = 0; j < kPandaJoints; ++j) {
-    const Vec3 to_com{com[0] - xanchor[j][0], com[1] - xanchor[j][1], com[2] - xanchor[j][2]};
-    const Vec3 linear = cross(xaxis[j], to_com);
-    const Vec3 turn = cross(xaxis[j], lever);
+    const Vec3 to_com{com[0] - f.xanchor[j][0], com[1] - f.xanchor[j][1], com[2] - f.xanchor[j][2]};
+    const Vec3 linear = cross(f.xaxis[j], to_com);
+    const Vec3 turn = cross(f.xaxis[j], lever);
     for (std::size_t a = 0; a < 3; ++a) {
-      out.jacr[j + kPandaJoints * a] = xaxis[j][a];
+      out.jacr[j + kPandaJoints * a] = f.xaxis[j][a];
       out.jacp[j + kPandaJoints * a] = linear[a] + turn[a];
     }
   }
+}
+
+void SerialChainKinematics::forward(mjData_* d) const noexcept {
+  // the frames at the state's joint positions
+  PandaVector q;
+  for (std::size_t j = 0; j < kPandaJoints; ++j) q[j] = d->qpos[j];
+  Frames f;
+  frames<1>({&q}, {&f});
+  write(f, d);
+}
+
+void SerialChainKinematics::forward(mjData_* d, const PandaVector& q, SiteKinematics& out) const noexcept {
+  // both configurations' frames side by side, then each one's outputs
+  PandaVector qd;
+  for (std::size_t j = 0; j < kPandaJoints; ++j) qd[j] = d->qpos[j];
+  Frames fd, fq;
+  frames<2>({&qd, &q}, {&fd, &fq});
+  write(fd, d);
+  site_jacobian(fq, out);
+}
+
+void SerialChainKinematics::write(const Frames& f, mjData_* d) const noexcept {
+  // the bodies and hinges (mj_kinematics)
+  const auto put = [](mjtNum* dst, const auto& src) {
+    for (std::size_t k = 0; k < src.size(); ++k) dst[k] = src[k];
+  };
+  for (std::size_t i = 0; i <= kBodies; ++i) {
+    put(d->xpos + 3 * i, f.xpos[i]);
+    put(d->xquat + 4 * i, f.xquat[i]);
+    put(d->xmat + 9 * i, f.xmat[i]);
+    put(d->xipos + 3 * i, f.xipos[i]);
+  }
+  for (std::size_t j = 0; j < kPandaJoints; ++j) {
+    put(d->xanchor + 3 * j, f.xanchor[j]);
+    put(d->xaxis + 3 * j, f.xaxis[j]);
+  }
+  // the inertial frames' orientations, the world's the identity
+  std::array<Mat3, kBodies + 1> ximat;
+  ximat[0] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const Body& b = bodies_[i - 1];
+    ximat[i] = b.sameframe ? f.xmat[i] : quat_to_mat(mul_quat(f.xquat[i], b.iquat));
+    put(d->ximat + 9 * i, ximat[i]);
+  }
+  put(d->ximat, ximat[0]);
+  // the geoms and the sites
+  for (int g = 0; g < geoms_; ++g) {
+    Vec3 pos;
+    Mat3 mat;
+    place(geom_[static_cast<std::size_t>(g)], f, pos, mat);
+    put(d->geom_xpos + 3 * g, pos);
+    put(d->geom_xmat + 9 * g, mat);
+  }
+  for (int k = 0; k < sites_; ++k) {
+    Vec3 pos;
+    Mat3 mat;
+    place(site_[static_cast<std::size_t>(k)], f, pos, mat);
+    put(d->site_xpos + 3 * k, pos);
+    put(d->site_xmat + 9 * k, mat);
+  }
+  // the subtrees' centres of mass, the inertias about the chain's, the motion dofs (mj_comPos)
+  for (std::size_t i = 0; i <= kBodies; ++i) put(d->subtree_com + 3 * i, f.subtree_com[i]);
+  const Vec3& com = f.subtree_com[1];
+  // (MuJoCo 2.2 leaves the world's inertia as it is: zero from mj_makeData)
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const Body& b = bodies_[i - 1];
+    const Vec3 dif{f.xipos[i][0] - com[0], f.xipos[i][1] - com[1], f.xipos[i][2] - com[2]};
+    const Mat3& mat = ximat[i];
+    const double* in = b.inertia.data();
+    // mat diag(inertia) mat' (each term mat(r,k) (mat(c,k) inertia(k))), less mass [dif]x[dif]x,
+    // then mass dif and mass (mju_inertCom)
+    const auto rot = [&](std::size_t r, std::size_t c) {
+      return mat[3 * r] * (mat[3 * c] * in[0]) + mat[3 * r + 1] * (mat[3 * c + 1] * in[1]) +
+             mat[3 * r + 2] * (mat[3 * c + 2] * in[2]);
+    };
+    mjtNum* res = d->cinert + 10 * i;
+    res[0] = rot(0, 0);
+    res[1] = rot(1, 1);
+    res[2] = rot(2, 2);
+    res[3] = rot(0, 1);
+    res[4] = rot(0, 2);
+    res[5] = rot(1, 2);
+    const double mass = b.mass;
+    res[0] += mass * (dif[1] * dif[1] + dif[2] * dif[2]);
+    res[1] += mass * (dif[0] * dif[0] + dif[2] * dif[2]);
+    res[2] += mass * (dif[0] * dif[0] + dif[1] * dif[1]);
+    res[3] -= mass * dif[0] * dif[1];
+    res[4] -= mass * dif[0] * dif[2];
+    res[5] -= mass * dif[1] * dif[2];
+    res[6] = mass * dif[0];
+    res[7] = mass * dif[1];
+    res[8] = mass * dif[2];
+    res[9] = mass;
+  }
+  for (std::size_t j = 0; j < kPandaJoints; ++j) {
+    const Vec3 to_com{com[0] - f.xanchor[j][0], com[1] - f.xanchor[j][1], com[2] - f.xanchor[j][2]};
+    put(d->cdof + 6 * j, f.xaxis[j]);
+    put(d->cdof + 6 * j + 3, cross(f.xaxis[j], to_com));
+  }
+}
+
+void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVector* q,
+                                  SiteKinematics* out) const noexcept {
+  // MuJoCo 2.2's mj_step1 call by call, its kinematics and centres of mass by the chain
+  mj_checkPos(m, d);
+  mj_checkVel(m, d);
+  // the position stage (mj_fwdPosition), another configuration's site alongside when asked
+  if (q != nullptr && out != nullptr) forward(d, *q, *out);
+  else
+    forward(d);
+  mj_camlight(m, d);
+  mj_tendon(m, d);
+  mj_crb(m, d);
+  mj_factorM(m, d);
+  mj_collision(m, d);
+  mj_makeConstraint(m, d);
+  mj_transmission(m, d);
+  mj_projectConstraint(m, d);
+  // the position sensors and energy, the velocity stage, its sensors and energy
+  mj_sensorPos(m, d);
+  mj_energyPos(m, d);
+  mj_fwdVelocity(m, d);
+  mj_sensorVel(m, d);
+  mj_energyVel(m, d);
 }
 
 }  // namespace grindforce::sim

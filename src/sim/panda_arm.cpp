@@ -79,6 +79,9 @@ struct PandaArm::Impl {
   mjModel* m{nullptr};
   mjData* d{nullptr};
   std::optional<SerialChainKinematics> chain;  // the joint targets' kinematics, for the differential IK
+  SiteKinematics targets_site;                 // the TCP's at the targets `targets_q`, from the last physics step
+  PandaVector targets_q{};                     // the targets targets_site is of
+  bool targets_known{false};                   // targets_site holds them
   int tcp{-1};
   int ft{-1};
   int tool{-1};
@@ -206,8 +209,12 @@ void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, doubl
   Impl& s = *impl_;
   // the targets' kinematics and the TCP Jacobian there (MuJoCo's mj_kinematics, mj_comPos and
   // mj_jacSite would give the same numbers)
-  SiteKinematics site;
-  s.chain->evaluate(q_ref_, site);
+  // (the last physics step evaluated them alongside the arm's own kinematics when they were
+  // these targets, bit for bit)
+  SiteKinematics evaluated;
+  const bool known = s.targets_known && std::memcmp(s.targets_q.data(), q_ref_.data(), sizeof q_ref_) == 0;
+  if (!known) s.chain->evaluate(q_ref_, evaluated);
+  const SiteKinematics& site = known ? s.targets_site : evaluated;
   const Eigen::Isometry3d T = pose_of(site.position.data(), site.rotation.data());
   using Rows = Eigen::Matrix<double, 3, kPandaJoints, Eigen::RowMajor>;
   Eigen::Matrix<double, 6, kPandaJoints> J;
@@ -292,7 +299,15 @@ void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d&
   if (!sense) s.m->opt.disableflags |= mjDSBL_SENSOR;
   mj_step2(s.m, s.d);
   s.m->opt.disableflags &= ~mjDSBL_SENSOR;
-  mj_step1(s.m, s.d);
+  // the next step's positions and velocities; after the sample's last step also the targets' TCP
+  // frame and Jacobian, which the next IK step reads
+  s.targets_known = sense;
+  if (sense) {
+    s.targets_q = q_ref_;
+    s.chain->step1(s.m, s.d, &q_ref_, &s.targets_site);
+  } else {
+    s.chain->step1(s.m, s.d);
+  }
 }
 
 void PandaArm::sample(ArmSample& out) const noexcept {

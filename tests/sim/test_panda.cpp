@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grindforce/core/gravity_compensation.hpp"
@@ -103,6 +104,113 @@ TEST(PandaModel, ChainKinematicsAreMujocosBitForBit) {
     for (std::size_t k = 0; k < site.jacp.size(); ++k) worst = std::max(worst, std::abs(site.jacp[k] - jacp[k]));
   }
   EXPECT_EQ(differ, 0) << "of 5000 configurations; the largest Jacobian difference " << worst;
+}
+
+// the position stage is MuJoCo's own numbers: everything mj_kinematics and mj_comPos write,
+// SerialChainKinematics::forward writes the same, bit for bit, at random configurations
+TEST(PandaModel, ChainPositionStageIsMujocosBitForBit) {
+  const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-forward");
+  ASSERT_NE(m, nullptr);
+  const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  // what the two stages write, array by array (name, ours, theirs, length)
+  const int nb = m->nbody, nj = m->njnt;
+  const auto arrays = [&](mjData* d) {
+    return std::vector<std::pair<const mjtNum*, int>>{{d->xpos, 3 * nb},
+                                                      {d->xquat, 4 * nb},
+                                                      {d->xmat, 9 * nb},
+                                                      {d->xipos, 3 * nb},
+                                                      {d->ximat, 9 * nb},
+                                                      {d->xanchor, 3 * nj},
+                                                      {d->xaxis, 3 * nj},
+                                                      {d->geom_xpos, 3 * m->ngeom},
+                                                      {d->geom_xmat, 9 * m->ngeom},
+                                                      {d->site_xpos, 3 * m->nsite},
+                                                      {d->site_xmat, 9 * m->nsite},
+                                                      {d->subtree_com, 3 * nb},
+                                                      {d->cinert, 10 * nb},
+                                                      {d->cdof, 6 * m->nv}};
+  };
+  const char* names[] = {"xpos",      "xquat",     "xmat",      "xipos",     "ximat",       "xanchor", "xaxis",
+                         "geom_xpos", "geom_xmat", "site_xpos", "site_xmat", "subtree_com", "cinert",  "cdof"};
+  RandomEngine rng(12);
+  std::vector<int> differ(std::size(names), 0);
+  for (int i = 0; i < 2000; ++i) {
+    // random configurations, every fifth beyond the limits; the arrays dirtied first
+    PandaVector q = random_configuration(rng);
+    if (i % 5 == 0)
+      for (double& qj : q) qj = 2.0 * qj - 0.25;
+    for (mjData* d : {ours.get(), theirs.get()}) {
+      for (const auto& [p, n] : arrays(d)) std::fill(const_cast<mjtNum*>(p), const_cast<mjtNum*>(p) + n, 7.0);
+      for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q[static_cast<std::size_t>(j)];
+    }
+    mj_kinematics(m.get(), theirs.get());
+    mj_comPos(m.get(), theirs.get());
+    chain.forward(ours.get());
+    const auto a = arrays(ours.get()), b = arrays(theirs.get());
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (std::memcmp(a[k].first, b[k].first, sizeof(mjtNum) * static_cast<std::size_t>(a[k].second)) != 0) ++differ[k];
+  }
+  for (std::size_t k = 0; k < differ.size(); ++k)
+    EXPECT_EQ(differ[k], 0) << names[k] << " differs in 2000 configurations";
+}
+
+// a physics step with the chain's step1 is MuJoCo's: two states stepped side by side, one by
+// mj_step2 + mj_step1, the other by mj_step2 + SerialChainKinematics::step1, under a joint PD, a
+// force on the tool and, in the second half, a joint driven through its limit (the constraint
+// solver active); the whole state the next step reads is the same, bit for bit, every step
+TEST(PandaModel, ChainStep1IsMujocosBitForBit) {
+  const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-step");
+  ASSERT_NE(m, nullptr);
+  const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  const int tool = mj_name2id(m.get(), mjOBJ_BODY, "tool");
+  const PandaVector q0 = PandaArm::rest_posture();
+  const PandaVector kp = PandaArm::stiffness();
+  const PandaLimits lim = panda_limits();
+  for (mjData* d : {ours.get(), theirs.get()}) {
+    for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
+    mj_forward(m.get(), d);
+  }
+  int differ = 0, first = -1, constrained = 0;
+  for (int k = 0; k < 4000; ++k) {
+    // the targets: a slow sweep, in the second half joint 4 driven 0.3 rad past its upper limit
+    PandaVector target = q0;
+    for (std::size_t j = 0; j < kPandaJoints; ++j) target[j] += 0.2 * std::sin(0.003 * k + static_cast<double>(j));
+    if (k >= 2000) target[3] = lim.q_max[3] + 0.3;
+    for (mjData* d : {ours.get(), theirs.get()}) {
+      for (int j = 0; j < kPandaJoints; ++j) {
+        const auto u = static_cast<std::size_t>(j);
+        d->qfrc_applied[j] = d->qfrc_bias[j] + kp[u] * (target[u] - d->qpos[j]);
+      }
+      d->xfrc_applied[6 * tool + 2] = 5.0 + 2.0 * std::sin(0.01 * k);
+      if (k % 2 == 0) m->opt.disableflags |= mjDSBL_SENSOR;
+      mj_step2(m.get(), d);
+      m->opt.disableflags &= ~mjDSBL_SENSOR;
+    }
+    mj_step1(m.get(), theirs.get());
+    chain.step1(m.get(), ours.get());
+    // the state and what the next step reads from the first half of the pipeline
+    const auto same = [&](const mjtNum* a, const mjtNum* b, int n) {
+      return std::memcmp(a, b, sizeof(mjtNum) * static_cast<std::size_t>(n)) == 0;
+    };
+    const mjData& a = *ours;
+    const mjData& b = *theirs;
+    const int nv = m->nv;
+    bool equal = a.nefc == b.nefc && same(a.qpos, b.qpos, m->nq) && same(a.qvel, b.qvel, nv) &&
+                 same(a.qacc, b.qacc, nv) && same(a.sensordata, b.sensordata, m->nsensordata) &&
+                 same(a.qfrc_bias, b.qfrc_bias, nv) && same(a.qfrc_passive, b.qfrc_passive, nv) &&
+                 same(a.qM, b.qM, m->nM) && same(a.qLD, b.qLD, m->nM) && same(a.cvel, b.cvel, 6 * m->nbody) &&
+                 same(a.cdof_dot, b.cdof_dot, 6 * nv) && same(a.site_xpos, b.site_xpos, 3 * m->nsite);
+    if (equal && a.nefc > 0) equal = same(a.efc_J, b.efc_J, a.nefc * nv) && same(a.efc_pos, b.efc_pos, a.nefc);
+    if (!equal && first < 0) first = k;
+    if (!equal) ++differ;
+    if (a.nefc > 0) ++constrained;
+  }
+  EXPECT_EQ(differ, 0) << "steps differ, the first at step " << first;
+  EXPECT_GT(constrained, 100) << "the joint limit was never active: the constraint path went untested";
 }
 
 // a model that is not a serial chain of seven hinges to the site is refused, saying why

@@ -18,6 +18,7 @@
 #include "grindforce/sim/panda_description.hpp"
 
 struct mjModel_;
+struct mjData_;
 
 namespace grindforce::sim {
 
@@ -29,38 +30,91 @@ struct SiteKinematics {
   std::array<double, 3 * kPandaJoints> jacr{};  //!< rotational Jacobian, row-major 3 x 7 [1]
 };
 
-//! The forward kinematics of the arm's serial chain to one site: the model's constants copied
-//! once (configure time), evaluated allocation-free.
+//! The forward kinematics of the arm's serial chain: the model's constants copied once (configure
+//! time), evaluated allocation-free, for the IK's site alone (evaluate) or for the whole position
+//! stage of a physics step (forward).
 class SerialChainKinematics {
  public:
   //! Bodies after the world body: link0 ... link7, the flange and the tool.
   static constexpr int kBodies = 10;
+  //! The most geoms, and the most sites, the model may have.
+  static constexpr int kMaxAttached = 4;
 
-  //! The chain of `m` (the project's Panda MJCF compiled) to the site `site`; throws
-  //! std::invalid_argument when the model is not a serial chain of kPandaJoints hinges (one a
-  //! body at most) ending at the site's body.
+  //! The chain of `m` (the project's Panda MJCF compiled) and its site `site` for evaluate();
+  //! throws std::invalid_argument when the model is not a serial chain of kPandaJoints hinges (one a
+  //! body at most) ending at the site's body, or carries more than kMaxAttached geoms or sites.
   SerialChainKinematics(const mjModel_* m, int site);
 
-  //! The site's frame and Jacobian at joint positions q [rad].
+  //! The site's frame and Jacobian at joint positions q [rad]: mj_kinematics, mj_comPos and
+  //! mj_jacSite's numbers.
   void evaluate(const PandaVector& q, SiteKinematics& out) const noexcept;
 
+  //! Everything mj_kinematics and mj_comPos write into `d` (of the model this was built from) at
+  //! d's joint positions: the bodies' frames and centres of mass, the hinges' anchors and axes, the
+  //! geoms' and sites' frames, the subtrees' centres of mass, the inertias and the motion dofs.
+  void forward(mjData_* d) const noexcept;
+
+  //! forward(d), and evaluate(q, out) alongside: the two chains' operations interleaved, so both
+  //! take little more time than one.
+  void forward(mjData_* d, const PandaVector& q, SiteKinematics& out) const noexcept;
+
+  //! MuJoCo 2.2's mj_step1 on `d` (of model `m`, the one this was built from), call by call, with
+  //! mj_kinematics and mj_comPos (a fifth of a physics step) by forward(): the same state, bit
+  //! for bit, constraints and sensors included. With q and out, also evaluate(*q, *out) alongside.
+  void step1(const mjModel_* m, mjData_* d, const PandaVector* q = nullptr, SiteKinematics* out = nullptr) const noexcept;
+
  private:
-  //! One body: its frame in the parent's, its centre of mass and mass, its hinge (if any).
+  using Vec3 = std::array<double, 3>;
+  using Quat = std::array<double, 4>;
+  using Mat3 = std::array<double, 9>;
+  //! One body: its frame in the parent's, its inertia, its hinge (if any).
   struct Body {
-    std::array<double, 3> pos{};     //!< position in the parent's frame [m]
-    std::array<double, 4> quat{};    //!< orientation in the parent's frame (w, x, y, z)
-    std::array<double, 3> ipos{};    //!< centre of mass in the body's frame [m]
-    bool sameframe{false};           //!< the centre of mass frame is the body frame
-    double mass{0.0};                //!< [kg]
-    int joint{-1};                   //!< the hinge's index, or -1 for a fixed body
-    std::array<double, 3> axis{};    //!< the hinge's axis in the body's frame
-    std::array<double, 3> anchor{};  //!< the hinge's position in the body's frame [m]
-    double qpos0{0.0};               //!< the hinge's reference position [rad]
+    Vec3 pos{};             //!< position in the parent's frame [m]
+    Quat quat{};            //!< orientation in the parent's frame (w, x, y, z)
+    Vec3 ipos{};            //!< centre of mass in the body's frame [m]
+    Quat iquat{};           //!< principal axes of inertia in the body's frame
+    Vec3 inertia{};         //!< principal moments of inertia [kg*m^2]
+    bool sameframe{false};  //!< the inertial frame is the body frame
+    double mass{0.0};       //!< [kg]
+    int joint{-1};          //!< the hinge's index, or -1 for a fixed body
+    Vec3 axis{};            //!< the hinge's axis in the body's frame
+    Vec3 anchor{};          //!< the hinge's position in the body's frame [m]
+    double qpos0{0.0};      //!< the hinge's reference position [rad]
   };
+  //! A geom or a site: its place on its body.
+  struct Attached {
+    int body{0};            //!< the body it rides on
+    Vec3 pos{};             //!< position in the body's frame [m]
+    Quat quat{};            //!< orientation in the body's frame
+    bool sameframe{false};  //!< its frame is the body frame
+  };
+  //! The frames of one configuration, index 0 the world.
+  struct Frames {
+    std::array<Vec3, kBodies + 1> xpos;         //!< bodies' positions [m]
+    std::array<Quat, kBodies + 1> xquat;        //!< bodies' orientations
+    std::array<Mat3, kBodies + 1> xmat;         //!< bodies' orientations, row-major
+    std::array<Vec3, kBodies + 1> xipos;        //!< bodies' centres of mass [m]
+    std::array<Vec3, kBodies + 1> subtree_com;  //!< centres of mass of the bodies and all beyond [m]
+    std::array<Vec3, kPandaJoints> xaxis;       //!< hinges' axes
+    std::array<Vec3, kPandaJoints> xanchor;     //!< hinges' anchors [m]
+  };
+  //! The frames at N joint configurations q[n] into f[n] (every element written: no clearing needed).
+  template <std::size_t N>
+  void frames(const std::array<const PandaVector*, N>& q, const std::array<Frames*, N>& f) const noexcept;
+  //! The IK site's frame and Jacobian from a configuration's frames.
+  void site_jacobian(const Frames& f, SiteKinematics& out) const noexcept;
+  //! What mj_kinematics and mj_comPos write, from a configuration's frames.
+  void write(const Frames& f, mjData_* d) const noexcept;
+  //! An attached frame's position and orientation in the base (mj_local2Global).
+  static void place(const Attached& a, const Frames& f, Vec3& pos, Mat3& mat) noexcept;
+
   std::array<Body, kBodies> bodies_{};
-  std::array<double, 3> site_pos_{};   //!< the site in its body's frame [m]
-  std::array<double, 4> site_quat_{};  //!< the site's orientation in its body's frame
-  bool site_sameframe_{false};         //!< the site frame is its body's frame
+  double world_mass_{0.0};                     //!< the world body's mass [kg]
+  std::array<Attached, kMaxAttached> geom_{};  //!< the geoms
+  int geoms_{0};                               //!< how many geoms
+  std::array<Attached, kMaxAttached> site_{};  //!< the sites
+  int sites_{0};                               //!< how many sites
+  int ik_site_{0};                             //!< the site evaluate() reports
 };
 
 }  // namespace grindforce::sim
