@@ -67,6 +67,48 @@ using Mat3 = std::array<double, 9>;
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
+// the motion cross product vel x v of two 6-d motion vectors (rotation first)
+[[gnu::always_inline]] inline void cross_motion(mjtNum res[6], const mjtNum vel[6], const mjtNum v[6]) noexcept {
+  res[0] = -vel[2] * v[1] + vel[1] * v[2];
+  res[1] = vel[2] * v[0] - vel[0] * v[2];
+  res[2] = -vel[1] * v[0] + vel[0] * v[1];
+  res[3] = -vel[2] * v[4] + vel[1] * v[5];
+  res[4] = vel[2] * v[3] - vel[0] * v[5];
+  res[5] = -vel[1] * v[3] + vel[0] * v[4];
+  res[3] += -vel[5] * v[1] + vel[4] * v[2];
+  res[4] += vel[5] * v[0] - vel[3] * v[2];
+  res[5] += -vel[4] * v[0] + vel[3] * v[1];
+}
+
+// the force cross product vel x* f of a motion and a force vector
+[[gnu::always_inline]] inline void cross_force(mjtNum res[6], const mjtNum vel[6], const mjtNum f[6]) noexcept {
+  res[0] = -vel[2] * f[1] + vel[1] * f[2];
+  res[1] = vel[2] * f[0] - vel[0] * f[2];
+  res[2] = -vel[1] * f[0] + vel[0] * f[1];
+  res[3] = -vel[2] * f[4] + vel[1] * f[5];
+  res[4] = vel[2] * f[3] - vel[0] * f[5];
+  res[5] = -vel[1] * f[3] + vel[0] * f[4];
+  res[0] += -vel[5] * f[4] + vel[4] * f[5];
+  res[1] += vel[5] * f[3] - vel[3] * f[5];
+  res[2] += -vel[4] * f[3] + vel[3] * f[4];
+}
+
+// a 6-d vector times a body's inertia in its com-based form (10 numbers)
+[[gnu::always_inline]] inline void mul_inert_vec(mjtNum res[6], const mjtNum i[10], const mjtNum v[6]) noexcept {
+  res[0] = i[0] * v[0] + i[3] * v[1] + i[4] * v[2] - i[8] * v[4] + i[7] * v[5];
+  res[1] = i[3] * v[0] + i[1] * v[1] + i[5] * v[2] + i[8] * v[3] - i[6] * v[5];
+  res[2] = i[4] * v[0] + i[5] * v[1] + i[2] * v[2] - i[7] * v[3] + i[6] * v[4];
+  res[3] = i[8] * v[1] - i[7] * v[2] + i[9] * v[3];
+  res[4] = i[6] * v[2] - i[8] * v[0] + i[9] * v[4];
+  res[5] = i[7] * v[0] - i[6] * v[1] + i[9] * v[5];
+}
+
+// the dot product of two 6-d vectors as MuJoCo's build sums it: two lanes of pairs, then the rest
+[[gnu::always_inline]] inline mjtNum dot6(const mjtNum a[6], const mjtNum b[6]) noexcept {
+  const mjtNum p0 = a[0] * b[0], p1 = a[1] * b[1], p2 = a[2] * b[2], p3 = a[3] * b[3];
+  return ((p0 + p2) + (p1 + p3)) + (a[4] * b[4] + a[5] * b[5]);
+}
+
 // MuJoCo's array of 3 or 4 numbers as a fixed-size vector
 template <std::size_t N>
 std::array<double, N> copy_of(const mjtNum* p) {
@@ -87,7 +129,7 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
   if (m->njnt != kPandaJoints || m->nv != kPandaJoints || m->nq != kPandaJoints)
     refuse(std::to_string(m->njnt) + " joints, not " + std::to_string(kPandaJoints));
   if (site < 0 || site >= m->nsite || m->site_bodyid[site] != kBodies) refuse("the site is not on the last body");
-  if (m->nmocap != 0) refuse("it has mocap bodies");
+  if (m->nmocap != 0 || m->ntendon != 0 || m->nu != 0) refuse("it has mocap bodies, tendons or actuators");
   if (m->ngeom > kMaxAttached || m->nsite > kMaxAttached)
     refuse(std::to_string(m->ngeom) + " geoms and " + std::to_string(m->nsite) + " sites, more than " +
            std::to_string(kMaxAttached) + " each");
@@ -376,9 +418,57 @@ void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVect
   // the position sensors and energy, the velocity stage, its sensors and energy
   mj_sensorPos(m, d);
   mj_energyPos(m, d);
-  mj_fwdVelocity(m, d);
+  velocity(m, d);
   mj_sensorVel(m, d);
   mj_energyVel(m, d);
+}
+
+void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexcept {
+  // the bodies' spatial velocities and the motion dofs' rates, from the base outwards (mj_comVel)
+  std::fill(d->cvel, d->cvel + 6, 0.0);
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const Body& b = bodies_[i - 1];
+    mjtNum* cvel = d->cvel + 6 * i;
+    const mjtNum* parent = d->cvel + 6 * (i - 1);
+    for (std::size_t k = 0; k < 6; ++k) cvel[k] = parent[k];
+    if (b.joint < 0) continue;
+    const auto j = static_cast<std::size_t>(b.joint);
+    const mjtNum* cdof = d->cdof + 6 * j;
+    cross_motion(d->cdof_dot + 6 * j, cvel, cdof);
+    for (std::size_t k = 0; k < 6; ++k) cvel[k] += cdof[k] * d->qvel[j];
+  }
+  // the passive forces and the constraints' reference accelerations, MuJoCo's own
+  mj_passive(m, d);
+  mj_referenceConstraint(m, d);
+  // the bias forces by the recursive Newton-Euler without accelerations (mj_rne with flg_acc 0):
+  // the bodies' accelerations against gravity outwards, their forces inwards, then on the dofs
+  std::array<std::array<mjtNum, 6>, kBodies + 1> cacc;
+  std::array<std::array<mjtNum, 6>, kBodies + 1> cfrc;
+  cacc[0] = {0, 0, 0, 0, 0, 0};
+  if (!(m->opt.disableflags & mjDSBL_GRAVITY))
+    for (std::size_t k = 0; k < 3; ++k) cacc[0][3 + k] = m->opt.gravity[k] * -1;
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const Body& b = bodies_[i - 1];
+    std::array<mjtNum, 6> tmp{0, 0, 0, 0, 0, 0};
+    if (b.joint >= 0) {
+      const auto j = static_cast<std::size_t>(b.joint);
+      for (std::size_t k = 0; k < 6; ++k) tmp[k] = d->cdof_dot[6 * j + k] * d->qvel[j];
+    }
+    for (std::size_t k = 0; k < 6; ++k) cacc[i][k] = cacc[i - 1][k] + tmp[k];
+    const mjtNum* inertia = d->cinert + 10 * i;
+    const mjtNum* cvel = d->cvel + 6 * i;
+    mul_inert_vec(cfrc[i].data(), inertia, cacc[i].data());
+    mjtNum momentum[6], gyro[6];
+    mul_inert_vec(momentum, inertia, cvel);
+    cross_force(gyro, cvel, momentum);
+    for (std::size_t k = 0; k < 6; ++k) cfrc[i][k] += gyro[k];
+  }
+  for (std::size_t i = kBodies; i > 1; --i)
+    for (std::size_t k = 0; k < 6; ++k) cfrc[i - 1][k] += cfrc[i][k];
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const int j = bodies_[i - 1].joint;
+    if (j >= 0) d->qfrc_bias[j] = dot6(d->cdof + 6 * j, cfrc[i].data());
+  }
 }
 
 }  // namespace grindforce::sim

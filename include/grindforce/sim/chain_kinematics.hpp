@@ -58,6 +58,12 @@ class SerialChainKinematics {
   //! take little more time than one.
   void forward(mjData_* d, const PandaVector& q, SiteKinematics& out) const noexcept;
 
+  //! What MuJoCo 2.2's mj_fwdVelocity writes into `d` (of model `m`, without tendons or
+  //! actuators): the bodies' velocities and the dofs' rates (mj_comVel) and the bias forces
+  //! (mj_rne without accelerations) by the chain, the passive forces and the constraints'
+  //! reference by MuJoCo; the same numbers, bit for bit.
+  void velocity(const mjModel_* m, mjData_* d) const noexcept;
+
   //! MuJoCo 2.2's mj_step1 on `d` (of model `m`, the one this was built from), call by call, with
   //! mj_kinematics and mj_comPos (a fifth of a physics step) by forward(): the same state, bit
   //! for bit, constraints and sensors included. With q and out, also evaluate(*q, *out) alongside.
