@@ -159,6 +159,12 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
     }
   }
   if (joints != kPandaJoints) refuse(std::to_string(joints) + " hinges on the chain");
+  // what step2() and sensors() assume: Euler integration, force and torque sensors at sites
+  if (m->opt.integrator != mjINT_EULER) refuse("it does not integrate by Euler's method");
+  for (int k = 0; k < m->nsensor; ++k)
+    if ((m->sensor_type[k] != mjSENS_FORCE && m->sensor_type[k] != mjSENS_TORQUE) || m->sensor_objtype[k] != mjOBJ_SITE ||
+        m->sensor_cutoff[k] != 0)
+      refuse("sensor " + std::to_string(k) + " is not a force or torque sensor at a site without a cutoff");
   // what rides on the bodies: the geoms and the sites, each placed in its body's frame
   const auto attach = [](int body, const mjtNum* pos, const mjtNum* quat, mjtByte sameframe) {
     Attached a;
@@ -469,6 +475,84 @@ void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexce
     const int j = bodies_[i - 1].joint;
     if (j >= 0) d->qfrc_bias[j] = dot6(d->cdof + 6 * j, cfrc[i].data());
   }
+}
+
+void SerialChainKinematics::sensors(const mjModel_* m, mjData_* d) const noexcept {
+  // contacts or equality constraints would load the bodies too: MuJoCo's own then
+  if (d->ncon != 0 || d->ne != 0) {
+    mj_sensorAcc(m, d);
+    return;
+  }
+  // the external forces: each body's applied force and torque about the chain's centre of mass,
+  // torque first (mj_rnePostConstraint)
+  const mjtNum* com = d->subtree_com + 3;
+  std::fill(d->cfrc_ext, d->cfrc_ext + 6 * (kBodies + 1), 0.0);
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const mjtNum* xfrc = d->xfrc_applied + 6 * i;
+    if (xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0) continue;
+    const Vec3 force{xfrc[0], xfrc[1], xfrc[2]};
+    const Vec3 dif{com[0] - d->xipos[3 * i], com[1] - d->xipos[3 * i + 1], com[2] - d->xipos[3 * i + 2]};
+    const Vec3 moment = cross(dif, force);
+    mjtNum* ext = d->cfrc_ext + 6 * i;
+    for (std::size_t k = 0; k < 3; ++k) {
+      ext[k] += xfrc[3 + k] - moment[k];
+      ext[3 + k] += force[k];
+    }
+  }
+  // the bodies' accelerations outwards and their interaction forces with their parents inwards
+  std::fill(d->cacc, d->cacc + 6, 0.0);
+  if (!(m->opt.disableflags & mjDSBL_GRAVITY))
+    for (std::size_t k = 0; k < 3; ++k) d->cacc[3 + k] = m->opt.gravity[k] * -1;
+  std::fill(d->cfrc_int, d->cfrc_int + 6, 0.0);
+  for (std::size_t i = 1; i <= kBodies; ++i) {
+    const int j = bodies_[i - 1].joint;
+    mjtNum* cacc = d->cacc + 6 * i;
+    const mjtNum* parent = d->cacc + 6 * (i - 1);
+    std::array<mjtNum, 6> bias{0, 0, 0, 0, 0, 0}, driven{0, 0, 0, 0, 0, 0};
+    if (j >= 0) {
+      for (std::size_t k = 0; k < 6; ++k) bias[k] = d->cdof_dot[6 * j + k] * d->qvel[j];
+      for (std::size_t k = 0; k < 6; ++k) driven[k] = d->cdof[6 * j + k] * d->qacc[j];
+    }
+    for (std::size_t k = 0; k < 6; ++k) cacc[k] = parent[k] + bias[k];
+    for (std::size_t k = 0; k < 6; ++k) cacc[k] += driven[k];
+    const mjtNum* inertia = d->cinert + 10 * i;
+    const mjtNum* cvel = d->cvel + 6 * i;
+    mjtNum body[6], momentum[6], gyro[6];
+    mul_inert_vec(body, inertia, cacc);
+    mul_inert_vec(momentum, inertia, cvel);
+    cross_force(gyro, cvel, momentum);
+    for (std::size_t k = 0; k < 6; ++k) body[k] += gyro[k];
+    for (std::size_t k = 0; k < 6; ++k) d->cfrc_int[6 * i + k] = body[k] - d->cfrc_ext[6 * i + k];
+  }
+  for (std::size_t i = kBodies; i > 0; --i)
+    for (std::size_t k = 0; k < 6; ++k) d->cfrc_int[6 * (i - 1) + k] += d->cfrc_int[6 * i + k];
+  // the force and torque sensors: the interaction force at the site, in the site's frame
+  for (int s = 0; s < m->nsensor; ++s) {
+    const int site = m->sensor_objid[s];
+    const auto body = static_cast<std::size_t>(m->site_bodyid[site]);
+    const mjtNum* f = d->cfrc_int + 6 * body;
+    const mjtNum* pos = d->site_xpos + 3 * site;
+    const mjtNum* rot = d->site_xmat + 9 * site;
+    const Vec3 dif{pos[0] - com[0], pos[1] - com[1], pos[2] - com[2]};
+    const Vec3 fvec{f[3], f[4], f[5]};
+    const Vec3 moment = cross(dif, fvec);
+    const bool force = m->sensor_type[s] == mjSENS_FORCE;
+    const Vec3 v = force ? fvec : Vec3{f[0] - moment[0], f[1] - moment[1], f[2] - moment[2]};
+    mjtNum* out = d->sensordata + m->sensor_adr[s];
+    for (std::size_t k = 0; k < 3; ++k) out[k] = rot[k] * v[0] + rot[3 + k] * v[1] + rot[6 + k] * v[2];
+  }
+}
+
+void SerialChainKinematics::step2(const mjModel_* m, mjData_* d) const noexcept {
+  // MuJoCo 2.2's mj_step2 call by call, the force and torque sensors by the chain
+  mj_fwdActuation(m, d);
+  mj_fwdAcceleration(m, d);
+  mj_fwdConstraint(m, d);
+  if (!(m->opt.disableflags & mjDSBL_SENSOR)) sensors(m, d);
+  mj_checkAcc(m, d);
+  // the accelerations kept for the solver's warm start, then the semi-implicit Euler step
+  for (int k = 0; k < m->nv; ++k) d->qacc_warmstart[k] = d->qacc[k];
+  mj_Euler(m, d);
 }
 
 }  // namespace grindforce::sim

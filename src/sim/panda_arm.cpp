@@ -297,7 +297,7 @@ void PandaArm::physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d&
   // integrate (the F/T sensor computed only when it is read), then the new state's positions,
   // velocities and bias forces; the sensors change no other state, so the physics is the same
   if (!sense) s.m->opt.disableflags |= mjDSBL_SENSOR;
-  mj_step2(s.m, s.d);
+  s.chain->step2(s.m, s.d);
   s.m->opt.disableflags &= ~mjDSBL_SENSOR;
   // the next step's positions and velocities; after the sample's last step also the targets' TCP
   // frame and Jacobian, which the next IK step reads

@@ -156,11 +156,11 @@ TEST(PandaModel, ChainPositionStageIsMujocosBitForBit) {
     EXPECT_EQ(differ[k], 0) << names[k] << " differs in 2000 configurations";
 }
 
-// a physics step with the chain's step1 is MuJoCo's: two states stepped side by side, one by
-// mj_step2 + mj_step1, the other by mj_step2 + SerialChainKinematics::step1, under a joint PD, a
+// a physics step by the chain is MuJoCo's: two states stepped side by side, one by mj_step2 +
+// mj_step1, the other by SerialChainKinematics::step2 + step1, under a joint PD, a
 // force on the tool and, in the second half, a joint driven through its limit (the constraint
 // solver active); the whole state the next step reads is the same, bit for bit, every step
-TEST(PandaModel, ChainStep1IsMujocosBitForBit) {
+TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-step");
   ASSERT_NE(m, nullptr);
   const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
@@ -186,10 +186,11 @@ TEST(PandaModel, ChainStep1IsMujocosBitForBit) {
         d->qfrc_applied[j] = d->qfrc_bias[j] + kp[u] * (target[u] - d->qpos[j]);
       }
       d->xfrc_applied[6 * tool + 2] = 5.0 + 2.0 * std::sin(0.01 * k);
-      if (k % 2 == 0) m->opt.disableflags |= mjDSBL_SENSOR;
-      mj_step2(m.get(), d);
-      m->opt.disableflags &= ~mjDSBL_SENSOR;
     }
+    if (k % 2 == 0) m->opt.disableflags |= mjDSBL_SENSOR;
+    mj_step2(m.get(), theirs.get());
+    chain.step2(m.get(), ours.get());
+    m->opt.disableflags &= ~mjDSBL_SENSOR;
     mj_step1(m.get(), theirs.get());
     chain.step1(m.get(), ours.get());
     // the state and what the next step reads from the first half of the pipeline
@@ -203,7 +204,9 @@ TEST(PandaModel, ChainStep1IsMujocosBitForBit) {
                  same(a.qacc, b.qacc, nv) && same(a.sensordata, b.sensordata, m->nsensordata) &&
                  same(a.qfrc_bias, b.qfrc_bias, nv) && same(a.qfrc_passive, b.qfrc_passive, nv) &&
                  same(a.qM, b.qM, m->nM) && same(a.qLD, b.qLD, m->nM) && same(a.cvel, b.cvel, 6 * m->nbody) &&
-                 same(a.cdof_dot, b.cdof_dot, 6 * nv) && same(a.site_xpos, b.site_xpos, 3 * m->nsite);
+                 same(a.cdof_dot, b.cdof_dot, 6 * nv) && same(a.site_xpos, b.site_xpos, 3 * m->nsite) &&
+                 same(a.cacc, b.cacc, 6 * m->nbody) && same(a.cfrc_int, b.cfrc_int, 6 * m->nbody) &&
+                 same(a.cfrc_ext, b.cfrc_ext, 6 * m->nbody) && same(a.qacc_warmstart, b.qacc_warmstart, nv);
     if (equal && a.nefc > 0) equal = same(a.efc_J, b.efc_J, a.nefc * nv) && same(a.efc_pos, b.efc_pos, a.nefc);
     if (!equal && first < 0) first = k;
     if (!equal) ++differ;

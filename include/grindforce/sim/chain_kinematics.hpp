@@ -64,6 +64,14 @@ class SerialChainKinematics {
   //! reference by MuJoCo; the same numbers, bit for bit.
   void velocity(const mjModel_* m, mjData_* d) const noexcept;
 
+  //! What MuJoCo 2.2's mj_sensorAcc writes into `d` for the model's force and torque sensors:
+  //! mj_rnePostConstraint's body accelerations and forces (cacc, cfrc_ext, cfrc_int) and the
+  //! sensors' readings, by the chain (MuJoCo's own when contacts or equality constraints act).
+  void sensors(const mjModel_* m, mjData_* d) const noexcept;
+
+  //! MuJoCo 2.2's mj_step2 on `d` call by call (Euler integration), the sensors by sensors().
+  void step2(const mjModel_* m, mjData_* d) const noexcept;
+
   //! MuJoCo 2.2's mj_step1 on `d` (of model `m`, the one this was built from), call by call, with
   //! mj_kinematics and mj_comPos (a fifth of a physics step) by forward(): the same state, bit
   //! for bit, constraints and sensors included. With q and out, also evaluate(*q, *out) alongside.
