@@ -77,7 +77,8 @@ add_library(grindforce_sim
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
-target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io PRIVATE yaml-cpp fmt::fmt)
+find_package(Threads REQUIRED)
+target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io Threads::Threads PRIVATE yaml-cpp fmt::fmt)
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/chain_kinematics.cpp)
@@ -108,8 +109,6 @@ set_target_properties(grindforce_report PROPERTIES EXPORT_NAME report OUTPUT_NAM
 target_link_libraries(grindforce_report PUBLIC grindforce_sim PRIVATE fmt::fmt)
 grindforce_set_warnings(grindforce_report)
 grindforce_install(grindforce_report report)
-
-find_package(Threads REQUIRED)
 
 # tune: controller parameters for a scenario's cell, robust over stiffness and delay (NLopt's searches)
 find_package(NLopt REQUIRED)

@@ -42,17 +42,21 @@ int run_simulate(const SimulateOptions& o) {
     for (const auto& f : report::figure_files(out)) outputs.push_back(f);
   io::prepare_output_directory(out, outputs);
 
-  // run into memory
+  // run into memory, trace.csv and joints.csv formatted beside the run as its samples finish
   sim::Simulation simulation(scenario, *controller);
   sim::Trace trace;
-  simulation.run(trace);
+  simulation.prepare(trace);
+  std::string csv, joints;
+  {
+    sim::TraceCsvStream stream(trace);
+    simulation.run(trace, stream.progress());
+    stream.finish(csv, joints);
+  }
   const auto steps = sim::evaluate(scenario, trace);
   std::optional<process::ProcessResult> removal;
   if (process) removal = process::evaluate_process(*process, scenario, trace);
 
   // write trace and metrics together, or neither
-  std::string csv;
-  sim::append_trace_csv(trace, csv);
   std::vector<std::filesystem::path> written{out / "trace.csv", out / "metrics.json"};
   io::OutputBatch batch;
   batch.add(written[0], csv);
@@ -65,8 +69,6 @@ int run_simulate(const SimulateOptions& o) {
     batch.add(written.back(), process::profile_csv(*removal));
   }
   if (!trace.arm.empty()) {
-    std::string joints;
-    sim::append_joints_csv(trace, joints);
     written.push_back(out / "joints.csv");
     batch.add(written.back(), joints);
   }

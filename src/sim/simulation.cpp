@@ -39,7 +39,18 @@ Simulation::Simulation(Simulation&&) noexcept = default;
 
 void Simulation::run(Trace& trace) { run_samples(scenario_, controller_, *hardware_, trace); }
 
-void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant& hardware, Trace& trace) {
+void Simulation::run(Trace& trace, std::atomic<std::size_t>& progress) {
+  run_samples(scenario_, controller_, *hardware_, trace, &progress);
+}
+
+void Simulation::prepare(Trace& trace) {
+  const std::size_t n = scenario_.samples();
+  if (trace.size() != n) trace.resize(n);
+  hardware_->plant().begin_trace(trace, n);
+}
+
+void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant& hardware, Trace& trace,
+                 std::atomic<std::size_t>* progress) {
   const std::size_t n = s.samples();
   if (trace.size() != n) trace.resize(n);
   Plant& plant = hardware.plant();
@@ -84,6 +95,7 @@ void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant
     // 3. the plant moves to the next sample, and records its own columns
     f_read = hardware.step(command);
     if (records) plant.record(trace, k);
+    if (progress != nullptr) progress->store(k + 1, std::memory_order_release);
   }
   plant.end_trace(trace);
 }

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -30,18 +32,17 @@ void advise_huge_pages(const void* data, std::size_t bytes) noexcept {
 #endif
 }
 
-void append_trace_csv(const Trace& tr, std::string& out) {
-  // std::to_chars gives the shortest round-trip decimal of each double, without locale or format
-  // parsing; a row of nine values fits in kTraceCsvRowBytes, formatted on the stack and appended
-  // (the string reserved, never zero-filled, so only the bytes written are touched, in huge pages)
-  out.reserve(out.size() + kTraceCsvHeader.size() + 1 + tr.size() * kTraceCsvRowBytes);
-  advise_huge_pages(out.data(), out.capacity());
-  out.append(kTraceCsvHeader).push_back('\n');
+namespace {
+
+// trace.csv's rows [begin, end): std::to_chars gives the shortest round-trip decimal of each
+// double, without locale or format parsing; a row of nine values fits in kTraceCsvRowBytes,
+// formatted on the stack and appended
+void append_trace_rows(const Trace& tr, std::size_t begin, std::size_t end_row, std::string& out) {
   const std::vector<double>* columns[] = {&tr.t,           &tr.f_desired, &tr.f_reference, &tr.f_measured, &tr.f_contact,
                                           &tr.x_reference, &tr.x_command, &tr.dx,          &tr.gamma};
   char row[kTraceCsvRowBytes];
   char* const end = row + sizeof row;
-  for (std::size_t k = 0; k < tr.size(); ++k) {
+  for (std::size_t k = begin; k < end_row; ++k) {
     char* p = row;
     for (const auto* column : columns) {
       p = std::to_chars(p, end, (*column)[k]).ptr;
@@ -52,20 +53,20 @@ void append_trace_csv(const Trace& tr, std::string& out) {
   }
 }
 
-void append_joints_csv(const Trace& tr, std::string& out) {
-  // the header: time, joints, velocities, torques, then the tool's pose
+// joints.csv's header line: time, joints, velocities, torques, then the tool's pose
+std::string joints_header() {
   std::string header = "t";
   for (const char* name : {"q", "qd", "tau"})
     for (int j = 1; j <= kPandaJoints; ++j) header.append(",").append(name).append(std::to_string(j));
   header += ",tool_x,tool_y,tool_z,tool_qw,tool_qx,tool_qy,tool_qz\n";
-  // one row per sample, shortest round-trip decimals, formatted on the stack and appended (the
-  // string reserved, never zero-filled, so only the bytes written are touched, in huge pages)
-  out.reserve(out.size() + header.size() + tr.arm.size() * kJointsCsvRowBytes);
-  advise_huge_pages(out.data(), out.capacity());
-  out += header;
+  return header;
+}
+
+// joints.csv's rows [begin, end), each formatted on the stack and appended
+void append_joints_rows(const Trace& tr, std::size_t begin, std::size_t end_row, std::string& out) {
   char row[kJointsCsvRowBytes];
   char* const end = row + sizeof row;
-  for (std::size_t k = 0; k < tr.arm.size(); ++k) {
+  for (std::size_t k = begin; k < end_row; ++k) {
     const ArmSample& a = tr.arm[k];
     char* p = std::to_chars(row, end, tr.t[k]).ptr;
     for (const auto* v : {&a.q, &a.qd, &a.tau})
@@ -74,6 +75,73 @@ void append_joints_csv(const Trace& tr, std::string& out) {
     *p++ = '\n';
     out.append(row, static_cast<std::size_t>(p - row));
   }
+}
+
+// room for a file of `rows` rows after `out`'s content, never zero-filled (only the bytes written
+// are touched, in huge pages)
+void reserve_rows(std::string& out, std::size_t header, std::size_t rows, std::size_t row_bytes) {
+  out.reserve(out.size() + header + rows * row_bytes);
+  advise_huge_pages(out.data(), out.capacity());
+}
+
+}  // namespace
+
+void append_trace_csv(const Trace& tr, std::string& out) {
+  reserve_rows(out, kTraceCsvHeader.size() + 1, tr.size(), kTraceCsvRowBytes);
+  out.append(kTraceCsvHeader).push_back('\n');
+  append_trace_rows(tr, 0, tr.size(), out);
+}
+
+void append_joints_csv(const Trace& tr, std::string& out) {
+  const std::string header = joints_header();
+  reserve_rows(out, header.size(), tr.arm.size(), kJointsCsvRowBytes);
+  out += header;
+  append_joints_rows(tr, 0, tr.arm.size(), out);
+}
+
+TraceCsvStream::TraceCsvStream(const Trace& trace) : trace_(trace) {
+  // both files' headers and room, then the thread that formats the rows the run publishes
+  const std::string header = joints_header();
+  reserve_rows(trace_csv_, kTraceCsvHeader.size() + 1, trace.size(), kTraceCsvRowBytes);
+  trace_csv_.append(kTraceCsvHeader).push_back('\n');
+  if (!trace.arm.empty()) {
+    reserve_rows(joints_csv_, header.size(), trace.arm.size(), kJointsCsvRowBytes);
+    joints_csv_.append(header);
+  }
+  thread_ = std::thread([this] { format(); });
+}
+
+TraceCsvStream::~TraceCsvStream() {
+  stop_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+}
+
+void TraceCsvStream::format() {
+  // the rows published so far, then a short sleep when caught up; after stop, what is left
+  const bool joints = !trace_.arm.empty();
+  for (;;) {
+    const bool stopping = stop_.load(std::memory_order_acquire);
+    const std::size_t ready = std::min(progress_.load(std::memory_order_acquire), trace_.size());
+    if (ready > formatted_) {
+      append_trace_rows(trace_, formatted_, ready, trace_csv_);
+      if (joints) append_joints_rows(trace_, formatted_, ready, joints_csv_);
+      formatted_ = ready;
+      continue;
+    }
+    if (stopping) return;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+void TraceCsvStream::finish(std::string& trace_csv, std::string& joints_csv) {
+  // the thread ends after the last published row, then both files are whole or this throws
+  stop_.store(true, std::memory_order_release);
+  if (thread_.joinable()) thread_.join();
+  if (formatted_ != trace_.size())
+    throw std::logic_error("TraceCsvStream: the run published " + std::to_string(formatted_) + " of " +
+                           std::to_string(trace_.size()) + " samples");
+  trace_csv = std::move(trace_csv_);
+  joints_csv = std::move(joints_csv_);
 }
 
 Trace read_trace_csv(const std::filesystem::path& path) {

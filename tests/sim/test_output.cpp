@@ -260,6 +260,47 @@ TEST(OutputTraceCsv, AppendsAndEmptyTraceIsHeaderOnly) {
 }
 
 // metrics.json is valid JSON with the required keys and the first step's figures
+// trace.csv formatted beside the run, row by row as the samples finish, is the file formatted
+// after the run, byte for byte
+TEST(OutputTraceCsvStream, GivesTheSameBytesAsAfterTheRun) {
+  const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
+  grindforce::sim::Simulation sim(s, *s.find_controller("dpavic"));
+  Trace streamed;
+  sim.prepare(streamed);
+  std::string csv, joints;
+  {
+    grindforce::sim::TraceCsvStream stream(streamed);
+    sim.run(streamed, stream.progress());
+    stream.finish(csv, joints);
+  }
+  Trace after;
+  sim.run(after);
+  std::string expected;
+  grindforce::sim::append_trace_csv(after, expected);
+  EXPECT_EQ(csv.size(), expected.size());
+  EXPECT_TRUE(csv == expected);
+  EXPECT_TRUE(joints.empty()) << "a 1-D run has no joints.csv";
+}
+
+// a run that never published its samples leaves no file to write: finish() says how far it got,
+// and a stream whose run threw joins its thread on the way out
+TEST(OutputTraceCsvStream, RefusesARunThatDidNotFinish) {
+  Trace tr;
+  tr.resize(100);
+  {
+    grindforce::sim::TraceCsvStream stream(tr);
+    stream.progress().store(40);
+    std::string csv, joints;
+    try {
+      stream.finish(csv, joints);
+      FAIL() << "an unfinished run was accepted";
+    } catch (const std::logic_error& e) {
+      EXPECT_NE(std::string(e.what()).find("40 of 100"), std::string::npos) << e.what();
+    }
+  }
+  { grindforce::sim::TraceCsvStream abandoned(tr); }
+}
+
 TEST(OutputMetricsJson, HasTheRequiredKeys) {
   const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
   const ControllerSpec& c = *s.find_controller("dpavic");

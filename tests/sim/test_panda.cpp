@@ -216,6 +216,26 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   EXPECT_GT(constrained, 100) << "the joint limit was never active: the constraint path went untested";
 }
 
+// the arm's trace.csv and joints.csv formatted beside the run are the files formatted after it
+TEST(PandaOutput, StreamedFilesAreTheFilesAfterTheRun) {
+  const Scenario s = load_scenario("panda-6.1-flat");
+  Simulation sim(s, *s.find_controller("dpavic_tuned"));
+  Trace streamed;
+  sim.prepare(streamed);
+  std::string csv, joints;
+  {
+    TraceCsvStream stream(streamed);
+    sim.run(streamed, stream.progress());
+    stream.finish(csv, joints);
+  }
+  std::string expected_csv, expected_joints;
+  append_trace_csv(streamed, expected_csv);
+  append_joints_csv(streamed, expected_joints);
+  EXPECT_GT(joints.size(), 1000000U);
+  EXPECT_TRUE(csv == expected_csv);
+  EXPECT_TRUE(joints == expected_joints);
+}
+
 // a model that is not a serial chain of seven hinges to the site is refused, saying why
 TEST(PandaModel, ChainKinematicsRefuseAnotherModel) {
   const auto m = compile(

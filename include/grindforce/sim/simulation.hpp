@@ -5,6 +5,7 @@
 //! The same scenario and seed give bit-identical traces; a caller may stop a long run from outside
 //! (Ctrl-C in the Python module) with a CancelScope.
 
+#include <atomic>
 #include <cstddef>
 #include <memory>
 #include <stdexcept>
@@ -92,6 +93,11 @@ class Simulation {
   //! allocates nothing when `trace` already has the run's length. Throws Cancelled when the
   //! thread's CancelHook asks to stop.
   void run(Trace& trace);
+  //! run(trace), publishing after each sample how many are finished (release order) to
+  //! `progress`, for a reader of the trace on another thread (TraceCsvStream).
+  void run(Trace& trace, std::atomic<std::size_t>& progress);
+  //! Sizes `trace` for the run (its columns and the plant's own), so that run() resizes nothing.
+  void prepare(Trace& trace);
   //! The sensor's calibration on the plant (`sensor.gravity.compensation: identified`), else empty.
   const std::optional<GravityIdentification>& calibration() const noexcept { return hardware_->chain().calibration(); }
 
@@ -106,7 +112,9 @@ class Simulation {
 //! (2) the control step on f_d(k) and that force gives dx(k), x_c(k) = x_r + dx(k); (3) the plant
 //! steps to sample k+1 driven by x_c(k). x_r is the scenario's start (`plant.gap` short of the
 //! surface). Real-time safe once `trace` has the run's length; throws Cancelled when asked to stop.
-void run_samples(const Scenario& scenario, ImpedanceController& controller, SensedPlant& hardware, Trace& trace);
+//! With `progress`, the number of finished samples is stored there (release order) after each.
+void run_samples(const Scenario& scenario, ImpedanceController& controller, SensedPlant& hardware, Trace& trace,
+                 std::atomic<std::size_t>* progress = nullptr);
 
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
 //! true contact force f_e. A disturbance of the contact (EnvironmentParams::disturbance_onset) ends

@@ -2,9 +2,12 @@
 //! \file trace_csv.hpp
 //! \brief A run's trace as CSV: trace.csv (and the arm's joints.csv) written and read back.
 
+#include <atomic>
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <thread>
 
 #include "grindforce/sim/simulation.hpp"
 
@@ -31,6 +34,37 @@ void append_trace_csv(const Trace& trace, std::string& out);
 //! tool_qw,tool_qx,tool_qy,tool_qz` (SI units, the tool's disc centre and orientation in the base);
 //! only the header when the trace has no arm samples.
 void append_joints_csv(const Trace& trace, std::string& out);
+
+//! trace.csv and joints.csv of a run formatted on a thread of their own while the run goes on:
+//! each row as soon as the run has published its sample (Simulation::run's `progress`), the same
+//! bytes as append_trace_csv and append_joints_csv give after the run.
+class TraceCsvStream {
+ public:
+  //! Starts formatting `trace`, which Simulation::prepare sized and nothing resizes until finish();
+  //! joints.csv too when the trace has arm samples.
+  explicit TraceCsvStream(const Trace& trace);
+  //! Stops and joins the thread (after a run that threw the contents are incomplete and dropped).
+  ~TraceCsvStream();
+  TraceCsvStream(const TraceCsvStream&) = delete;
+  TraceCsvStream& operator=(const TraceCsvStream&) = delete;
+  //! The counter the run publishes its finished samples to.
+  std::atomic<std::size_t>& progress() noexcept { return progress_; }
+  //! After the run: waits for the last rows, then gives trace.csv and joints.csv (empty without
+  //! arm samples); throws std::logic_error when the run did not publish every sample.
+  void finish(std::string& trace_csv, std::string& joints_csv);
+
+ private:
+  //! The thread's loop.
+  void format();
+
+  const Trace& trace_;
+  std::atomic<std::size_t> progress_{0};  //!< samples the run has finished
+  std::atomic<bool> stop_{false};         //!< the run is over (or abandoned)
+  std::size_t formatted_{0};              //!< rows formatted (the thread's, read after the join)
+  std::string trace_csv_;                 //!< trace.csv so far
+  std::string joints_csv_;                //!< joints.csv so far
+  std::thread thread_;                    //!< the formatting thread
+};
 
 //! Reads a trace.csv written by append_trace_csv (delta_b, not in the file, is left at 0). Throws
 //! std::runtime_error naming the file, the row and the column on a malformed file.
