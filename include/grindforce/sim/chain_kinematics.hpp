@@ -1,17 +1,20 @@
 #pragma once
 //! \file chain_kinematics.hpp
-//! \brief The Panda's forward kinematics and site Jacobian for the differential IK, as MuJoCo computes them.
+//! \brief The Panda's kinematics, velocities and F/T sensor as MuJoCo 2.2 computes them, for its chain alone.
 //!
-//! The IK evaluates the TCP pose and Jacobian at the joint targets every control sample. MuJoCo
-//! does it with mj_kinematics, mj_comPos and mj_jacSite on a second mjData, which compute every
-//! body's frame, inertia and motion dof for one site. SerialChainKinematics computes only what the
-//! site needs, for a chain of hinge joints, with MuJoCo 2.2's operations in MuJoCo's order: the
-//! results are the same doubles (a test compares them bit for bit with MuJoCo's on random
-//! configurations), so the arm's traces are those of the MuJoCo calls, in about a third of the time
-//! (`BM_TcpJacobianChain` against `BM_TcpJacobianMujoco`).
-//! The order matters where it is not obvious: the translational Jacobian is MuJoCo's
-//! `axis x (com - anchor) + axis x (site - com)` about the chain's centre of mass, not
-//! `axis x (site - anchor)`; a quaternion is renormalised (times 1/|q|) after every body.
+//! Three quarters of an arm run were MuJoCo's calls, most of them generic code for one chain of 7
+//! hinges: the IK's TCP frame and Jacobian at the joint targets (mj_kinematics, mj_comPos,
+//! mj_jacSite on a second mjData) every sample, and per physics step the kinematics, the centres of
+//! mass, the velocities, the bias forces and the F/T sensor. SerialChainKinematics computes those for
+//! this chain with MuJoCo 2.2's operations in MuJoCo's order, and calls MuJoCo for the rest of a
+//! step (mass matrix, factorisation, constraints, Euler): the results are the same doubles, so the
+//! arm's traces are MuJoCo's, bit for bit (tests compare configurations and whole steps with
+//! MuJoCo's own), and a run takes 0.7 of the time. The order matters where it is not obvious:
+//! floating-point addition is not associative, so every grouping is MuJoCo's: the translational
+//! Jacobian is `axis x (com - anchor) + axis x (site - com)` about the chain's centre of mass, not
+//! `axis x (site - anchor)`; a quaternion is renormalised (times 1/|q|) after every body; a
+//! 6-vector dot product is summed as Debian's MuJoCo build sums it, `((p0 + p2) + (p1 + p3)) +
+//! (p4 + p5)`. The file is compiled with -ffp-contract=off, so that no multiply-add is fused.
 
 #include <array>
 

@@ -83,8 +83,9 @@ class PandaArm {
   void tcp_motion(Eigen::Vector3d& p, Eigen::Vector3d& v) const noexcept;
   //! Advances the physics one timestep with the joint PD tracking the targets and `force` [N]
   //! (base frame) applied to the tool at `point` [m], then computes the new state's positions and
-  //! velocities (MuJoCo's mj_step2, then mj_step1 of the next step). With `sense` false the F/T
-  //! sensor is not computed (sensor_wrench() keeps the previous reading); the motion is the same.
+  //! velocities (MuJoCo's mj_step2, then mj_step1 of the next step, through SerialChainKinematics:
+  //! the same numbers). With `sense` false the F/T sensor is not computed (sensor_wrench() keeps the
+  //! previous reading); the motion is the same.
   void physics_step(const Eigen::Vector3d& force, const Eigen::Vector3d& point, bool sense = true) noexcept;
   //! The raw wrench the tool exerts on the sensor in {S}, as of the last physics step.
   Wrench sensor_wrench() const noexcept;
