@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 // Every expression below is one of MuJoCo 2.2's in its order of operations (floating-point
 // addition is commutative but not associative, so the grouping is what must match); this file is
@@ -109,6 +110,48 @@ using Mat3 = std::array<double, 9>;
   return ((p0 + p2) + (p1 + p3)) + (a[4] * b[4] + a[5] * b[5]);
 }
 
+// the L'DL factorisation of a sparse joint-space matrix M (MuJoCo's layout: each dof's row from its
+// diagonal back to the root) into LD, with 1/D, and 1/sqrt(D) when asked (mj_factorI)
+void factor_ld(const mjModel_* m, const mjtNum* M, mjtNum* LD, mjtNum* diag_inv, mjtNum* diag_sqrt_inv) noexcept {
+  for (int k = 0; k < m->nM; ++k) LD[k] = M[k];
+  for (int k = m->nv - 1; k >= 0; --k) {
+    const int kk = m->dof_Madr[k];
+    if (LD[kk] < mjMINVAL) LD[kk] = mjMINVAL;
+    int ki = kk + 1;
+    for (int i = m->dof_parentid[k]; i >= 0; i = m->dof_parentid[i], ++ki) {
+      const mjtNum tmp = LD[ki] / LD[kk];
+      const int count = (i < m->nv - 1 ? m->dof_Madr[i + 1] : m->nM) - m->dof_Madr[i];
+      for (int c = 0; c < count; ++c) LD[m->dof_Madr[i] + c] += LD[ki + c] * -tmp;
+      LD[ki] = tmp;
+    }
+  }
+  for (int i = 0; i < m->nv; ++i) {
+    const mjtNum di = LD[m->dof_Madr[i]];
+    diag_inv[i] = 1.0 / di;
+    if (diag_sqrt_inv != nullptr) diag_sqrt_inv[i] = 1.0 / std::sqrt(di);
+  }
+}
+
+// x = inv(L'DL) y by the factorisation (mj_solveLD for one vector; x may be y)
+void solve_ld(const mjModel_* m, mjtNum* x, const mjtNum* y, const mjtNum* LD, const mjtNum* diag_inv) noexcept {
+  const int nv = m->nv;
+  if (x != y)
+    for (int i = 0; i < nv; ++i) x[i] = y[i];
+  for (int i = nv - 1; i >= 0; --i) {
+    const mjtNum tmp = x[i];
+    if (tmp == 0) continue;
+    int a = m->dof_Madr[i] + 1;
+    for (int j = m->dof_parentid[i]; j >= 0; j = m->dof_parentid[j]) x[j] -= LD[a++] * tmp;
+  }
+  for (int i = 0; i < nv; ++i) x[i] *= diag_inv[i];
+  for (int i = 0; i < nv; ++i) {
+    int a = m->dof_Madr[i] + 1;
+    mjtNum tmp = x[i];
+    for (int j = m->dof_parentid[i]; j >= 0; j = m->dof_parentid[j]) tmp -= LD[a++] * x[j];
+    x[i] = tmp;
+  }
+}
+
 // MuJoCo's array of 3 or 4 numbers as a fixed-size vector
 template <std::size_t N>
 std::array<double, N> copy_of(const mjtNum* p) {
@@ -159,7 +202,12 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
     }
   }
   if (joints != kPandaJoints) refuse(std::to_string(joints) + " hinges on the chain");
-  // what step2() and sensors() assume: Euler integration, force and torque sensors at sites
+  // what step1() and step2() assume: no "simple" dofs in the mass matrix, damping on every dof
+  // (integrated implicitly), no activations, Euler integration, force and torque sensors at sites
+  for (int j = 0; j < m->nv; ++j)
+    if (m->dof_simplenum[j] != 0 || !(m->dof_damping[j] > 0))
+      refuse("dof " + std::to_string(j) + " is a simple one or has no damping");
+  if (m->na != 0) refuse("it has activations");
   if (m->opt.integrator != mjINT_EULER) refuse("it does not integrate by Euler's method");
   for (int k = 0; k < m->nsensor; ++k)
     if ((m->sensor_type[k] != mjSENS_FORCE && m->sensor_type[k] != mjSENS_TORQUE) || m->sensor_objtype[k] != mjOBJ_SITE ||
@@ -415,8 +463,7 @@ void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVect
     forward(d);
   mj_camlight(m, d);
   mj_tendon(m, d);
-  mj_crb(m, d);
-  mj_factorM(m, d);
+  inertia(m, d);
   mj_collision(m, d);
   mj_makeConstraint(m, d);
   mj_transmission(m, d);
@@ -546,13 +593,84 @@ void SerialChainKinematics::sensors(const mjModel_* m, mjData_* d) const noexcep
 void SerialChainKinematics::step2(const mjModel_* m, mjData_* d) const noexcept {
   // MuJoCo 2.2's mj_step2 call by call, the force and torque sensors by the chain
   mj_fwdActuation(m, d);
-  mj_fwdAcceleration(m, d);
+  acceleration(m, d);
   mj_fwdConstraint(m, d);
   if (!(m->opt.disableflags & mjDSBL_SENSOR)) sensors(m, d);
   mj_checkAcc(m, d);
   // the accelerations kept for the solver's warm start, then the semi-implicit Euler step
   for (int k = 0; k < m->nv; ++k) d->qacc_warmstart[k] = d->qacc[k];
-  mj_Euler(m, d);
+  euler(m, d);
+}
+
+void SerialChainKinematics::inertia(const mjModel_* m, mjData_* d) const noexcept {
+  // the composite inertias, from the tip inwards, then the joint-space inertia over each dof's
+  // ancestors (mj_crb), then its factorisation (mj_factorM)
+  for (int k = 0; k < 10 * (kBodies + 1); ++k) d->crb[k] = d->cinert[k];
+  for (int i = kBodies; i > 1; --i)
+    for (int k = 0; k < 10; ++k) d->crb[10 * (i - 1) + k] += d->crb[10 * i + k];
+  for (int k = 0; k < m->nM; ++k) d->qM[k] = 0;
+  for (int i = 0; i < m->nv; ++i) {
+    int adr = m->dof_Madr[i];
+    d->qM[adr] = m->dof_armature[i];
+    mjtNum buf[6];
+    mul_inert_vec(buf, d->crb + 10 * m->dof_bodyid[i], d->cdof + 6 * i);
+    for (int j = i; j >= 0; j = m->dof_parentid[j]) d->qM[adr++] += dot6(d->cdof + 6 * j, buf);
+  }
+  factor_ld(m, d->qM, d->qLD, d->qLDiagInv, d->qLDiagSqrtInv);
+}
+
+void SerialChainKinematics::acceleration(const mjModel_* m, mjData_* d) const noexcept {
+  // the forces but the constraints' (bias forces are subtracted), the bodies' applied wrenches
+  // through their Jacobians at their centres of mass, then the unconstrained acceleration
+  // (mj_fwdAcceleration, mj_xfrcAccumulate, mj_applyFT)
+  const int nv = m->nv;
+  for (int i = 0; i < nv; ++i) d->qfrc_smooth[i] = d->qfrc_passive[i] - d->qfrc_bias[i];
+  for (int i = 0; i < nv; ++i) d->qfrc_smooth[i] += d->qfrc_applied[i];
+  for (int i = 0; i < nv; ++i) d->qfrc_smooth[i] += d->qfrc_actuator[i];
+  const mjtNum* com = d->subtree_com + 3;
+  for (std::size_t b = 1; b <= kBodies; ++b) {
+    const mjtNum* xfrc = d->xfrc_applied + 6 * b;
+    if (xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0) continue;
+    // the Jacobian at the centre of mass: the dofs of the body and its ancestors (mj_jac)
+    std::array<std::array<mjtNum, kPandaJoints>, 3> jacp{}, jacr{};
+    const Vec3 lever{d->xipos[3 * b] - com[0], d->xipos[3 * b + 1] - com[1], d->xipos[3 * b + 2] - com[2]};
+    for (std::size_t i = b; i >= 1; --i) {
+      const int j = bodies_[i - 1].joint;
+      if (j < 0) continue;
+      const mjtNum* cdof = d->cdof + 6 * j;
+      const Vec3 axis{cdof[0], cdof[1], cdof[2]};
+      const Vec3 turn = cross(axis, lever);
+      for (std::size_t a = 0; a < 3; ++a) {
+        jacr[a][static_cast<std::size_t>(j)] = cdof[a];
+        jacp[a][static_cast<std::size_t>(j)] = cdof[3 + a] + turn[a];
+      }
+    }
+    // the force through jacp, then the torque through jacr (mju_mulMatTVec, zero rows skipped)
+    for (const auto& [jac, w] : {std::pair{&jacp, xfrc}, std::pair{&jacr, xfrc + 3}}) {
+      std::array<mjtNum, kPandaJoints> q{};
+      for (std::size_t a = 0; a < 3; ++a)
+        if (w[a] != 0)
+          for (std::size_t j = 0; j < kPandaJoints; ++j) q[j] += (*jac)[a][j] * w[a];
+      for (std::size_t j = 0; j < kPandaJoints; ++j) d->qfrc_smooth[j] += q[j];
+    }
+  }
+  solve_ld(m, d->qacc_smooth, d->qfrc_smooth, d->qLD, d->qLDiagInv);
+}
+
+void SerialChainKinematics::euler(const mjModel_* m, mjData_* d) const noexcept {
+  // the joint damping implicit, (M + h B) qacc = the smooth and constraint forces; then the
+  // velocities, the positions with the new velocities and the time (mj_Euler, mj_advance)
+  const int nv = m->nv;
+  const mjtNum h = m->opt.timestep;
+  for (int k = 0; k < m->nM; ++k) d->qH[k] = d->qM[k];
+  for (int i = 0; i < nv; ++i) d->qH[m->dof_Madr[i]] += h * m->dof_damping[i];
+  factor_ld(m, d->qH, d->qH, d->qHDiagInv, nullptr);
+  std::array<mjtNum, kPandaJoints> qfrc{}, qacc{};
+  for (int i = 0; i < nv; ++i) qfrc[static_cast<std::size_t>(i)] = d->qfrc_smooth[i] + d->qfrc_constraint[i];
+  solve_ld(m, qacc.data(), qfrc.data(), d->qH, d->qHDiagInv);
+  for (int i = 0; i < nv; ++i) d->qvel[i] += qacc[static_cast<std::size_t>(i)] * h;
+  for (int i = 0; i < nv; ++i) d->qpos[i] += d->qvel[i] * h;
+  d->time += h;
 }
 
 }  // namespace grindforce::sim

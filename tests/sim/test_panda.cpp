@@ -185,7 +185,11 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
         const auto u = static_cast<std::size_t>(j);
         d->qfrc_applied[j] = d->qfrc_bias[j] + kp[u] * (target[u] - d->qpos[j]);
       }
-      d->xfrc_applied[6 * tool + 2] = 5.0 + 2.0 * std::sin(0.01 * k);
+      // a force and a torque on the tool, each axis varying
+      for (int a = 0; a < 3; ++a) {
+        d->xfrc_applied[6 * tool + a] = (a == 2 ? 5.0 : 0.5) + 2.0 * std::sin(0.01 * k + a);
+        d->xfrc_applied[6 * tool + 3 + a] = 0.1 * std::cos(0.02 * k + a);
+      }
     }
     if (k % 2 == 0) m->opt.disableflags |= mjDSBL_SENSOR;
     mj_step2(m.get(), theirs.get());
@@ -206,7 +210,11 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
                  same(a.qM, b.qM, m->nM) && same(a.qLD, b.qLD, m->nM) && same(a.cvel, b.cvel, 6 * m->nbody) &&
                  same(a.cdof_dot, b.cdof_dot, 6 * nv) && same(a.site_xpos, b.site_xpos, 3 * m->nsite) &&
                  same(a.cacc, b.cacc, 6 * m->nbody) && same(a.cfrc_int, b.cfrc_int, 6 * m->nbody) &&
-                 same(a.cfrc_ext, b.cfrc_ext, 6 * m->nbody) && same(a.qacc_warmstart, b.qacc_warmstart, nv);
+                 same(a.cfrc_ext, b.cfrc_ext, 6 * m->nbody) && same(a.qacc_warmstart, b.qacc_warmstart, nv) &&
+                 same(a.crb, b.crb, 10 * m->nbody) && same(a.qLDiagInv, b.qLDiagInv, nv) &&
+                 same(a.qLDiagSqrtInv, b.qLDiagSqrtInv, nv) && same(a.qfrc_smooth, b.qfrc_smooth, nv) &&
+                 same(a.qacc_smooth, b.qacc_smooth, nv) && same(a.qH, b.qH, m->nM) &&
+                 same(a.qHDiagInv, b.qHDiagInv, nv) && same(a.qfrc_constraint, b.qfrc_constraint, nv) && a.time == b.time;
     if (equal && a.nefc > 0) equal = same(a.efc_J, b.efc_J, a.nefc * nv) && same(a.efc_pos, b.efc_pos, a.nefc);
     if (!equal && first < 0) first = k;
     if (!equal) ++differ;

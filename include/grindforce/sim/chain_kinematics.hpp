@@ -72,7 +72,19 @@ class SerialChainKinematics {
   //! sensors' readings, by the chain (MuJoCo's own when contacts or equality constraints act).
   void sensors(const mjModel_* m, mjData_* d) const noexcept;
 
-  //! MuJoCo 2.2's mj_step2 on `d` call by call (Euler integration), the sensors by sensors().
+  //! What MuJoCo 2.2's mj_crb and mj_factorM write into `d`: the composite inertias, the joint-space
+  //! inertia and its L'DL factorisation, by the chain.
+  void inertia(const mjModel_* m, mjData_* d) const noexcept;
+
+  //! What MuJoCo 2.2's mj_fwdAcceleration writes into `d`: the smooth forces (applied body wrenches
+  //! through their Jacobians) and the unconstrained acceleration, by the chain.
+  void acceleration(const mjModel_* m, mjData_* d) const noexcept;
+
+  //! MuJoCo 2.2's mj_Euler on `d`: the damping implicit, then velocities, positions and time.
+  void euler(const mjModel_* m, mjData_* d) const noexcept;
+
+  //! MuJoCo 2.2's mj_step2 on `d` call by call (Euler integration), its acceleration, sensors and
+  //! integration by the chain.
   void step2(const mjModel_* m, mjData_* d) const noexcept;
 
   //! MuJoCo 2.2's mj_step1 on `d` (of model `m`, the one this was built from), call by call, with
