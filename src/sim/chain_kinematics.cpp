@@ -110,44 +110,48 @@ using Mat3 = std::array<double, 9>;
   return ((p0 + p2) + (p1 + p3)) + (a[4] * b[4] + a[5] * b[5]);
 }
 
-// the L'DL factorisation of a sparse joint-space matrix M (MuJoCo's layout: each dof's row from its
-// diagonal back to the root) into LD, with 1/D, and 1/sqrt(D) when asked (mj_factorI)
-void factor_ld(const mjModel_* m, const mjtNum* M, mjtNum* LD, mjtNum* diag_inv, mjtNum* diag_sqrt_inv) noexcept {
-  for (int k = 0; k < m->nM; ++k) LD[k] = M[k];
-  for (int k = m->nv - 1; k >= 0; --k) {
-    const int kk = m->dof_Madr[k];
+// a chain's sparse joint-space matrix in MuJoCo's layout: dof i's row from its diagonal back to
+// the root, i + 1 entries from madr(i)
+constexpr int madr(int i) noexcept { return i * (i + 1) / 2; }
+constexpr int kMassEntries = madr(kPandaJoints);
+
+// the L'DL factorisation of the chain's M into LD (may be M), with 1/D, and 1/sqrt(D) when asked
+// (mj_factorI)
+void factor_ld(const mjtNum* M, mjtNum* LD, mjtNum* diag_inv, mjtNum* diag_sqrt_inv) noexcept {
+  if (LD != M)
+    for (int k = 0; k < kMassEntries; ++k) LD[k] = M[k];
+  for (int k = kPandaJoints - 1; k >= 0; --k) {
+    const int kk = madr(k);
     if (LD[kk] < mjMINVAL) LD[kk] = mjMINVAL;
     int ki = kk + 1;
-    for (int i = m->dof_parentid[k]; i >= 0; i = m->dof_parentid[i], ++ki) {
+    for (int i = k - 1; i >= 0; --i, ++ki) {
       const mjtNum tmp = LD[ki] / LD[kk];
-      const int count = (i < m->nv - 1 ? m->dof_Madr[i + 1] : m->nM) - m->dof_Madr[i];
-      for (int c = 0; c < count; ++c) LD[m->dof_Madr[i] + c] += LD[ki + c] * -tmp;
+      for (int c = 0; c <= i; ++c) LD[madr(i) + c] += LD[ki + c] * -tmp;
       LD[ki] = tmp;
     }
   }
-  for (int i = 0; i < m->nv; ++i) {
-    const mjtNum di = LD[m->dof_Madr[i]];
+  for (int i = 0; i < kPandaJoints; ++i) {
+    const mjtNum di = LD[madr(i)];
     diag_inv[i] = 1.0 / di;
     if (diag_sqrt_inv != nullptr) diag_sqrt_inv[i] = 1.0 / std::sqrt(di);
   }
 }
 
-// x = inv(L'DL) y by the factorisation (mj_solveLD for one vector; x may be y)
-void solve_ld(const mjModel_* m, mjtNum* x, const mjtNum* y, const mjtNum* LD, const mjtNum* diag_inv) noexcept {
-  const int nv = m->nv;
+// x = inv(L'DL) y by the chain's factorisation (mj_solveLD for one vector; x may be y)
+void solve_ld(mjtNum* x, const mjtNum* y, const mjtNum* LD, const mjtNum* diag_inv) noexcept {
   if (x != y)
-    for (int i = 0; i < nv; ++i) x[i] = y[i];
-  for (int i = nv - 1; i >= 0; --i) {
+    for (int i = 0; i < kPandaJoints; ++i) x[i] = y[i];
+  for (int i = kPandaJoints - 1; i >= 0; --i) {
     const mjtNum tmp = x[i];
     if (tmp == 0) continue;
-    int a = m->dof_Madr[i] + 1;
-    for (int j = m->dof_parentid[i]; j >= 0; j = m->dof_parentid[j]) x[j] -= LD[a++] * tmp;
+    int a = madr(i) + 1;
+    for (int j = i - 1; j >= 0; --j) x[j] -= LD[a++] * tmp;
   }
-  for (int i = 0; i < nv; ++i) x[i] *= diag_inv[i];
-  for (int i = 0; i < nv; ++i) {
-    int a = m->dof_Madr[i] + 1;
+  for (int i = 0; i < kPandaJoints; ++i) x[i] *= diag_inv[i];
+  for (int i = 0; i < kPandaJoints; ++i) {
+    int a = madr(i) + 1;
     mjtNum tmp = x[i];
-    for (int j = m->dof_parentid[i]; j >= 0; j = m->dof_parentid[j]) tmp -= LD[a++] * x[j];
+    for (int j = i - 1; j >= 0; --j) tmp -= LD[a++] * x[j];
     x[i] = tmp;
   }
 }
@@ -204,9 +208,10 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
   if (joints != kPandaJoints) refuse(std::to_string(joints) + " hinges on the chain");
   // what step1() and step2() assume: no "simple" dofs in the mass matrix, damping on every dof
   // (integrated implicitly), no activations, Euler integration, force and torque sensors at sites
+  if (m->nM != kMassEntries) refuse(std::to_string(m->nM) + " mass matrix entries, not " + std::to_string(kMassEntries));
   for (int j = 0; j < m->nv; ++j)
-    if (m->dof_simplenum[j] != 0 || !(m->dof_damping[j] > 0))
-      refuse("dof " + std::to_string(j) + " is a simple one or has no damping");
+    if (m->dof_simplenum[j] != 0 || !(m->dof_damping[j] > 0) || m->dof_Madr[j] != madr(j))
+      refuse("dof " + std::to_string(j) + " is a simple one, has no damping or is out of the chain's order");
   if (m->na != 0) refuse("it has activations");
   if (m->opt.integrator != mjINT_EULER) refuse("it does not integrate by Euler's method");
   for (int k = 0; k < m->nsensor; ++k)
@@ -608,15 +613,15 @@ void SerialChainKinematics::inertia(const mjModel_* m, mjData_* d) const noexcep
   for (int k = 0; k < 10 * (kBodies + 1); ++k) d->crb[k] = d->cinert[k];
   for (int i = kBodies; i > 1; --i)
     for (int k = 0; k < 10; ++k) d->crb[10 * (i - 1) + k] += d->crb[10 * i + k];
-  for (int k = 0; k < m->nM; ++k) d->qM[k] = 0;
-  for (int i = 0; i < m->nv; ++i) {
-    int adr = m->dof_Madr[i];
+  for (int i = 0; i < kPandaJoints; ++i) {
+    int adr = madr(i);
     d->qM[adr] = m->dof_armature[i];
+    for (int j = 1; j <= i; ++j) d->qM[adr + j] = 0;
     mjtNum buf[6];
     mul_inert_vec(buf, d->crb + 10 * m->dof_bodyid[i], d->cdof + 6 * i);
-    for (int j = i; j >= 0; j = m->dof_parentid[j]) d->qM[adr++] += dot6(d->cdof + 6 * j, buf);
+    for (int j = i; j >= 0; --j) d->qM[adr++] += dot6(d->cdof + 6 * j, buf);
   }
-  factor_ld(m, d->qM, d->qLD, d->qLDiagInv, d->qLDiagSqrtInv);
+  factor_ld(d->qM, d->qLD, d->qLDiagInv, d->qLDiagSqrtInv);
 }
 
 void SerialChainKinematics::acceleration(const mjModel_* m, mjData_* d) const noexcept {
@@ -654,7 +659,7 @@ void SerialChainKinematics::acceleration(const mjModel_* m, mjData_* d) const no
       for (std::size_t j = 0; j < kPandaJoints; ++j) d->qfrc_smooth[j] += q[j];
     }
   }
-  solve_ld(m, d->qacc_smooth, d->qfrc_smooth, d->qLD, d->qLDiagInv);
+  solve_ld(d->qacc_smooth, d->qfrc_smooth, d->qLD, d->qLDiagInv);
 }
 
 void SerialChainKinematics::euler(const mjModel_* m, mjData_* d) const noexcept {
@@ -662,12 +667,12 @@ void SerialChainKinematics::euler(const mjModel_* m, mjData_* d) const noexcept 
   // velocities, the positions with the new velocities and the time (mj_Euler, mj_advance)
   const int nv = m->nv;
   const mjtNum h = m->opt.timestep;
-  for (int k = 0; k < m->nM; ++k) d->qH[k] = d->qM[k];
-  for (int i = 0; i < nv; ++i) d->qH[m->dof_Madr[i]] += h * m->dof_damping[i];
-  factor_ld(m, d->qH, d->qH, d->qHDiagInv, nullptr);
+  for (int k = 0; k < kMassEntries; ++k) d->qH[k] = d->qM[k];
+  for (int i = 0; i < nv; ++i) d->qH[madr(i)] += h * m->dof_damping[i];
+  factor_ld(d->qH, d->qH, d->qHDiagInv, nullptr);
   std::array<mjtNum, kPandaJoints> qfrc{}, qacc{};
   for (int i = 0; i < nv; ++i) qfrc[static_cast<std::size_t>(i)] = d->qfrc_smooth[i] + d->qfrc_constraint[i];
-  solve_ld(m, qacc.data(), qfrc.data(), d->qH, d->qHDiagInv);
+  solve_ld(qacc.data(), qfrc.data(), d->qH, d->qHDiagInv);
   for (int i = 0; i < nv; ++i) d->qvel[i] += qacc[static_cast<std::size_t>(i)] * h;
   for (int i = 0; i < nv; ++i) d->qpos[i] += d->qvel[i] * h;
   d->time += h;
