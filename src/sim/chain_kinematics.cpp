@@ -479,6 +479,8 @@ void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVect
   velocity(m, d);
   mj_sensorVel(m, d);
   mj_energyVel(m, d);
+  // the control callback, as mj_step1 ends (none is installed by the project)
+  if (mjcb_control != nullptr) mjcb_control(m, d);
 }
 
 void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexcept {

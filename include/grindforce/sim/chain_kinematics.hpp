@@ -5,11 +5,13 @@
 //! Three quarters of an arm run were MuJoCo's calls, most of them generic code for one chain of 7
 //! hinges: the IK's TCP frame and Jacobian at the joint targets (mj_kinematics, mj_comPos,
 //! mj_jacSite on a second mjData) every sample, and per physics step the kinematics, the centres of
-//! mass, the velocities, the bias forces and the F/T sensor. SerialChainKinematics computes those for
-//! this chain with MuJoCo 2.2's operations in MuJoCo's order, and calls MuJoCo for the rest of a
-//! step (mass matrix, factorisation, constraints, Euler): the results are the same doubles, so the
-//! arm's traces are MuJoCo's, bit for bit (tests compare configurations and whole steps with
-//! MuJoCo's own), and a run takes 0.7 of the time. The order matters where it is not obvious:
+//! mass, the velocities, the bias forces, the mass matrix and its factorisation, the smooth
+//! acceleration, the F/T sensor and the Euler step. SerialChainKinematics computes those for this
+//! chain with MuJoCo 2.2's operations in MuJoCo's order, and calls MuJoCo for the rest of a step
+//! (the checks, collision, the constraints and their solver, passive forces, actuation, the position
+//! and velocity sensors): the results are the same doubles, so the arm's traces are MuJoCo's, bit
+//! for bit (tests compare configurations and whole steps with MuJoCo's own), and a run takes 0.65
+//! of the time. The order matters where it is not obvious:
 //! floating-point addition is not associative, so every grouping is MuJoCo's: the translational
 //! Jacobian is `axis x (com - anchor) + axis x (site - com)` about the chain's centre of mass, not
 //! `axis x (site - anchor)`; a quaternion is renormalised (times 1/|q|) after every body; a
