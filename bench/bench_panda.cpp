@@ -18,6 +18,18 @@ using grindforce::sim::PandaVector;
 using grindforce::sim::Simulation;
 using grindforce::sim::Trace;
 
+// the project's model at 0.5 ms, compiled by MuJoCo through a file; nullptr (the benchmark
+// skipped with MuJoCo's message) when it does not load
+mjModel* load_panda(benchmark::State& state) {
+  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda.xml";
+  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
+  std::filesystem::remove(path);
+  if (m == nullptr) state.SkipWithError(error);
+  return m;
+}
+
 // one whole run, the arm built once (calibration and start pose are configuration)
 void BM_PandaFlat10s(benchmark::State& state) {
   const auto scenario = grindforce::sim::load_scenario("panda-6.1-flat");
@@ -49,16 +61,8 @@ BENCHMARK(BM_PandaFlatSetup)->Unit(benchmark::kMillisecond);
 // F/T sensor on the second) with a joint PD on a slow ramp; the floor under BM_PandaFlat10s while
 // the arm keeps MuJoCo's pipeline (the IK's kinematics are SerialChainKinematics, BM_TcpJacobianChain)
 void BM_PandaMujocoCalls10s(benchmark::State& state) {
-  // the project's model, through a file
-  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda.xml";
-  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
-  char error[1000] = "";
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
-  std::filesystem::remove(path);
-  if (m == nullptr) {
-    state.SkipWithError(error);
-    return;
-  }
+  mjModel* m = load_panda(state);
+  if (m == nullptr) return;
   mjData* d = mj_makeData(m);
   const PandaVector q0 = PandaArm::rest_posture();
   const PandaVector kp = PandaArm::stiffness();
@@ -91,15 +95,8 @@ BENCHMARK(BM_PandaMujocoCalls10s)->Unit(benchmark::kMillisecond);
 // the IK's kinematics at one configuration: the TCP's frame and Jacobian by MuJoCo's calls on an
 // mjData (mj_kinematics, mj_comPos, mj_jacSite), and by SerialChainKinematics (the same numbers)
 void BM_TcpJacobianMujoco(benchmark::State& state) {
-  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda-ik.xml";
-  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
-  char error[1000] = "";
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
-  std::filesystem::remove(path);
-  if (m == nullptr) {
-    state.SkipWithError(error);
-    return;
-  }
+  mjModel* m = load_panda(state);
+  if (m == nullptr) return;
   mjData* d = mj_makeData(m);
   const int tcp = mj_name2id(m, mjOBJ_SITE, "tcp");
   const PandaVector q0 = PandaArm::rest_posture();
@@ -121,15 +118,8 @@ void BM_TcpJacobianMujoco(benchmark::State& state) {
 BENCHMARK(BM_TcpJacobianMujoco);
 
 void BM_TcpJacobianChain(benchmark::State& state) {
-  const auto path = std::filesystem::temp_directory_path() / "grindforce-bench-panda-chain.xml";
-  std::ofstream(path) << grindforce::sim::panda_mjcf({}, 0.0005, PandaArm::damping());
-  char error[1000] = "";
-  mjModel* m = mj_loadXML(path.c_str(), nullptr, error, static_cast<int>(sizeof error));
-  std::filesystem::remove(path);
-  if (m == nullptr) {
-    state.SkipWithError(error);
-    return;
-  }
+  mjModel* m = load_panda(state);
+  if (m == nullptr) return;
   const grindforce::sim::SerialChainKinematics chain(m, mj_name2id(m, mjOBJ_SITE, "tcp"));
   const PandaVector q0 = PandaArm::rest_posture();
   grindforce::sim::SiteKinematics site;
