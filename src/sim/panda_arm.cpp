@@ -78,7 +78,7 @@ double Workpiece::path_position(const Eigen::Vector3d& p) const noexcept {
 struct PandaArm::Impl {
   mjModel* m{nullptr};
   mjData* d{nullptr};
-  std::optional<SerialChainKinematics> chain;  // the joint targets' kinematics, for the differential IK
+  std::optional<SerialChainKinematics> chain;  // the IK's kinematics and most of each physics step
   SiteKinematics targets_site;                 // the TCP's at the targets `targets_q`, from the last physics step
   PandaVector targets_q{};                     // the targets targets_site is of
   bool targets_known{false};                   // targets_site holds them
@@ -207,10 +207,8 @@ Wrench PandaArm::static_sensor_wrench() noexcept {
 
 void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept {
   Impl& s = *impl_;
-  // the targets' kinematics and the TCP Jacobian there (MuJoCo's mj_kinematics, mj_comPos and
-  // mj_jacSite would give the same numbers)
-  // (the last physics step evaluated them alongside the arm's own kinematics when they were
-  // these targets, bit for bit)
+  // the targets' kinematics and the TCP Jacobian there (mj_kinematics, mj_comPos and mj_jacSite's
+  // numbers), kept from the last physics step when it evaluated these very targets
   SiteKinematics evaluated;
   const bool known = s.targets_known && std::memcmp(s.targets_q.data(), q_ref_.data(), sizeof q_ref_) == 0;
   if (!known) s.chain->evaluate(q_ref_, evaluated);
