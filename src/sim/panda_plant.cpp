@@ -76,8 +76,9 @@ PandaPlant::PandaPlant(const Scenario& scenario)
 PandaPlant::~PandaPlant() = default;
 
 void PandaPlant::reset() noexcept {
-  // at rest at the start pose, the wall at rest, the clock and the noise restarted
+  // at rest at the start pose, the wall at rest, the clock, the noise and the saturation count restarted
   arm_->set_configuration(q_start_);
+  arm_->clear_saturations();
   wall_.reset();
   steps_ = 0;
   rng_.seed(seed_);

@@ -27,15 +27,22 @@ void Trace::resize(std::size_t n) {
 }
 
 Simulation::Simulation(const Scenario& scenario, const ControllerSpec& controller) : scenario_(scenario) {
-  ImpedanceParams params = controller.params;
-  params.ts = scenario.sample_time;
-  controller_.configure(params);
+  set_controller(controller);
   // the plant by its row, and the sensor chain with its correction (calibrated on the plant)
   hardware_ = std::make_unique<SensedPlant>(scenario_, true);
 }
 
 Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
+
+void Simulation::set_controller(const ControllerSpec& controller) {
+  // configured aside, so that a refused set leaves the one in use
+  ImpedanceParams params = controller.params;
+  params.ts = scenario_.sample_time;
+  ImpedanceController configured;
+  configured.configure(params);
+  controller_ = configured;
+}
 
 void Simulation::run(Trace& trace) { run_samples(scenario_, controller_, *hardware_, trace); }
 

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <nlopt.hpp>
 #include <stdexcept>
@@ -115,6 +116,14 @@ struct Problem {
   double start_settling{std::numeric_limits<double>::quiet_NaN()};  // the start's on the nominal plant [s]
   Clock::time_point begin{Clock::now()};
   Clock::time_point deadline{Clock::time_point::max()};
+  // the runs' simulations, kept per plant scenario and reused by the next candidate (a new controller
+  // on the calibrated plant gives a fresh simulation's trace, bit for bit; an arm's setup is a
+  // seventh of its run)
+  struct SimulationPool {
+    std::mutex mutex;
+    std::vector<std::unique_ptr<sim::Simulation>> idle;
+  };
+  mutable std::vector<std::unique_ptr<SimulationPool>> pools;
   // shared progress, serialised
   mutable std::mutex progress_mutex;
   mutable std::size_t done{0};
@@ -129,6 +138,29 @@ struct Problem {
     const double settle = std::isnan(o.settling_time) ? s.duration + 1.0 : o.settling_time;
     return w.overshoot * o.overshoot_pct + w.band * (o.max_error / band) * (o.max_error / band) + w.settling * settle +
            w.rms * o.rms_error / band + w.ise * o.ise;
+  }
+
+  // a simulation of plant scenario i with `spec`'s controller: an idle one of the pool, else a new one
+  std::unique_ptr<sim::Simulation> acquire(std::size_t i, const sim::ControllerSpec& spec) const {
+    SimulationPool& pool = *pools[i];
+    std::unique_ptr<sim::Simulation> simulation;
+    {
+      const std::lock_guard<std::mutex> lock(pool.mutex);
+      if (!pool.idle.empty()) {
+        simulation = std::move(pool.idle.back());
+        pool.idle.pop_back();
+      }
+    }
+    if (simulation == nullptr) return std::make_unique<sim::Simulation>(plant_scenarios[i], spec);
+    simulation->set_controller(spec);
+    return simulation;
+  }
+
+  // gives a simulation back to plant scenario i's pool
+  void release(std::size_t i, std::unique_ptr<sim::Simulation> simulation) const {
+    SimulationPool& pool = *pools[i];
+    const std::lock_guard<std::mutex> lock(pool.mutex);
+    pool.idle.push_back(std::move(simulation));
   }
 
   // one candidate: the verdict over the grid, then the runs on the robust plants (the start runs
@@ -161,9 +193,11 @@ struct Problem {
     spec.params = p;
     sim::Trace trace;
     c.feasible = verdict_rejection.empty();
-    for (const auto& s : plant_scenarios) {
-      sim::Simulation simulation(s, spec);
-      simulation.run(trace);
+    for (std::size_t i = 0; i < plant_scenarios.size(); ++i) {
+      const sim::Scenario& s = plant_scenarios[i];
+      std::unique_ptr<sim::Simulation> simulation = acquire(i, spec);
+      simulation->run(trace);
+      release(i, std::move(simulation));
       const StepMetrics m = sim::evaluate(s, trace).front();
       PlantOutcome o;
       o.overshoot_pct = m.overshoot_pct;
@@ -305,6 +339,10 @@ TuneResult search(Problem& problem, int default_evaluations) {
   // the budget
   const int evaluations = options.evaluations > 0 ? options.evaluations : default_evaluations;
   problem.planned = static_cast<std::size_t>(evaluations);
+  // a pool of simulations for each plant scenario
+  problem.pools.clear();
+  for (std::size_t i = 0; i < problem.plant_scenarios.size(); ++i)
+    problem.pools.push_back(std::make_unique<Problem::SimulationPool>());
   const int jobs = options.jobs > 0 ? options.jobs : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (options.budget_s > 0.0)
     problem.deadline = problem.begin +

@@ -224,6 +224,29 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   EXPECT_GT(constrained, 100) << "the joint limit was never active: the constraint path went untested";
 }
 
+// the arm given another controller runs as a new arm with that controller: the trace, the joints
+// and the saturation count bit for bit (a saturating run first: its count is not carried over)
+TEST(PandaScenario, AnotherControllerOnTheSameArmRunsAsANewOne) {
+  const Scenario s = load_scenario("panda-6.1-flat", {{"duration", "1.0"}, {"metrics.steady_after", "0.5"}});
+  ControllerSpec hard = *s.find_controller("dpavic");
+  hard.params.kp *= 2000.0;
+  hard.params.b *= 0.01;
+  const ControllerSpec& tuned = *s.find_controller("dpavic_tuned");
+  Trace fresh, reused;
+  Simulation(s, tuned).run(fresh);
+  Simulation sim(s, hard);
+  sim.run(reused);
+  const std::size_t hard_saturations = reused.saturations;
+  EXPECT_GT(hard_saturations, 0U) << "the first set was to saturate the joints";
+  sim.set_controller(tuned);
+  sim.run(reused);
+  EXPECT_TRUE(reused.f_contact == fresh.f_contact);
+  EXPECT_TRUE(reused.f_measured == fresh.f_measured);
+  ASSERT_EQ(reused.arm.size(), fresh.arm.size());
+  EXPECT_EQ(std::memcmp(reused.arm.data(), fresh.arm.data(), sizeof(ArmSample) * fresh.arm.size()), 0);
+  EXPECT_EQ(reused.saturations, fresh.saturations);
+}
+
 // the arm's trace.csv and joints.csv formatted beside the run are the files formatted after it
 TEST(PandaOutput, StreamedFilesAreTheFilesAfterTheRun) {
   const Scenario s = load_scenario("panda-6.1-flat");

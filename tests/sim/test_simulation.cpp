@@ -130,6 +130,40 @@ TEST(Simulation, RunsAreBitIdenticalForASeed) {
 }
 
 // the sample order of the spec: row k holds f_e(k) from x(k) = x_c(k-1) with an ideal robot
+// a simulation given another controller runs as a new one with that controller: every column bit
+// for bit, on the 1-D plant (with sensor noise and the weight identified) and on the pad
+TEST(Simulation, AnotherControllerOnTheSamePlantRunsAsANewSimulation) {
+  for (const char* name : {"paper-6.2-slope", "pad-6.1-flat"}) {
+    const Scenario s = load_scenario(name);
+    const ControllerSpec& first = s.controllers.front();
+    const ControllerSpec& last = s.controllers.back();
+    ASSERT_NE(first.name, last.name) << name;
+    Trace fresh, reused;
+    Simulation(s, last).run(fresh);
+    Simulation sim(s, first);
+    sim.run(reused);
+    sim.set_controller(last);
+    sim.run(reused);
+    EXPECT_TRUE(reused.f_contact == fresh.f_contact) << name;
+    EXPECT_TRUE(reused.f_measured == fresh.f_measured) << name;
+    EXPECT_TRUE(reused.dx == fresh.dx && reused.gamma == fresh.gamma && reused.delta_b == fresh.delta_b) << name;
+    EXPECT_EQ(reused.faults, fresh.faults) << name;
+  }
+}
+
+// a refused controller leaves the one in use
+TEST(Simulation, ARefusedControllerLeavesTheOneInUse) {
+  const Scenario s = load_scenario("paper-6.1-flat");
+  Simulation sim(s, s.controllers.back());
+  Trace before, after;
+  sim.run(before);
+  ControllerSpec bad = s.controllers.back();
+  bad.params.m = -1.0;
+  EXPECT_THROW(sim.set_controller(bad), std::invalid_argument);
+  sim.run(after);
+  EXPECT_TRUE(after.f_contact == before.f_contact);
+}
+
 TEST(Simulation, TraceRowsFollowTheSpecsSampleOrder) {
   const Scenario s = parse_scenario(kSpringScenario, "spring");
   Trace trace;

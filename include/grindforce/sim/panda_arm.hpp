@@ -95,6 +95,8 @@ class PandaArm {
   const PandaVector& targets() const noexcept { return q_ref_; }
   //! Number of physics steps whose commanded torque exceeded a limit (then saturated).
   std::size_t saturations() const noexcept { return saturations_; }
+  //! Starts the saturation count again (a run's start).
+  void clear_saturations() noexcept { saturations_ = 0; }
   //! The PD gains per joint: stiffness [N*m/rad] and damping [N*m*s/rad].
   static PandaVector stiffness();
   //! The joint damping (derivative gain) per joint [N*m*s/rad].

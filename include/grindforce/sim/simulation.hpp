@@ -96,6 +96,10 @@ class Simulation {
   //! run(trace), publishing after each sample how many are finished (release order) to
   //! `progress`, for a reader of the trace on another thread (TraceCsvStream).
   void run(Trace& trace, std::atomic<std::size_t>& progress);
+  //! Configures another controller for the next runs, keeping the plant, its calibration and the
+  //! sensor chain: a run then gives the trace a new Simulation with `controller` gives, bit for
+  //! bit. Throws std::invalid_argument on bad parameters (the simulation unchanged).
+  void set_controller(const ControllerSpec& controller);
   //! Sizes `trace` for the run (its columns and the plant's own), so that run() resizes nothing.
   void prepare(Trace& trace);
   //! The sensor's calibration on the plant (`sensor.gravity.compensation: identified`), else empty.
