@@ -156,6 +156,11 @@ void solve_ld(mjtNum* x, const mjtNum* y, const mjtNum* LD, const mjtNum* diag_i
   }
 }
 
+// whether a body's applied wrench (mjData::xfrc_applied) is zero in all six components (mju_isZero)
+[[gnu::always_inline]] inline bool no_wrench(const mjtNum* xfrc) noexcept {
+  return xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0;
+}
+
 // MuJoCo's array of 3 or 4 numbers as a fixed-size vector
 template <std::size_t N>
 std::array<double, N> copy_of(const mjtNum* p) {
@@ -543,7 +548,7 @@ void SerialChainKinematics::sensors(const mjModel_* m, mjData_* d) const noexcep
   std::fill(d->cfrc_ext, d->cfrc_ext + 6 * (kBodies + 1), 0.0);
   for (std::size_t i = 1; i <= kBodies; ++i) {
     const mjtNum* xfrc = d->xfrc_applied + 6 * i;
-    if (xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0) continue;
+    if (no_wrench(xfrc)) continue;
     const Vec3 force{xfrc[0], xfrc[1], xfrc[2]};
     const Vec3 dif{com[0] - d->xipos[3 * i], com[1] - d->xipos[3 * i + 1], com[2] - d->xipos[3 * i + 2]};
     const Vec3 moment = cross(dif, force);
@@ -637,7 +642,7 @@ void SerialChainKinematics::acceleration(const mjModel_* m, mjData_* d) const no
   const mjtNum* com = d->subtree_com + 3;
   for (std::size_t b = 1; b <= kBodies; ++b) {
     const mjtNum* xfrc = d->xfrc_applied + 6 * b;
-    if (xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0) continue;
+    if (no_wrench(xfrc)) continue;
     // the Jacobian at the centre of mass: the dofs of the body and its ancestors (mj_jac)
     std::array<std::array<mjtNum, kPandaJoints>, 3> jacp{}, jacr{};
     const Vec3 lever{d->xipos[3 * b] - com[0], d->xipos[3 * b + 1] - com[1], d->xipos[3 * b + 2] - com[2]};

@@ -9,6 +9,14 @@ namespace {
 // the hook of the calling thread's innermost CancelScope
 thread_local CancelHook current_hook{};
 
+// the trace sized for a run of the scenario: its columns and the plant's own (nothing allocated
+// when it already has the run's length)
+void size_for_run(const Scenario& s, SensedPlant& hardware, Trace& trace) {
+  const std::size_t n = s.samples();
+  if (trace.size() != n) trace.resize(n);
+  hardware.plant().begin_trace(trace, n);
+}
+
 }  // namespace
 
 CancelScope::CancelScope(CancelHook hook) noexcept : previous_(current_hook) { current_hook = hook; }
@@ -50,18 +58,13 @@ void Simulation::run(Trace& trace, std::atomic<std::size_t>& progress) {
   run_samples(scenario_, controller_, *hardware_, trace, &progress);
 }
 
-void Simulation::prepare(Trace& trace) {
-  const std::size_t n = scenario_.samples();
-  if (trace.size() != n) trace.resize(n);
-  hardware_->plant().begin_trace(trace, n);
-}
+void Simulation::prepare(Trace& trace) { size_for_run(scenario_, *hardware_, trace); }
 
 void run_samples(const Scenario& s, ImpedanceController& controller, SensedPlant& hardware, Trace& trace,
                  std::atomic<std::size_t>* progress) {
   const std::size_t n = s.samples();
-  if (trace.size() != n) trace.resize(n);
+  size_for_run(s, hardware, trace);
   Plant& plant = hardware.plant();
-  plant.begin_trace(trace, n);
   const bool records = plant.records();
   trace.faults = 0;
   trace.saturations = 0;
