@@ -42,24 +42,25 @@ int run_simulate(const SimulateOptions& o) {
     for (const auto& f : report::figure_files(out)) outputs.push_back(f);
   io::prepare_output_directory(out, outputs);
 
-  // run into memory, trace.csv and joints.csv formatted beside the run as its samples finish
+  // the run, with trace.csv and joints.csv written beside it as its samples finish; the files are
+  // staged, and take their place with the others at the end, or all are removed
   sim::Simulation simulation(scenario, *controller);
   sim::Trace trace;
   simulation.prepare(trace);
-  std::string csv, joints;
-  {
-    sim::TraceCsvStream stream(trace);
-    simulation.run(trace, stream.progress());
-    stream.finish(csv, joints);
+  io::OutputBatch batch;
+  std::vector<std::filesystem::path> written{out / "trace.csv", out / "metrics.json"};
+  io::StagedFile& trace_file = batch.open(written[0]);
+  io::StagedFile* joints_file = nullptr;
+  if (!trace.arm.empty()) {
+    written.push_back(out / "joints.csv");
+    joints_file = &batch.open(written.back());
   }
+  sim::TraceCsvStream stream(trace, trace_file, joints_file);
+  simulation.run(trace, stream.progress());
+  // the figures and the removal while the files go to the disk
   const auto steps = sim::evaluate(scenario, trace);
   std::optional<process::ProcessResult> removal;
   if (process) removal = process::evaluate_process(*process, scenario, trace);
-
-  // write trace and metrics together, or neither
-  std::vector<std::filesystem::path> written{out / "trace.csv", out / "metrics.json"};
-  io::OutputBatch batch;
-  batch.add(written[0], csv);
   batch.add(written[1], sim::metrics_json(scenario, *controller, steps, trace.faults,
                                           removal ? process::process_json(*process, *removal) : std::string()));
   if (removal) {
@@ -68,10 +69,8 @@ int run_simulate(const SimulateOptions& o) {
     written.push_back(out / "profile.csv");
     batch.add(written.back(), process::profile_csv(*removal));
   }
-  if (!trace.arm.empty()) {
-    written.push_back(out / "joints.csv");
-    batch.add(written.back(), joints);
-  }
+  // the streamed files whole and on the disk, then all the files in place together, or none
+  stream.finish();
   batch.commit();
   // an earlier run's files that this one did not write again (figures, joints.csv) go
   io::replace_outputs(out, written);

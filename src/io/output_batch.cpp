@@ -14,6 +14,7 @@
 #include <cstring>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
 
 namespace grindforce::io {
 namespace {
@@ -208,11 +209,49 @@ SignalChild::~SignalChild() {
   if (slot_ >= 0) g_children[static_cast<std::size_t>(slot_)].store(0);
 }
 
-OutputBatch::~OutputBatch() {
-  for (const auto& s : staged_) ::unlink(s.temp.c_str());
+StagedFile::StagedFile(fs::path target, int fd) noexcept : target_(std::move(target)), fd_(fd) {}
+
+StagedFile::~StagedFile() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
-void OutputBatch::add(const fs::path& path, std::string_view content) {
+void StagedFile::append(std::string_view content) noexcept {
+  // after a failure nothing more: the file is refused at close()
+  if (error_ != 0 || fd_ < 0) return;
+  error_ = write_all(fd_, content);
+  synced_ = false;
+#if defined(SYNC_FILE_RANGE_WRITE)
+  // the disk write of this piece started now, so that sync() waits only for the last ones
+  if (error_ == 0 && ::sync_file_range(fd_, written_, static_cast<off_t>(content.size()), SYNC_FILE_RANGE_WRITE) != 0)
+    error_ = errno;
+#endif
+  written_ += static_cast<off_t>(content.size());
+}
+
+void StagedFile::sync() noexcept {
+  if (error_ != 0 || fd_ < 0 || synced_) return;
+  if (::fsync(fd_) != 0) error_ = errno;
+  synced_ = true;
+}
+
+void StagedFile::close() {
+  // the content on the disk, the descriptor closed, and any failure on the way reported
+  if (fd_ < 0) return;
+  sync();
+  if (::close(fd_) != 0 && error_ == 0) error_ = errno;
+  fd_ = -1;
+  if (error_ != 0) throw std::runtime_error(target_.string() + ": write failed: " + std::strerror(error_));
+}
+
+OutputBatch::~OutputBatch() {
+  // the descriptors first, then the temporaries
+  for (auto& s : staged_) {
+    s.file.reset();
+    ::unlink(s.temp.c_str());
+  }
+}
+
+StagedFile& OutputBatch::open(const fs::path& path) {
   // one target, one content, and never one that is not a regular file
   for (const auto& s : staged_)
     if (s.target == path) throw std::runtime_error(path.string() + ": staged twice in one batch");
@@ -222,17 +261,24 @@ void OutputBatch::add(const fs::path& path, std::string_view content) {
   auto cleanup = std::make_unique<SignalCleanup>(temp);
   const int fd = create_exclusive(temp, 0666);
   if (fd < 0) throw std::runtime_error(path.string() + ": cannot create the file: " + std::strerror(errno));
-  staged_.push_back({temp, path, std::move(cleanup)});
+  auto file = std::unique_ptr<StagedFile>(new StagedFile(path, fd));
+  StagedFile& staged = *file;
+  staged_.push_back({temp, path, std::move(cleanup), std::move(file)});
+  return staged;
+}
+
+void OutputBatch::add(const fs::path& path, std::string_view content) {
   // the content, on the disk
-  int failed = write_all(fd, content);
-  if (failed == 0 && ::fsync(fd) != 0) failed = errno;
-  if (::close(fd) != 0 && failed == 0) failed = errno;
-  if (failed != 0) throw std::runtime_error(path.string() + ": write failed: " + std::strerror(failed));
+  StagedFile& file = open(path);
+  file.append(content);
+  file.close();
 }
 
 void OutputBatch::commit() {
   // refuse before the first rename what would make a later one fail, or replace what is not ours
   for (const auto& s : staged_) {
+    if (s.file->is_open())
+      throw std::runtime_error(s.target.string() + ": still being written; nothing was moved into place");
     std::error_code ec;
     if (fs::is_directory(fs::symlink_status(s.target, ec)))
       throw std::runtime_error(s.target.string() + ": is a directory; nothing was written");

@@ -99,49 +99,74 @@ void append_joints_csv(const Trace& tr, std::string& out) {
   append_joints_rows(tr, 0, tr.arm.size(), out);
 }
 
-TraceCsvStream::TraceCsvStream(const Trace& trace) : trace_(trace) {
-  // both files' headers and room, then the thread that formats the rows the run publishes
-  const std::string header = joints_header();
-  reserve_rows(trace_csv_, kTraceCsvHeader.size() + 1, trace.size(), kTraceCsvRowBytes);
-  trace_csv_.append(kTraceCsvHeader).push_back('\n');
-  if (!trace.arm.empty()) {
-    reserve_rows(joints_csv_, header.size(), trace.arm.size(), kJointsCsvRowBytes);
-    joints_csv_.append(header);
+namespace {
+
+// rows formatted at a time before the pieces are looked at
+constexpr std::size_t kRowsPerPass = 256;
+
+}  // namespace
+
+TraceCsvStream::TraceCsvStream(const Trace& trace, io::StagedFile& trace_csv, io::StagedFile* joints_csv)
+    : trace_(trace), trace_file_(trace_csv), joints_file_(trace.arm.empty() ? nullptr : joints_csv) {
+  if (!trace.arm.empty() && joints_csv == nullptr)
+    throw std::invalid_argument("TraceCsvStream: a trace with arm samples needs a joints.csv to write");
+  // both files' headers and a piece's room, then the thread that writes the rows the run publishes
+  trace_rows_.reserve(kPieceBytes + kRowsPerPass * kTraceCsvRowBytes);
+  trace_rows_.append(kTraceCsvHeader).push_back('\n');
+  if (joints_file_ != nullptr) {
+    joints_rows_.reserve(kPieceBytes + kRowsPerPass * kJointsCsvRowBytes);
+    joints_rows_.append(joints_header());
   }
   thread_ = std::thread([this] { format(); });
 }
 
 TraceCsvStream::~TraceCsvStream() {
+  abandoned_.store(true, std::memory_order_release);
   stop_.store(true, std::memory_order_release);
   if (thread_.joinable()) thread_.join();
 }
 
-void TraceCsvStream::format() {
-  // the rows published so far, then a short sleep when caught up; after stop, what is left
-  const bool joints = !trace_.arm.empty();
-  for (;;) {
-    const bool stopping = stop_.load(std::memory_order_acquire);
-    const std::size_t ready = std::min(progress_.load(std::memory_order_acquire), trace_.size());
-    if (ready > formatted_) {
-      append_trace_rows(trace_, formatted_, ready, trace_csv_);
-      if (joints) append_joints_rows(trace_, formatted_, ready, joints_csv_);
-      formatted_ = ready;
-      continue;
-    }
-    if (stopping) return;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+void TraceCsvStream::write_pieces() {
+  trace_file_.append(trace_rows_);
+  trace_rows_.clear();
+  if (joints_file_ != nullptr) {
+    joints_file_->append(joints_rows_);
+    joints_rows_.clear();
   }
 }
 
-void TraceCsvStream::finish(std::string& trace_csv, std::string& joints_csv) {
+void TraceCsvStream::format() {
+  // the rows published so far, a pass at a time, written whenever a piece is full; a short sleep
+  // when caught up; at the last row (or at stop), what is left, written and put on the disk
+  while (formatted_ < trace_.size()) {
+    if (abandoned_.load(std::memory_order_acquire)) return;
+    const bool stopping = stop_.load(std::memory_order_acquire);
+    const std::size_t ready = std::min(progress_.load(std::memory_order_acquire), trace_.size());
+    if (ready > formatted_) {
+      const std::size_t upto = std::min(ready, formatted_ + kRowsPerPass);
+      append_trace_rows(trace_, formatted_, upto, trace_rows_);
+      if (joints_file_ != nullptr) append_joints_rows(trace_, formatted_, upto, joints_rows_);
+      formatted_ = upto;
+      if (trace_rows_.size() >= kPieceBytes || joints_rows_.size() >= kPieceBytes) write_pieces();
+      continue;
+    }
+    if (stopping) break;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  write_pieces();
+  trace_file_.sync();
+  if (joints_file_ != nullptr) joints_file_->sync();
+}
+
+void TraceCsvStream::finish() {
   // the thread ends after the last published row, then both files are whole or this throws
   stop_.store(true, std::memory_order_release);
   if (thread_.joinable()) thread_.join();
   if (formatted_ != trace_.size())
     throw std::logic_error("TraceCsvStream: the run published " + std::to_string(formatted_) + " of " +
                            std::to_string(trace_.size()) + " samples");
-  trace_csv = std::move(trace_csv_);
-  joints_csv = std::move(joints_csv_);
+  trace_file_.close();
+  if (joints_file_ != nullptr) joints_file_->close();
 }
 
 Trace read_trace_csv(const std::filesystem::path& path) {

@@ -222,6 +222,27 @@ TEST(Simulate, SignalWhileWritingLeavesNoTemporaries) {
   }
 }
 
+// the disk fills while `simulate` writes its trace beside the run (a file-size limit of 1 MiB): it
+// exits 1 naming trace.csv and the reason, and an earlier run's trace.csv and metrics.json stay as
+// they were, with no temporary left
+TEST(Simulate, AFullDiskDuringTheRunKeepsTheEarlierFiles) {
+  const TempDir dir("gf-cli-outputs-");
+  const auto first = run_grindforce(dir.path(), dir.path(), "simulate paper-6.1-flat --controller cic --out s");
+  ASSERT_EQ(first.code, 0) << first.err;
+  const std::string trace = read_text(dir.path() / "s" / "trace.csv");
+  const std::string metrics = read_text(dir.path() / "s" / "metrics.json");
+  ASSERT_LT(trace.size(), 1048576U);
+  const auto full = run_grindforce(dir.path(), dir.path(),
+                                   "simulate paper-6.1-flat --controller cic --set duration=40 --out s",
+                                   "trap '' XFSZ; ulimit -f 2048; ");
+  EXPECT_EQ(full.code, 1) << full.err;
+  EXPECT_TRUE(has_all(full.err, {"s/trace.csv: write failed: File too large"})) << full.err;
+  EXPECT_EQ(full.out.find("wrote"), std::string::npos) << full.out;
+  EXPECT_EQ(read_text(dir.path() / "s" / "trace.csv"), trace);
+  EXPECT_EQ(read_text(dir.path() / "s" / "metrics.json"), metrics);
+  EXPECT_TRUE(leftovers(dir.path()).empty()) << leftovers(dir.path()).front();
+}
+
 // `tune` finding no feasible candidate (a margin no loop meets): "no feasible set" with the best
 // one's verdict, exit 2, no tuned.yaml (an earlier run's, with margin 0, removed too), only the
 // search log tune.csv

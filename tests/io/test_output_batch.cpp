@@ -3,6 +3,7 @@
 // own files (lock, trace) refusing links and FIFOs.
 #include <gtest/gtest.h>
 #include <pthread.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/wait.h>
@@ -335,6 +336,69 @@ TEST(OutputBatchFiles, SameTargetTwiceIsRefused) {
     batch.add(dir.path() / "a.csv", "1\n");
     EXPECT_THROW(batch.add(dir.path() / "a.csv", "2\n"), std::runtime_error);
   }
+  EXPECT_TRUE(entries_of(dir.path()).empty());
+}
+
+// a file opened in a batch is written piece by piece and committed whole: before its close() the
+// commit is refused and moves nothing into place (the batch's other file neither); after, every
+// piece is there in order
+TEST(OutputBatchFiles, OpenedFileIsCommittedWholeOnceClosed) {
+  const TempDir dir;
+  {
+    OutputBatch batch;
+    grindforce::io::StagedFile& file = batch.open(dir.path() / "trace.csv");
+    batch.add(dir.path() / "metrics.json", "{}\n");
+    file.append("t\n");
+    file.append("0\n");
+    file.sync();
+    file.append(std::string(100000, 'x'));
+    EXPECT_TRUE(file.is_open());
+    EXPECT_EQ(file.target(), dir.path() / "trace.csv");
+    try {
+      batch.commit();
+      ADD_FAILURE() << "a file still being written was committed";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("trace.csv: still being written"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir.path() / "trace.csv"));
+    EXPECT_FALSE(fs::exists(dir.path() / "metrics.json"));
+    file.close();
+    EXPECT_FALSE(file.is_open());
+    EXPECT_NO_THROW(file.close());
+    batch.commit();
+  }
+  EXPECT_EQ(entries_of(dir.path()), (std::vector<std::string>{"metrics.json", "trace.csv"}));
+  EXPECT_EQ(read_bytes(dir.path() / "trace.csv"), "t\n0\n" + std::string(100000, 'x'));
+}
+
+// a write that fails part-way (a file-size limit of 4 kB) is kept and reported by close(), naming
+// the file and the reason; nothing is written after it, and the batch leaves nothing behind
+TEST(OutputBatchFiles, AFailedPieceIsReportedAtClose) {
+  const TempDir dir;
+  struct rlimit old {};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_xfsz = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old;
+  small.rlim_cur = 4096;
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+  {
+    OutputBatch batch;
+    grindforce::io::StagedFile& file = batch.open(dir.path() / "joints.csv");
+    file.append(std::string(1000, 'a'));
+    file.append(std::string(10000, 'b'));
+    file.append("never");
+    try {
+      file.close();
+      ADD_FAILURE() << "a failed write was not reported";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find((dir.path() / "joints.csv").string() + ": write failed: File too large"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(file.is_open());
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, old_xfsz);
   EXPECT_TRUE(entries_of(dir.path()).empty());
 }
 

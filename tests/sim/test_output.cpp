@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "grindforce/io/json.hpp"
+#include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/comparison.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 #include "support/test_support.hpp"
@@ -260,45 +261,59 @@ TEST(OutputTraceCsv, AppendsAndEmptyTraceIsHeaderOnly) {
 }
 
 // metrics.json is valid JSON with the required keys and the first step's figures
-// trace.csv formatted beside the run, row by row as the samples finish, is the file formatted
-// after the run, byte for byte
+// trace.csv written beside the run, row by row as the samples finish and piece by piece into its
+// staged file, is the file formatted after the run, byte for byte, once the batch is committed
 TEST(OutputTraceCsvStream, GivesTheSameBytesAsAfterTheRun) {
+  const grindforce::test::TempDir dir("grindforce-stream-");
   const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
   grindforce::sim::Simulation sim(s, *s.find_controller("dpavic"));
   Trace streamed;
   sim.prepare(streamed);
-  std::string csv, joints;
+  grindforce::io::OutputBatch batch;
+  grindforce::io::StagedFile& file = batch.open(dir.path() / "trace.csv");
   {
-    grindforce::sim::TraceCsvStream stream(streamed);
+    grindforce::sim::TraceCsvStream stream(streamed, file, nullptr);
     sim.run(streamed, stream.progress());
-    stream.finish(csv, joints);
+    stream.finish();
   }
+  EXPECT_FALSE(file.is_open());
+  batch.commit();
   Trace after;
   sim.run(after);
   std::string expected;
   grindforce::sim::append_trace_csv(after, expected);
+  EXPECT_GT(expected.size(), 4 * grindforce::sim::TraceCsvStream::kPieceBytes) << "the file was to be written in pieces";
+  const std::string csv = grindforce::test::read_bytes(dir.path() / "trace.csv");
   EXPECT_EQ(csv.size(), expected.size());
   EXPECT_TRUE(csv == expected);
-  EXPECT_TRUE(joints.empty()) << "a 1-D run has no joints.csv";
 }
 
-// a run that never published its samples leaves no file to write: finish() says how far it got,
-// and a stream whose run threw joins its thread on the way out
+// a run that never published its samples leaves no file to write: finish() says how far it got and
+// leaves the files open, so the batch refuses to commit and removes them; a stream whose run threw
+// joins its thread on the way out
 TEST(OutputTraceCsvStream, RefusesARunThatDidNotFinish) {
+  const grindforce::test::TempDir dir("grindforce-stream-");
   Trace tr;
   tr.resize(100);
   {
-    grindforce::sim::TraceCsvStream stream(tr);
+    grindforce::io::OutputBatch batch;
+    grindforce::io::StagedFile& file = batch.open(dir.path() / "trace.csv");
+    grindforce::sim::TraceCsvStream stream(tr, file, nullptr);
     stream.progress().store(40);
-    std::string csv, joints;
     try {
-      stream.finish(csv, joints);
+      stream.finish();
       FAIL() << "an unfinished run was accepted";
     } catch (const std::logic_error& e) {
       EXPECT_NE(std::string(e.what()).find("40 of 100"), std::string::npos) << e.what();
     }
+    EXPECT_TRUE(file.is_open());
+    EXPECT_THROW(batch.commit(), std::runtime_error);
   }
-  { grindforce::sim::TraceCsvStream abandoned(tr); }
+  {
+    grindforce::io::OutputBatch batch;
+    const grindforce::sim::TraceCsvStream abandoned(tr, batch.open(dir.path() / "trace.csv"), nullptr);
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
 TEST(OutputMetricsJson, HasTheRequiredKeys) {

@@ -16,11 +16,13 @@
 #include "grindforce/core/gravity_compensation.hpp"
 #include "grindforce/core/gravity_identification.hpp"
 #include "grindforce/core/random.hpp"
+#include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/trace_csv.hpp"
+#include "support/test_support.hpp"
 
 #ifdef GRINDFORCE_HAVE_KDL
 #include <kdl/chain.hpp>
@@ -247,21 +249,29 @@ TEST(PandaScenario, AnotherControllerOnTheSameArmRunsAsANewOne) {
   EXPECT_EQ(reused.saturations, fresh.saturations);
 }
 
-// the arm's trace.csv and joints.csv formatted beside the run are the files formatted after it
+// the arm's trace.csv and joints.csv written beside the run are the files formatted after it; a
+// trace with arm samples and no joints.csv to write is refused before the thread starts
 TEST(PandaOutput, StreamedFilesAreTheFilesAfterTheRun) {
+  const grindforce::test::TempDir dir("grindforce-panda-stream-");
   const Scenario s = load_scenario("panda-6.1-flat");
   Simulation sim(s, *s.find_controller("dpavic_tuned"));
   Trace streamed;
   sim.prepare(streamed);
-  std::string csv, joints;
+  grindforce::io::OutputBatch batch;
+  grindforce::io::StagedFile& trace_file = batch.open(dir.path() / "trace.csv");
+  EXPECT_THROW(TraceCsvStream(streamed, trace_file, nullptr), std::invalid_argument);
+  grindforce::io::StagedFile& joints_file = batch.open(dir.path() / "joints.csv");
   {
-    TraceCsvStream stream(streamed);
+    TraceCsvStream stream(streamed, trace_file, &joints_file);
     sim.run(streamed, stream.progress());
-    stream.finish(csv, joints);
+    stream.finish();
   }
+  batch.commit();
   std::string expected_csv, expected_joints;
   append_trace_csv(streamed, expected_csv);
   append_joints_csv(streamed, expected_joints);
+  const std::string csv = grindforce::test::read_bytes(dir.path() / "trace.csv");
+  const std::string joints = grindforce::test::read_bytes(dir.path() / "joints.csv");
   EXPECT_GT(joints.size(), 1000000U);
   EXPECT_TRUE(csv == expected_csv);
   EXPECT_TRUE(joints == expected_joints);

@@ -74,6 +74,42 @@ class SignalChild {
   int slot_{-1};
 };
 
+//! A file being written into its staged temporary (OutputBatch::open), by one thread at a time,
+//! in pieces as they become ready; it takes its target's place at the batch's commit(), once closed.
+class StagedFile {
+ public:
+  //! Not copyable.
+  StagedFile(const StagedFile&) = delete;
+  //! Not assignable.
+  StagedFile& operator=(const StagedFile&) = delete;
+  //! Closes the temporary if it is still open (the batch removes it).
+  ~StagedFile();
+  //! Appends `content`, retrying short writes; the first failure (an errno) is kept for close() to
+  //! report, and nothing is written after it. Never throws, so a thread of its own may write.
+  void append(std::string_view content) noexcept;
+  //! Puts what was appended on the disk (fsync), keeping a failure for close(); never throws.
+  void sync() noexcept;
+  //! Syncs what sync() has not and closes the temporary; throws std::runtime_error
+  //! "PATH: write failed: REASON" (the target's path) when an append, the sync or the close failed.
+  //! A second call does nothing.
+  void close();
+  //! Whether close() is still to come.
+  bool is_open() const noexcept { return fd_ >= 0; }
+  //! The path this file takes at the batch's commit().
+  const std::filesystem::path& target() const noexcept { return target_; }
+
+ private:
+  friend class OutputBatch;
+  //! Takes `fd`, the open temporary of `target`.
+  StagedFile(std::filesystem::path target, int fd) noexcept;
+
+  std::filesystem::path target_;  //!< where the file goes at commit
+  int fd_{-1};                    //!< the temporary, open until close()
+  int error_{0};                  //!< the first failure's errno, 0 while none
+  off_t written_{0};              //!< bytes appended [bytes]
+  bool synced_{true};             //!< nothing appended since the last sync
+};
+
 //! Files written all together or not at all: each is staged beside its target, then all are
 //! renamed into place. A failure before commit() leaves no file behind, and neither does a signal
 //! (see the file's comment); commit() blocks SIGINT, SIGTERM and SIGHUP in the calling thread while it
@@ -88,8 +124,12 @@ class OutputBatch {
   //! Stages `content` for `path`; throws std::runtime_error naming the path if it cannot be written,
   //! is already staged in this batch, or exists as anything but a regular file.
   void add(const std::filesystem::path& path, std::string_view content);
+  //! Stages `path` to be written in pieces (StagedFile::append, then close() before commit()); the
+  //! file lives as long as the batch. Throws as add() does when the temporary cannot be created.
+  StagedFile& open(const std::filesystem::path& path);
   //! Renames every staged file into place; throws std::runtime_error naming the path on failure
-  //! (checking first, before any rename, that no target has become anything but a regular file).
+  //! (checking first, before any rename, that no target has become anything but a regular file and
+  //! that every file open()ed was closed).
   void commit();
 
  private:
@@ -98,6 +138,7 @@ class OutputBatch {
     std::filesystem::path temp;
     std::filesystem::path target;
     std::unique_ptr<SignalCleanup> cleanup;
+    std::unique_ptr<StagedFile> file;  // the open temporary, while it is written (open(), add())
   };
   std::vector<Staged> staged_;
 };

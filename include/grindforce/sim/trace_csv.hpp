@@ -1,6 +1,7 @@
 #pragma once
 //! \file trace_csv.hpp
-//! \brief A run's trace as CSV: trace.csv (and the arm's joints.csv) written and read back.
+//! \brief A run's trace as CSV: trace.csv (and the arm's joints.csv) written, also while the run goes
+//! on, and read back.
 
 #include <atomic>
 #include <cstddef>
@@ -9,6 +10,7 @@
 #include <string_view>
 #include <thread>
 
+#include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace grindforce::sim {
@@ -35,35 +37,46 @@ void append_trace_csv(const Trace& trace, std::string& out);
 //! only the header when the trace has no arm samples.
 void append_joints_csv(const Trace& trace, std::string& out);
 
-//! trace.csv and joints.csv of a run formatted on a thread of their own while the run goes on:
-//! each row as soon as the run has published its sample (Simulation::run's `progress`), the same
-//! bytes as append_trace_csv and append_joints_csv give after the run.
+//! trace.csv and joints.csv of a run written on a thread of their own while the run goes on: each
+//! row formatted as soon as the run has published its sample (Simulation::run's `progress`), and the
+//! rows written into the files (staged by an io::OutputBatch) in pieces of about kPieceBytes, then
+//! put on the disk; the same bytes as append_trace_csv and append_joints_csv give after the run.
 class TraceCsvStream {
  public:
-  //! Starts formatting `trace`, which Simulation::prepare sized and nothing resizes until finish();
-  //! joints.csv too when the trace has arm samples.
-  explicit TraceCsvStream(const Trace& trace);
-  //! Stops and joins the thread (after a run that threw the contents are incomplete and dropped).
+  //! Formatted rows kept before they are written [bytes].
+  static constexpr std::size_t kPieceBytes = std::size_t{1} << 18;
+  //! Starts writing `trace` (which Simulation::prepare sized and nothing resizes until finish())
+  //! into `trace_csv`, and into `joints_csv` when the trace has arm samples. Throws
+  //! std::invalid_argument when the trace has arm samples and `joints_csv` is null.
+  TraceCsvStream(const Trace& trace, io::StagedFile& trace_csv, io::StagedFile* joints_csv);
+  //! Stops and joins the thread; an unfinished stream's files are left as they are, for their batch
+  //! to remove.
   ~TraceCsvStream();
   TraceCsvStream(const TraceCsvStream&) = delete;
   TraceCsvStream& operator=(const TraceCsvStream&) = delete;
   //! The counter the run publishes its finished samples to.
   std::atomic<std::size_t>& progress() noexcept { return progress_; }
-  //! After the run: waits for the last rows, then gives trace.csv and joints.csv (empty without
-  //! arm samples); throws std::logic_error when the run did not publish every sample.
-  void finish(std::string& trace_csv, std::string& joints_csv);
+  //! After the run: waits until the last rows are written and on the disk, then closes the files,
+  //! ready for the batch's commit(). Throws std::logic_error when the run did not publish every
+  //! sample, and std::runtime_error naming the file when a write failed.
+  void finish();
 
  private:
   //! The thread's loop.
   void format();
+  //! Writes the formatted rows kept in memory.
+  void write_pieces();
 
   const Trace& trace_;
+  io::StagedFile& trace_file_;
+  io::StagedFile* joints_file_;
   std::atomic<std::size_t> progress_{0};  //!< samples the run has finished
-  std::atomic<bool> stop_{false};         //!< the run is over (or abandoned)
+  std::atomic<bool> stop_{false};         //!< the run is over
+  std::atomic<bool> abandoned_{false};    //!< the stream is destroyed unfinished: nothing more is written
   std::size_t formatted_{0};              //!< rows formatted (the thread's, read after the join)
-  std::string trace_csv_;                 //!< trace.csv so far
-  std::string joints_csv_;                //!< joints.csv so far
-  std::thread thread_;                    //!< the formatting thread
+  std::string trace_rows_;                //!< trace.csv's rows not yet written
+  std::string joints_rows_;               //!< joints.csv's rows not yet written
+  std::thread thread_;                    //!< the writing thread
 };
 
 //! Reads a trace.csv written by append_trace_csv (delta_b, not in the file, is left at 0). Throws
