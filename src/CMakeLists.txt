@@ -74,11 +74,14 @@ add_library(grindforce_sim
   sim/sensor_chain.cpp
   sim/one_d_plant.cpp
   sim/pad_plant.cpp
+  sim/ldlt_inverse.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)
 find_package(Threads REQUIRED)
 target_link_libraries(grindforce_sim PUBLIC grindforce_core grindforce_io Threads::Threads PRIVATE yaml-cpp fmt::fmt)
+# Eigen's LDLT solve step by step, none fused into a multiply-add (ldlt_inverse.hpp)
+set_source_files_properties(sim/ldlt_inverse.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/chain_kinematics.cpp)

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "grindforce/sim/chain_kinematics.hpp"
+#include "grindforce/sim/ldlt_inverse.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
@@ -226,8 +227,7 @@ void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, doubl
   // damped least squares
   constexpr double lambda = 0.02;
   const Eigen::Matrix<double, 6, 6> A = J * J.transpose() + lambda * lambda * Eigen::Matrix<double, 6, 6>::Identity();
-  const Eigen::Matrix<double, kPandaJoints, 6> Jpinv = J.transpose() *
-                                                       A.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  const Eigen::Matrix<double, kPandaJoints, 6> Jpinv = J.transpose() * ldlt_inverse(Eigen::LDLT<Matrix6d>(A));
   Eigen::Matrix<double, kPandaJoints, 1> dq = Jpinv * e;
   // the null space: towards the rest posture, away from the joint limits
   constexpr double k_posture = 0.5;  // [1/s]
