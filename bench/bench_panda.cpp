@@ -3,16 +3,20 @@
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "grindforce/sim/chain_kinematics.hpp"
+#include "grindforce/sim/ldlt_inverse.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace {
 
 using grindforce::sim::kPandaJoints;
+using grindforce::sim::Matrix6d;
 using grindforce::sim::PandaArm;
 using grindforce::sim::PandaVector;
 using grindforce::sim::Simulation;
@@ -135,5 +139,50 @@ void BM_TcpJacobianChain(benchmark::State& state) {
   mj_deleteModel(m);
 }
 BENCHMARK(BM_TcpJacobianChain);
+
+// the IK's A^-1 for 64 matrices J J^T + lambda^2 I (Jacobian-like entries) taken in turn: Eigen's
+// LDLT and its solve against the identity, the same LDLT and ldlt_inverse's loops (the same doubles)
+std::vector<Matrix6d> ik_matrices() {
+  std::vector<Matrix6d> out;
+  for (int n = 0; n < 64; ++n) {
+    Eigen::Matrix<double, 6, 7> J;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 7; ++j) J(i, j) = std::sin(1.0 + i + 7.0 * j + 0.1 * n);
+    out.push_back(J * J.transpose() + 0.0004 * Matrix6d::Identity());
+  }
+  return out;
+}
+
+// the LDLT of each matrix in turn and `inverse` of it
+template <class Inverse>
+void run_ik_inverse(benchmark::State& state, Inverse inverse) {
+  const std::vector<Matrix6d> A = ik_matrices();
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const Eigen::LDLT<Matrix6d> ldlt(A[n++ % A.size()]);
+    const Matrix6d result = inverse(ldlt);
+    benchmark::DoNotOptimize(result.data());
+  }
+}
+
+void BM_IkInverseEigen(benchmark::State& state) {
+  run_ik_inverse(state, [](const Eigen::LDLT<Matrix6d>& ldlt) { return Matrix6d(ldlt.solve(Matrix6d::Identity())); });
+}
+BENCHMARK(BM_IkInverseEigen);
+
+void BM_IkInverseLoops(benchmark::State& state) {
+  run_ik_inverse(state, [](const Eigen::LDLT<Matrix6d>& ldlt) { return grindforce::sim::ldlt_inverse(ldlt); });
+}
+BENCHMARK(BM_IkInverseLoops);
+
+void BM_IkLdltFactor(benchmark::State& state) {
+  const std::vector<Matrix6d> A = ik_matrices();
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const Eigen::LDLT<Matrix6d> ldlt(A[n++ % A.size()]);
+    benchmark::DoNotOptimize(ldlt.matrixLDLT().data());
+  }
+}
+BENCHMARK(BM_IkLdltFactor);
 
 }  // namespace

@@ -75,6 +75,7 @@ add_library(grindforce_sim
   sim/one_d_plant.cpp
   sim/pad_plant.cpp
   sim/ldlt_inverse.cpp
+  sim/huge_pages.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

@@ -11,8 +11,8 @@
 #include <stdexcept>
 
 #include "grindforce/sim/chain_kinematics.hpp"
+#include "grindforce/sim/huge_pages.hpp"
 #include "grindforce/sim/ldlt_inverse.hpp"
-#include "grindforce/sim/trace_csv.hpp"
 
 namespace grindforce::sim {
 
@@ -103,7 +103,7 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   // the project's MJCF, loaded from memory through a virtual file system: 2 MB of names that
   // mj_defaultVFS zeroes, so allocated uninitialised in whole huge pages (a page fault or two, not 500)
   const std::string xml = panda_mjcf(tool, timestep, damping());
-  constexpr std::size_t huge_page = std::size_t{1} << 21;
+  constexpr std::size_t huge_page = kHugePageBytes;
   constexpr std::size_t vfs_bytes = (sizeof(mjVFS) + huge_page - 1) / huge_page * huge_page;
   const std::unique_ptr<mjVFS, decltype(&std::free)> vfs(static_cast<mjVFS*>(std::aligned_alloc(huge_page, vfs_bytes)),
                                                          &std::free);

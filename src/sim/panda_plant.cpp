@@ -222,12 +222,8 @@ class PandaArmPlant final : public Plant {
     plant_.command_pose(t, x_command, p, q);
     return true;
   }
-  // the arm's samples, a few MB zeroed at first: in huge pages where the kernel grants them
+  // the arm's samples, a few MB zeroed at first (in huge pages, Trace::arm's allocator)
   void begin_trace(Trace& trace, std::size_t n) const override {
-    if (trace.arm.capacity() < n) {
-      trace.arm.reserve(n);
-      advise_huge_pages(trace.arm.data(), trace.arm.capacity() * sizeof(ArmSample));
-    }
     if (trace.arm.size() != n) trace.arm.resize(n);
   }
   bool records() const noexcept override { return true; }

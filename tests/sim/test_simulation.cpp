@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <cstdint>
 #include <cstring>
+#include <limits>
+#include <new>
 #include <numbers>
 
 #include "grindforce/sim/scenario.hpp"
@@ -218,6 +221,29 @@ TEST(Simulation, TheStiffnessDisturbanceIsMeasuredApartFromTheContact) {
   EXPECT_GT(m.disturbance_peak_pct, m.overshoot_pct);
   // and the errors after settling still cover it
   EXPECT_GE(m.max_abs_error, after - fd);
+}
+
+// the arm's samples live in whole huge pages: a block of 2 MiB or more is aligned to 2 MiB (so the
+// kernel can back it with huge pages) and keeps its contents through growth; a smaller block is an
+// ordinary one, and both are given back (a leak checker would see otherwise)
+TEST(TraceMemory, ArmSamplesAreInWholeHugePages) {
+  Trace tr;
+  tr.arm.resize(10001);
+  ASSERT_GE(tr.arm.size() * sizeof(ArmSample), kHugePageBytes);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(tr.arm.data()) % kHugePageBytes, 0U);
+  for (std::size_t k = 0; k < tr.arm.size(); ++k) tr.arm[k].q[0] = static_cast<double>(k);
+  EXPECT_EQ(tr.arm[5000].tool[3], 0.0) << "a new sample is zero";
+  tr.arm.resize(30000);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(tr.arm.data()) % kHugePageBytes, 0U);
+  EXPECT_EQ(tr.arm[10000].q[0], 10000.0);
+  EXPECT_EQ(tr.arm[29999].q[0], 0.0);
+  const Trace copy = tr;
+  EXPECT_EQ(copy.arm[1234].q[0], 1234.0);
+  HugePageAllocator<double> small;
+  double* p = small.allocate(10);
+  p[9] = 1.0;
+  small.deallocate(p, 10);
+  EXPECT_THROW((void)small.allocate(std::numeric_limits<std::size_t>::max() / 4), std::bad_array_new_length);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 
 #include "grindforce/core/impedance_controller.hpp"
 #include "grindforce/core/metrics.hpp"
+#include "grindforce/sim/huge_pages.hpp"
 #include "grindforce/sim/panda_arm.hpp"
 #include "grindforce/sim/scenario.hpp"
 #include "grindforce/sim/sensor_chain.hpp"
@@ -32,8 +33,9 @@ struct Trace {
   std::vector<double> gamma;        //!< adaptation state Gamma [m/s]
   std::vector<double> delta_b;      //!< logged damping change Delta b [N*s/m] (not in trace.csv)
   std::size_t faults{0};            //!< samples whose control step reported a fault
-  std::vector<ArmSample> arm;       //!< the arm's joints and tool pose per sample (an arm plant only, else empty)
-  std::size_t saturations{0};       //!< physics steps whose joint torque saturated (an arm plant only, else 0)
+  //! the arm's joints and tool pose per sample (an arm plant only, else empty), in huge pages
+  std::vector<ArmSample, HugePageAllocator<ArmSample>> arm;
+  std::size_t saturations{0};  //!< physics steps whose joint torque saturated (an arm plant only, else 0)
 
   //! Sizes every column to n samples (allocates only when growing).
   void resize(std::size_t n);

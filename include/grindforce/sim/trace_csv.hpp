@@ -24,11 +24,6 @@ inline constexpr std::size_t kTraceCsvRowBytes = 9 * 25;
 //! Longest row of joints.csv [bytes]: time, 3 x 7 joint values and the tool's 7, each at most 25.
 inline constexpr std::size_t kJointsCsvRowBytes = (1 + 3 * kPandaJoints + 7) * 25;
 
-//! Asks the kernel to back the whole 2 MiB pages inside [data, data + bytes) with huge pages
-//! (Linux's transparent huge pages in `madvise` mode), so that first writing a buffer of several MiB
-//! takes one page fault per 2 MiB instead of one per 4 KiB; a hint only, nothing changes elsewhere.
-void advise_huge_pages(const void* data, std::size_t bytes) noexcept;
-
 //! Appends the trace as CSV (header, then one row per sample; shortest round-trip decimals) to `out`.
 void append_trace_csv(const Trace& trace, std::string& out);
 
