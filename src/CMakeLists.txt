@@ -76,6 +76,7 @@ add_library(grindforce_sim
   sim/pad_plant.cpp
   sim/ldlt_inverse.cpp
   sim/huge_pages.cpp
+  sim/helper_thread.cpp
   ${builtin_cpp})
 add_library(grindforce::sim ALIAS grindforce_sim)
 set_target_properties(grindforce_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME grindforce_sim)

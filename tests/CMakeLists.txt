@@ -61,7 +61,8 @@ grindforce_add_test(test_sim
   sim/test_stability_agreement.cpp
   sim/test_admittance_scenario.cpp
   sim/test_section6.cpp
-  sim/test_ldlt_inverse.cpp)
+  sim/test_ldlt_inverse.cpp
+  sim/test_helper_thread.cpp)
 
 # what the grinding leaves: Preston removal, the Gaussian filter, the process section
 grindforce_add_test(test_process process/test_removal.cpp process/test_profile_filter.cpp

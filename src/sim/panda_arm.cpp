@@ -206,14 +206,12 @@ Wrench PandaArm::static_sensor_wrench() noexcept {
   return sensor_wrench();
 }
 
-void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept {
-  Impl& s = *impl_;
-  // the targets' kinematics and the TCP Jacobian there (mj_kinematics, mj_comPos and mj_jacSite's
-  // numbers), kept from the last physics step when it evaluated these very targets
-  SiteKinematics evaluated;
-  const bool known = s.targets_known && std::memcmp(s.targets_q.data(), q_ref_.data(), sizeof q_ref_) == 0;
-  if (!known) s.chain->evaluate(q_ref_, evaluated);
-  const SiteKinematics& site = known ? s.targets_site : evaluated;
+namespace {
+
+// one differential-IK step of the targets q_ref (and their rates qd_ref) towards (p, R) over dt,
+// from `site`, the TCP's kinematics at q_ref (mj_kinematics, mj_comPos and mj_jacSite's numbers)
+void dls_step(const SiteKinematics& site, const PandaLimits& limits, const Eigen::Vector3d& p, const Eigen::Matrix3d& R,
+              double dt, PandaVector& q_ref, PandaVector& qd_ref) noexcept {
   const Eigen::Isometry3d T = pose_of(site.position.data(), site.rotation.data());
   using Rows = Eigen::Matrix<double, 3, kPandaJoints, Eigen::RowMajor>;
   Eigen::Matrix<double, 6, kPandaJoints> J;
@@ -233,13 +231,13 @@ void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, doubl
   constexpr double k_posture = 0.5;  // [1/s]
   constexpr double k_limit = 2.0;    // [rad/s] at the limit
   constexpr double margin = 0.3;     // [rad]
-  const PandaVector rest = rest_posture();
+  const PandaVector rest = PandaArm::rest_posture();
   Eigen::Matrix<double, kPandaJoints, 1> z;
   for (std::size_t j = 0; j < kPandaJoints; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    z(i) = k_posture * (rest[j] - q_ref_[j]);
-    const double lo = s.limits.q_min[j] + margin - q_ref_[j];
-    const double hi = q_ref_[j] - (s.limits.q_max[j] - margin);
+    z(i) = k_posture * (rest[j] - q_ref[j]);
+    const double lo = limits.q_min[j] + margin - q_ref[j];
+    const double hi = q_ref[j] - (limits.q_max[j] - margin);
     if (lo > 0.0) z(i) += k_limit * lo / margin;
     if (hi > 0.0) z(i) -= k_limit * hi / margin;
   }
@@ -249,12 +247,37 @@ void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, doubl
   // the new targets, within the velocity and position limits
   for (std::size_t j = 0; j < kPandaJoints; ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    const double step_max = 0.9 * s.limits.qd_max[j] * dt;
+    const double step_max = 0.9 * limits.qd_max[j] * dt;
     const double step = std::clamp(dq(i), -step_max, step_max);
-    const double q = std::clamp(q_ref_[j] + step, s.limits.q_min[j] + 0.01, s.limits.q_max[j] - 0.01);
-    qd_ref_[j] = (q - q_ref_[j]) / dt;
-    q_ref_[j] = q;
+    const double q = std::clamp(q_ref[j] + step, limits.q_min[j] + 0.01, limits.q_max[j] - 0.01);
+    qd_ref[j] = (q - q_ref[j]) / dt;
+    q_ref[j] = q;
   }
+}
+
+}  // namespace
+
+void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept {
+  Impl& s = *impl_;
+  // the targets' kinematics, kept from the last physics step when it evaluated these very targets
+  SiteKinematics evaluated;
+  const bool known = s.targets_known && std::memcmp(s.targets_q.data(), q_ref_.data(), sizeof q_ref_) == 0;
+  if (!known) s.chain->evaluate(q_ref_, evaluated);
+  dls_step(known ? s.targets_site : evaluated, s.limits, p, R, dt, q_ref_, qd_ref_);
+}
+
+PandaVector PandaArm::ik_targets(const PandaVector& q, const Eigen::Vector3d& p, const Eigen::Matrix3d& R,
+                                 int iterations) const noexcept {
+  // solve_ik's steps on a copy of the targets, their kinematics evaluated afresh each time
+  const Impl& s = *impl_;
+  PandaVector q_ref = q;
+  PandaVector qd_ref{};
+  SiteKinematics site;
+  for (int i = 0; i < iterations; ++i) {
+    s.chain->evaluate(q_ref, site);
+    dls_step(site, s.limits, p, R, 0.01, q_ref, qd_ref);
+  }
+  return q_ref;
 }
 
 double PandaArm::solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, int iterations) noexcept {

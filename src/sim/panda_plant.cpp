@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "grindforce/sim/helper_thread.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
@@ -166,11 +167,21 @@ GravityIdentification PandaPlant::calibrate(std::uint64_t seed) {
   const auto orientations = suggest_poses(static_cast<std::size_t>(gravity_.calibration_poses),
                                           gravity_.calibration_max_tilt_deg);
   const Eigen::Vector3d above = workpiece_.point(0.0) + (gap_ + kCalibrationHeight) * workpiece_.normal(0.0);
+  // each pose's IK from the start pose, independent of the others (PandaArm::ik_targets, solve_ik's
+  // numbers): the second half on a helper thread
+  std::vector<PandaVector> targets(orientations.size());
+  const auto solve = [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i)
+      targets[i] = arm_->ik_targets(q_start_, above, orientations[i].toRotationMatrix(), kCalibrationIkIterations);
+  };
+  const std::size_t half = orientations.size() / 2;
+  HelperThread second([&] { solve(half, orientations.size()); });
+  solve(0, half);
+  second.join();
   std::vector<GravityPose> poses;
-  for (const Eigen::Quaterniond& q : orientations) {
+  for (const PandaVector& q : targets) {
     // the reading is the arm's actual orientation and static wrench, wherever the IK got to
-    arm_->set_configuration(q_start_);
-    arm_->solve_ik(above, q.toRotationMatrix(), kCalibrationIkIterations);
+    arm_->set_configuration(q);
     GravityPose pose;
     pose.orientation = arm_->sensor_orientation();
     pose.wrench = arm_->sensor_wrench();

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <map>
 #include <stdexcept>
+#include <thread>
 
 namespace grindforce::sim {
 
@@ -99,13 +100,13 @@ TraceCsvStream::TraceCsvStream(const Trace& trace, io::StagedFile& trace_csv, io
     joints_rows_.reserve(kPieceBytes + kRowsPerPass * kJointsCsvRowBytes);
     joints_rows_.append(joints_header());
   }
-  thread_ = std::thread([this] { format(); });
+  thread_.emplace([this] { format(); });
 }
 
 TraceCsvStream::~TraceCsvStream() {
   abandoned_.store(true, std::memory_order_release);
   stop_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
+  thread_.reset();
 }
 
 void TraceCsvStream::write_pieces() {
@@ -143,7 +144,7 @@ void TraceCsvStream::format() {
 void TraceCsvStream::finish() {
   // the thread ends after the last published row, then both files are whole or this throws
   stop_.store(true, std::memory_order_release);
-  if (thread_.joinable()) thread_.join();
+  thread_->join();
   if (formatted_ != trace_.size())
     throw std::logic_error("TraceCsvStream: the run published " + std::to_string(formatted_) + " of " +
                            std::to_string(trace_.size()) + " samples");

@@ -77,6 +77,10 @@ class PandaArm {
   //! Solves the IK for a TCP pose from the current configuration (many DLS iterations); returns
   //! the position error left [m].
   double solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, int iterations) noexcept;
+  //! The joint targets [rad] that solve_ik's `iterations` steps reach from the targets `q` [rad]
+  //! towards (p, R), the same numbers, the arm left as it is: const, so several may run at once.
+  PandaVector ik_targets(const PandaVector& q, const Eigen::Vector3d& p, const Eigen::Matrix3d& R,
+                         int iterations) const noexcept;
   //! One differential-IK step of the joint targets towards the TCP pose (p, R) over `dt` [s].
   void ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, double dt) noexcept;
   //! The disc centre's position [m] and linear velocity [m/s] in the base frame, current state.

@@ -6,11 +6,12 @@
 #include <atomic>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
-#include <thread>
 
 #include "grindforce/io/output_batch.hpp"
+#include "grindforce/sim/helper_thread.hpp"
 #include "grindforce/sim/simulation.hpp"
 
 namespace grindforce::sim {
@@ -71,7 +72,7 @@ class TraceCsvStream {
   std::size_t formatted_{0};              //!< rows formatted (the thread's, read after the join)
   std::string trace_rows_;                //!< trace.csv's rows not yet written
   std::string joints_rows_;               //!< joints.csv's rows not yet written
-  std::thread thread_;                    //!< the writing thread
+  std::optional<HelperThread> thread_;    //!< the writing thread
 };
 
 //! Reads a trace.csv written by append_trace_csv (delta_b, not in the file, is left at 0). Throws
