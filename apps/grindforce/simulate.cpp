@@ -11,6 +11,7 @@
 #include "grindforce/process/process_result.hpp"
 #include "grindforce/report/figures.hpp"
 #include "grindforce/sim/comparison.hpp"
+#include "grindforce/sim/helper_thread.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/trace_csv.hpp"
 
@@ -42,10 +43,13 @@ int run_simulate(const SimulateOptions& o) {
     for (const auto& f : report::figure_files(out)) outputs.push_back(f);
   io::prepare_output_directory(out, outputs);
 
-  // the run, with trace.csv and joints.csv written beside it as its samples finish; the files are
-  // staged, and take their place with the others at the end, or all are removed
-  sim::Simulation simulation(scenario, *controller);
+  // the run's trace sized on a helper thread while the plant is built; the run, with trace.csv and
+  // joints.csv written beside it as its samples finish; the files are staged, and take their place
+  // with the others at the end, or all are removed
   sim::Trace trace;
+  sim::HelperThread sizing([&] { sim::size_trace(scenario, trace); });
+  sim::Simulation simulation(scenario, *controller);
+  sizing.join();
   simulation.prepare(trace);
   io::OutputBatch batch;
   std::vector<std::filesystem::path> written{out / "trace.csv", out / "metrics.json"};

@@ -28,6 +28,16 @@ bool cancel_requested() {
   return hook.poll != nullptr && hook.poll(hook.context);
 }
 
+void size_trace(const Scenario& scenario, Trace& trace) {
+  const std::size_t n = scenario.samples();
+  trace.resize(n);
+  if (plant_traits(scenario.plant.model).arm) {
+    trace.arm.resize(n);
+  } else {
+    trace.arm.clear();
+  }
+}
+
 void Trace::resize(std::size_t n) {
   for (auto* column :
        {&t, &f_desired, &f_reference, &f_measured, &f_contact, &x_reference, &x_command, &dx, &gamma, &delta_b})

@@ -246,5 +246,31 @@ TEST(TraceMemory, ArmSamplesAreInWholeHugePages) {
   EXPECT_THROW((void)small.allocate(std::numeric_limits<std::size_t>::max() / 4), std::bad_array_new_length);
 }
 
+// size_trace gives a trace the sizes Simulation::prepare gives it (the columns, the arm's samples on
+// the arm, none elsewhere), so that prepare then changes nothing: the same buffers
+TEST(TraceMemory, SizeTraceIsWhatPrepareGives) {
+  for (const char* name : {"paper-6.1-flat", "pad-6.1-flat", "panda-6.1-flat"}) {
+    SCOPED_TRACE(name);
+    const Scenario s = load_scenario(name, {{"duration", "0.5"}, {"metrics.steady_after", "0.25"}});
+    Trace sized;
+    sized.arm.resize(3);
+    size_trace(s, sized);
+    EXPECT_EQ(sized.size(), s.samples());
+    EXPECT_EQ(sized.gamma.size(), s.samples());
+    EXPECT_EQ(sized.arm.size(), plant_traits(s.plant.model).arm ? s.samples() : 0U);
+    if (std::string(name) == "panda-6.1-flat" && !panda_available()) continue;
+    Simulation sim(s, s.controllers.back());
+    const double* column = sized.f_contact.data();
+    const ArmSample* arm = sized.arm.data();
+    sim.prepare(sized);
+    EXPECT_EQ(sized.f_contact.data(), column);
+    EXPECT_EQ(sized.arm.data(), arm);
+    Trace prepared;
+    sim.prepare(prepared);
+    EXPECT_EQ(prepared.size(), sized.size());
+    EXPECT_EQ(prepared.arm.size(), sized.arm.size());
+  }
+}
+
 }  // namespace
 }  // namespace grindforce::sim

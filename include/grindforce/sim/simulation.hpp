@@ -122,6 +122,11 @@ class Simulation {
 void run_samples(const Scenario& scenario, ImpedanceController& controller, SensedPlant& hardware, Trace& trace,
                  std::atomic<std::size_t>* progress = nullptr);
 
+//! Sizes `trace` for a run of `scenario` as Simulation::prepare does (every column, and the arm's
+//! samples on a plant that records them), without the plant: a caller may do it on another thread
+//! while the plant is built (a few MB of first writes to new pages, 2 ms for a 10 s arm run).
+void size_trace(const Scenario& scenario, Trace& trace);
+
 //! Metrics of each desired-force step of a run (one step, or two with `force.step_time`), on the
 //! true contact force f_e. A disturbance of the contact (EnvironmentParams::disturbance_onset) ends
 //! the response of the step it falls in; its own peak is the step's disturbance_peak_pct.
