@@ -157,8 +157,10 @@ grindforce_add_test(test_echo_robot runtime/echo_robot/echo_robot.cpp runtime/ec
   LIBS grindforce::simserver)
 target_link_libraries(test_echo_robot PRIVATE fmt::fmt)
 
-# network faults through the seeded UDP fault proxy, on ephemeral loopback ports
-grindforce_add_test(test_faults runtime/test_faults.cpp LIBS grindforce::simserver)
+# network faults through the seeded UDP fault proxy, on ephemeral loopback ports; one at a time with
+# the other loops on loopback ports (two 1 kHz loops at once on a 2-core machine miss deadlines,
+# which the CLI's runs report as faults)
+grindforce_add_test(test_faults runtime/test_faults.cpp LOCK free_udp_ports LIBS grindforce::simserver)
 
 # the layers, checked mechanically: no include from runtime into sim, none from core upwards
 add_test(NAME layering

@@ -217,13 +217,13 @@ StagedFile::~StagedFile() {
 
 void StagedFile::append(std::string_view content) noexcept {
   // after a failure nothing more: the file is refused at close()
-  if (error_ != 0 || fd_ < 0) return;
+  if (error_ != 0 || fd_ < 0 || content.empty()) return;
   error_ = write_all(fd_, content);
   synced_ = false;
 #if defined(SYNC_FILE_RANGE_WRITE)
-  // the disk write of this piece started now, so that sync() waits only for the last ones
-  if (error_ == 0 && ::sync_file_range(fd_, written_, static_cast<off_t>(content.size()), SYNC_FILE_RANGE_WRITE) != 0)
-    error_ = errno;
+  // the disk write of this piece started now, so that sync() waits only for the last ones (a hint:
+  // where the file system refuses it, sync() still writes everything and reports what fails)
+  if (error_ == 0) (void)::sync_file_range(fd_, written_, static_cast<off_t>(content.size()), SYNC_FILE_RANGE_WRITE);
 #endif
   written_ += static_cast<off_t>(content.size());
 }
@@ -279,6 +279,8 @@ void OutputBatch::commit() {
   for (const auto& s : staged_) {
     if (s.file->is_open())
       throw std::runtime_error(s.target.string() + ": still being written; nothing was moved into place");
+    if (s.file->failed())
+      throw std::runtime_error(s.target.string() + ": its write failed; nothing was moved into place");
     std::error_code ec;
     if (fs::is_directory(fs::symlink_status(s.target, ec)))
       throw std::runtime_error(s.target.string() + ": is a directory; nothing was written");

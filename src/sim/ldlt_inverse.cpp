@@ -7,7 +7,7 @@
 
 namespace grindforce::sim {
 
-#if !defined(EIGEN_VECTORIZE_FMA) && EIGEN_VERSION_AT_LEAST(3, 4, 0) && !EIGEN_VERSION_AT_LEAST(3, 4, 90)
+#if GRINDFORCE_LDLT_INVERSE_LOOPS
 
 namespace {
 
@@ -23,7 +23,7 @@ void swap_rows(Matrix6d& X, int k, int t) noexcept {
 
 }  // namespace
 
-Matrix6d ldlt_inverse(const Eigen::LDLT<Matrix6d>& ldlt) noexcept {
+Matrix6d detail::ldlt_inverse_loops(const Eigen::LDLT<Matrix6d>& ldlt) noexcept {
   const Matrix6d& f = ldlt.matrixLDLT();  // L below the diagonal (its unit diagonal implied), D on it
   const auto& tr = ldlt.transpositionsP();
   // X = P I: the transpositions in order
@@ -76,10 +76,6 @@ Matrix6d ldlt_inverse(const Eigen::LDLT<Matrix6d>& ldlt) noexcept {
     if (tr.coeff(k) != k) swap_rows(X, k, tr.coeff(k));
   return X;
 }
-
-#else
-
-Matrix6d ldlt_inverse(const Eigen::LDLT<Matrix6d>& ldlt) noexcept { return ldlt.solve(Matrix6d::Identity()); }
 
 #endif
 

@@ -90,9 +90,11 @@ constexpr std::size_t kRowsPerPass = 256;
 }  // namespace
 
 TraceCsvStream::TraceCsvStream(const Trace& trace, io::StagedFile& trace_csv, io::StagedFile* joints_csv)
-    : trace_(trace), trace_file_(trace_csv), joints_file_(trace.arm.empty() ? nullptr : joints_csv) {
+    : trace_(trace), trace_file_(trace_csv), joints_file_(joints_csv) {
   if (!trace.arm.empty() && joints_csv == nullptr)
     throw std::invalid_argument("TraceCsvStream: a trace with arm samples needs a joints.csv to write");
+  if (trace.arm.empty() && joints_csv != nullptr)
+    throw std::invalid_argument("TraceCsvStream: a trace without arm samples has no joints.csv to write");
   // both files' headers and a piece's room, then the thread that writes the rows the run publishes
   trace_rows_.reserve(kPieceBytes + kRowsPerPass * kTraceCsvRowBytes);
   trace_rows_.append(kTraceCsvHeader).push_back('\n');

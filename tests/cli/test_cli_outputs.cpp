@@ -222,9 +222,10 @@ TEST(Simulate, SignalWhileWritingLeavesNoTemporaries) {
   }
 }
 
-// the disk fills while `simulate` writes its trace beside the run (a file-size limit of 1 MiB): it
-// exits 1 naming trace.csv and the reason, and an earlier run's trace.csv and metrics.json stay as
-// they were, with no temporary left
+// the disk fills while `simulate` writes its trace beside the run (a file-size limit of 2048 blocks:
+// 1 MiB in /bin/sh's 512-byte blocks, 2 MiB in bash's; the 40 s trace is about 5 MB): it exits 1
+// naming trace.csv and the reason, and an earlier run's trace.csv and metrics.json stay as they
+// were, with no temporary left
 TEST(Simulate, AFullDiskDuringTheRunKeepsTheEarlierFiles) {
   const TempDir dir("gf-cli-outputs-");
   const auto first = run_grindforce(dir.path(), dir.path(), "simulate paper-6.1-flat --controller cic --out s");

@@ -372,7 +372,8 @@ TEST(OutputBatchFiles, OpenedFileIsCommittedWholeOnceClosed) {
 }
 
 // a write that fails part-way (a file-size limit of 4 kB) is kept and reported by close(), naming
-// the file and the reason; nothing is written after it, and the batch leaves nothing behind
+// the file and the reason; nothing is written after it, the batch refuses to commit the file even
+// once closed, and leaves nothing behind
 TEST(OutputBatchFiles, AFailedPieceIsReportedAtClose) {
   const TempDir dir;
   struct rlimit old {};
@@ -387,6 +388,8 @@ TEST(OutputBatchFiles, AFailedPieceIsReportedAtClose) {
     file.append(std::string(1000, 'a'));
     file.append(std::string(10000, 'b'));
     file.append("never");
+    const fs::path temp = (dir.path() / "joints.csv").string() + ".tmp-" + std::to_string(::getpid());
+    EXPECT_EQ(fs::file_size(temp), 4096U) << "written up to the limit, and nothing after the failure";
     try {
       file.close();
       ADD_FAILURE() << "a failed write was not reported";
@@ -396,6 +399,13 @@ TEST(OutputBatchFiles, AFailedPieceIsReportedAtClose) {
           << e.what();
     }
     EXPECT_FALSE(file.is_open());
+    EXPECT_TRUE(file.failed());
+    try {
+      batch.commit();
+      ADD_FAILURE() << "a file whose write failed was committed";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("joints.csv: its write failed"), std::string::npos) << e.what();
+    }
   }
   ::setrlimit(RLIMIT_FSIZE, &old);
   std::signal(SIGXFSZ, old_xfsz);

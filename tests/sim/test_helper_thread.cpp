@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <atomic>
 #include <stdexcept>
 
@@ -64,8 +65,8 @@ TEST(HelperThread, StartsOnAnotherCpuAndIsNotPinned) {
     same += started_on == before ? 1 : 0;
     ++checked;
   }
-  ASSERT_GT(checked, 0);
-  EXPECT_LE(same, checked / 4) << same << " of " << checked << " started on the creator's CPU";
+  if (checked < 8) GTEST_SKIP() << "the creator moved while creating the helper in " << 20 - checked << " of 20 trials";
+  EXPECT_LE(same, std::max(1, checked / 4)) << same << " of " << checked << " started on the creator's CPU";
 }
 
 }  // namespace

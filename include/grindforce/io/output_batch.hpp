@@ -95,6 +95,8 @@ class StagedFile {
   void close();
   //! Whether close() is still to come.
   bool is_open() const noexcept { return fd_ >= 0; }
+  //! Whether an append, the sync or the close failed (the batch then refuses to commit).
+  bool failed() const noexcept { return error_ != 0; }
   //! The path this file takes at the batch's commit().
   const std::filesystem::path& target() const noexcept { return target_; }
 
@@ -129,7 +131,7 @@ class OutputBatch {
   StagedFile& open(const std::filesystem::path& path);
   //! Renames every staged file into place; throws std::runtime_error naming the path on failure
   //! (checking first, before any rename, that no target has become anything but a regular file and
-  //! that every file open()ed was closed).
+  //! that every file open()ed was closed and written without a failure).
   void commit();
 
  private:

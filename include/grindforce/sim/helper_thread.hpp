@@ -7,9 +7,12 @@
 //! trials, against 0.1 to 0.3 ms when it was created on the other core. A HelperThread is created
 //! with the CPUs the process may use less the caller's current one, and then takes back all of
 //! them, so it starts at once on an idle core and is never pinned. With one CPU allowed (or outside
-//! Linux) it is an ordinary thread.
+//! Linux, where the affinity calls do not exist) it is an ordinary thread.
 
 #include <pthread.h>
+#if defined(__linux__)
+#include <sched.h>
+#endif
 
 #include <exception>
 #include <functional>
@@ -40,7 +43,9 @@ class HelperThread {
   pthread_t thread_{};          //!< the thread
   bool joinable_{false};        //!< created and not joined yet
   bool restore_{false};         //!< the thread was created with a narrower affinity than allowed_
-  cpu_set_t allowed_{};         //!< the CPUs the process may use
+#if defined(__linux__)
+  cpu_set_t allowed_{};  //!< the CPUs the creating thread may use, which the new one takes back
+#endif
 };
 
 }  // namespace grindforce::sim

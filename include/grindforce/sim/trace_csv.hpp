@@ -43,7 +43,8 @@ class TraceCsvStream {
   static constexpr std::size_t kPieceBytes = std::size_t{1} << 18;
   //! Starts writing `trace` (which Simulation::prepare sized and nothing resizes until finish())
   //! into `trace_csv`, and into `joints_csv` when the trace has arm samples. Throws
-  //! std::invalid_argument when the trace has arm samples and `joints_csv` is null.
+  //! std::invalid_argument when `joints_csv` is null for a trace with arm samples, or given for one
+  //! without.
   TraceCsvStream(const Trace& trace, io::StagedFile& trace_csv, io::StagedFile* joints_csv);
   //! Stops and joins the thread; an unfinished stream's files are left as they are, for their batch
   //! to remove.
