@@ -90,6 +90,8 @@ struct ProxiedSystem {
   std::unique_ptr<runtime::RuntimeLoop> loop;
   test::TempDir dir{"gf-faults-"};
   std::array<FaultCounts, kDirections> injected{};
+  //! the proxy's counts since it was built, read once its thread has ended (none mid-datagram)
+  std::array<FaultCounts, kDirections> totals{};
 
   // binds the run's and the server's sockets, puts the proxy between them with `faults`, then
   // builds both ends (a kuka-rsi robot's port is left for the proxy to learn, as a KR C4's)
@@ -140,6 +142,7 @@ struct ProxiedSystem {
     stop.store(true);
     plant.join();
     forward.join();
+    for (std::size_t d = 0; d < kDirections; ++d) totals[d] = proxy->counts(static_cast<Direction>(d));
     writer.close();
     loop->set_writer(nullptr);
     EXPECT_EQ(missing, "");
@@ -378,8 +381,14 @@ TEST(Faults, TransparentProxyChangesNothing) {
   EXPECT_NEAR(s.f_measured_final_mean, 5.0, 0.2);
   EXPECT_EQ(s.sensor_packets.malformed + s.robot_packets.malformed, 0u);
   EXPECT_LE(s.sensor_packets.lost + s.sensor_packets.late, 2u);
-  for (std::size_t d = 0; d < kDirections; ++d)
-    EXPECT_EQ(sys.injected[d].forwarded, sys.injected[d].received) << to_string(static_cast<Direction>(d));
+  // (counted once the proxy stopped: `injected` is read while it runs, possibly between a
+  // datagram's receipt and its sending)
+  std::uint64_t received = 0;
+  for (std::size_t d = 0; d < kDirections; ++d) {
+    EXPECT_EQ(sys.totals[d].forwarded, sys.totals[d].received) << to_string(static_cast<Direction>(d));
+    received += sys.totals[d].received;
+  }
+  EXPECT_GT(received, 4000u);
 }
 
 // 5 % random loss of the sensor's records and of the robot's states and commands: tolerated, the
