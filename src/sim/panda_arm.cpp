@@ -268,7 +268,7 @@ void PandaArm::ik_step(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, doubl
 
 PandaVector PandaArm::ik_targets(const PandaVector& q, const Eigen::Vector3d& p, const Eigen::Matrix3d& R,
                                  int iterations) const noexcept {
-  // solve_ik's steps on a copy of the targets, their kinematics evaluated afresh each time
+  // the DLS steps on a copy of the targets, their kinematics evaluated afresh each time
   const Impl& s = *impl_;
   PandaVector q_ref = q;
   PandaVector qd_ref{};
@@ -282,8 +282,7 @@ PandaVector PandaArm::ik_targets(const PandaVector& q, const Eigen::Vector3d& p,
 
 double PandaArm::solve_ik(const Eigen::Vector3d& p, const Eigen::Matrix3d& R, int iterations) noexcept {
   // iterate the differential IK on the targets, then put the arm there at rest
-  for (int i = 0; i < iterations; ++i) ik_step(p, R, 0.01);
-  set_configuration(q_ref_);
+  set_configuration(ik_targets(q_ref_, p, R, iterations));
   return (tcp_pose().translation() - p).norm();
 }
 

@@ -122,7 +122,8 @@ void TraceCsvStream::write_pieces() {
 
 void TraceCsvStream::format() {
   // the rows published so far, a pass at a time, written whenever a piece is full; a short sleep
-  // when caught up; at the last row (or at stop), what is left, written and put on the disk
+  // when caught up; at the last row, what is left, written and put on the disk (at a stop before
+  // it, written only)
   while (formatted_ < trace_.size()) {
     if (abandoned_.load(std::memory_order_acquire)) return;
     const bool stopping = stop_.load(std::memory_order_acquire);
@@ -139,6 +140,7 @@ void TraceCsvStream::format() {
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
   write_pieces();
+  if (formatted_ < trace_.size()) return;  // an unfinished run's files are refused by finish()
   trace_file_.sync();
   if (joints_file_ != nullptr) joints_file_->sync();
 }
