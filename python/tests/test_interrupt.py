@@ -80,23 +80,23 @@ def test_ctrl_c_stops_a_long_controller_run_and_leaves_the_controller_unchanged(
 
 @pytest.mark.skipif(not g.has_mujoco, reason="built without MuJoCo")
 def test_ctrl_c_stops_a_long_arm_simulation_and_the_simulation_runs_again():
-    # 200 s of the arm at 1 kHz: about 3 s, the signal 1 s in (past the set-up: the arm's model and
+    # 600 s of the arm at 1 kHz: about 3 s, the signal 1 s in (past the set-up: the arm's model and
     # the trace's memory, which run to their end)
-    scenario = g.load_scenario("panda-6.1-flat", {"duration": 200.0})
+    scenario = g.load_scenario("panda-6.1-flat", {"duration": 600.0})
     assert seconds_to_interrupt(lambda: g.simulate(scenario, "dpavic"), delay=1.0) < BOUND
     simulation = g.Simulation(scenario, "dpavic")
     assert seconds_to_interrupt(simulation.run, delay=1.0) < BOUND
     # the stopped run let go of the simulation: the next call gets it at once (here to refuse a short trace)
     short = g.simulate(g.load_scenario("panda-6.1-flat", {"duration": 0.3, "metrics.steady_after": 0.1}))
     start = time.monotonic()
-    with pytest.raises(ValueError, match="trace has 300 samples, this scenario's run 200000"):
+    with pytest.raises(ValueError, match="trace has 300 samples, this scenario's run 600000"):
         simulation.run(short)
     assert time.monotonic() - start < BOUND
 
 
 @pytest.mark.skipif(not g.has_mujoco, reason="built without MuJoCo")
 def test_ctrl_c_is_heard_while_waiting_for_another_threads_run():
-    # another thread holds the Simulation for about 3 s; the main thread waits for it
+    # another thread holds the Simulation for about 1 s; the main thread waits for it
     simulation = g.Simulation(g.load_scenario("panda-6.1-flat", {"duration": 200.0}), "dpavic")
     other = threading.Thread(target=simulation.run)
     other.start()
