@@ -219,7 +219,6 @@ void StagedFile::append(std::string_view content) noexcept {
   // after a failure nothing more: the file is refused at close()
   if (error_ != 0 || fd_ < 0 || content.empty()) return;
   error_ = write_all(fd_, content);
-  synced_ = false;
 #if defined(SYNC_FILE_RANGE_WRITE)
   // the disk write of this piece started now, so that sync() waits only for the last ones (a hint:
   // where the file system refuses it, sync() still writes everything and reports what fails)
@@ -229,9 +228,10 @@ void StagedFile::append(std::string_view content) noexcept {
 }
 
 void StagedFile::sync() noexcept {
-  if (error_ != 0 || fd_ < 0 || synced_) return;
+  if (error_ != 0 || fd_ < 0 || synced_ == written_) return;
   if (::fsync(fd_) != 0) error_ = errno;
-  synced_ = true;
+  else
+    synced_ = written_;
 }
 
 void StagedFile::close() {

@@ -120,6 +120,11 @@ void TraceCsvStream::write_pieces() {
   }
 }
 
+void TraceCsvStream::sync_pieces() noexcept {
+  trace_file_.sync();
+  if (joints_file_ != nullptr) joints_file_->sync();
+}
+
 void TraceCsvStream::format() {
   // the rows published so far, a pass at a time, written whenever a piece is full; a short sleep
   // when caught up; at the last row, what is left, written and put on the disk (at a stop before
@@ -133,7 +138,12 @@ void TraceCsvStream::format() {
       append_trace_rows(trace_, formatted_, upto, trace_rows_);
       if (joints_file_ != nullptr) append_joints_rows(trace_, formatted_, upto, joints_rows_);
       formatted_ = upto;
-      if (trace_rows_.size() >= kPieceBytes || joints_rows_.size() >= kPieceBytes) write_pieces();
+      // a full piece written and put on the disk at once, so that the last sync waits for the last
+      // piece alone (a disk's cache flush takes as long as the data it holds)
+      if (trace_rows_.size() >= kPieceBytes || joints_rows_.size() >= kPieceBytes) {
+        write_pieces();
+        sync_pieces();
+      }
       continue;
     }
     if (stopping) break;
@@ -141,8 +151,7 @@ void TraceCsvStream::format() {
   }
   write_pieces();
   if (formatted_ < trace_.size()) return;  // an unfinished run's files are refused by finish()
-  trace_file_.sync();
-  if (joints_file_ != nullptr) joints_file_->sync();
+  sync_pieces();
 }
 
 void TraceCsvStream::finish() {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "grindforce/io/json.hpp"
@@ -286,6 +288,33 @@ TEST(OutputTraceCsvStream, GivesTheSameBytesAsAfterTheRun) {
   const std::string csv = grindforce::test::read_bytes(dir.path() / "trace.csv");
   EXPECT_EQ(csv.size(), expected.size());
   EXPECT_TRUE(csv == expected);
+}
+
+// each piece is put on the disk as it is written, so the last sync has only the last piece to wait
+// for: with half the run published, a piece is on the disk and the rest of the file is not yet
+TEST(OutputTraceCsvStream, PutsEachPieceOnTheDiskAsItGoes) {
+  const grindforce::test::TempDir dir("grindforce-stream-");
+  const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
+  grindforce::sim::Simulation sim(s, *s.find_controller("dpavic"));
+  Trace tr;
+  sim.run(tr);
+  std::string whole;
+  grindforce::sim::append_trace_csv(tr, whole);
+  grindforce::io::OutputBatch batch;
+  grindforce::io::StagedFile& file = batch.open(dir.path() / "trace.csv");
+  grindforce::sim::TraceCsvStream stream(tr, file, nullptr);
+  stream.progress().store(tr.size() / 2, std::memory_order_release);
+  // the thread's first pieces, waited for (at most 30 s)
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (file.synced_bytes() < static_cast<off_t>(grindforce::sim::TraceCsvStream::kPieceBytes) &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_GE(file.synced_bytes(), static_cast<off_t>(grindforce::sim::TraceCsvStream::kPieceBytes));
+  EXPECT_LT(file.synced_bytes(), static_cast<off_t>(whole.size() / 2 + grindforce::sim::TraceCsvStream::kPieceBytes));
+  // the rest, and then all of it on the disk
+  stream.progress().store(tr.size(), std::memory_order_release);
+  stream.finish();
+  EXPECT_EQ(file.synced_bytes(), static_cast<off_t>(whole.size()));
 }
 
 // a run that never published its samples leaves no file to write: finish() says how far it got and

@@ -95,6 +95,8 @@ class StagedFile {
   void close();
   //! Whether close() is still to come.
   bool is_open() const noexcept { return fd_ >= 0; }
+  //! The bytes a successful sync() has put on the disk so far [bytes].
+  off_t synced_bytes() const noexcept { return synced_; }
   //! Whether an append, the sync or the close failed (the batch then refuses to commit).
   bool failed() const noexcept { return error_ != 0; }
   //! The path this file takes at the batch's commit().
@@ -109,7 +111,7 @@ class StagedFile {
   int fd_{-1};                    //!< the temporary, open until close()
   int error_{0};                  //!< the first failure's errno, 0 while none
   off_t written_{0};              //!< bytes appended [bytes]
-  bool synced_{true};             //!< nothing appended since the last sync
+  off_t synced_{0};               //!< bytes on the disk, as the last successful sync left them [bytes]
 };
 
 //! Files written all together or not at all: each is staged beside its target, then all are
