@@ -1,7 +1,8 @@
 #pragma once
 //! \file ldlt_inverse.hpp
 //! \brief The inverse of a 6x6 matrix from its Eigen LDLT factorisation, in Eigen's own arithmetic
-//! without its run-time blocking, two columns at a time: the damped least-squares IK's A^-1, about 100 ns sooner per step.
+//! without its run-time blocking, two columns at a time: the damped least-squares IK's A^-1, about
+//! 100 ns sooner per step.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
