@@ -1,10 +1,11 @@
 // the IK's 6x6 inverse from an LDLT factorisation: Eigen's own solve against the identity, bit for bit,
 // on the damped Jacobian products the IK forms and on harder matrices (pivoting, a huge range, rank
-// deficiency, a zero pivot, all zero)
+// deficiency, a zero pivot, all zero, ties, entries that are not finite)
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "grindforce/core/random.hpp"
@@ -73,6 +74,22 @@ TEST(LdltInverse, IsEigensSolveOnSingularMatrices) {
   D(3, 3) = 0.0;
   D(1, 1) = 1e-310;
   EXPECT_TRUE(same_as_eigen(D));
+}
+
+// equal diagonal entries (the first is the pivot), and entries that are not numbers or infinite
+TEST(LdltInverse, IsEigensSolveOnTiesAndNonFiniteEntries) {
+  EXPECT_TRUE(same_as_eigen(Matrix6d::Identity()));
+  EXPECT_TRUE(same_as_eigen(Matrix6d::Constant(2.0)));
+  RandomEngine rng(3);
+  for (int n = 0; n < 2000; ++n) {
+    Matrix6d B;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) B(i, j) = std::round(2.0 * uniform(rng, -1.0, 1.0));
+    Matrix6d A = B * B.transpose();
+    if (n % 3 == 1) A(n % 6, (n / 6) % 6) = std::numeric_limits<double>::quiet_NaN();
+    if (n % 3 == 2) A((n / 6) % 6, (n / 6) % 6) = n % 2 == 0 ? std::numeric_limits<double>::infinity() : -1e308;
+    ASSERT_TRUE(same_as_eigen(A)) << "case " << n;
+  }
 }
 
 }  // namespace
