@@ -87,6 +87,16 @@ set_source_files_properties(sim/ldlt_inverse.cpp PROPERTIES COMPILE_OPTIONS "-ff
 # the arm in MuJoCo, or a stand-in that says the build has none
 if(GRINDFORCE_WITH_MUJOCO)
   target_sources(grindforce_sim PRIVATE sim/panda_arm.cpp sim/panda_plant.cpp sim/chain_kinematics.cpp)
+  # the arm's MJCF for the built-in scenarios compiled by MuJoCo at build time (panda_compiled_model.hpp)
+  add_executable(grindforce_compile_panda_model sim/compile_panda_model.cpp sim/panda_description.cpp)
+  target_link_libraries(grindforce_compile_panda_model PRIVATE grindforce_core mujoco::mujoco fmt::fmt)
+  grindforce_set_warnings(grindforce_compile_panda_model)
+  set(panda_model_cpp ${CMAKE_CURRENT_BINARY_DIR}/panda_compiled_model.cpp)
+  add_custom_command(OUTPUT ${panda_model_cpp}
+    COMMAND grindforce_compile_panda_model ${panda_model_cpp}
+    DEPENDS grindforce_compile_panda_model
+    COMMENT "Compiling the arm's MJCF" VERBATIM)
+  target_sources(grindforce_sim PRIVATE ${panda_model_cpp})
   # MuJoCo's operations one by one, none fused into a multiply-add (chain_kinematics.hpp)
   set_source_files_properties(sim/chain_kinematics.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
   target_link_libraries(grindforce_sim PRIVATE mujoco::mujoco)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -13,6 +14,7 @@
 #include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/huge_pages.hpp"
 #include "grindforce/sim/ldlt_inverse.hpp"
+#include "grindforce/sim/panda_compiled_model.hpp"
 
 namespace grindforce::sim {
 
@@ -91,18 +93,23 @@ struct PandaArm::Impl {
   int torque_adr{0};
   PandaVector tau{};
   PandaLimits limits{panda_limits()};
+  bool precompiled{false};  // the model came from compiled_panda_model()
 };
 
 PandaVector PandaArm::stiffness() { return {4000.0, 4000.0, 4000.0, 4000.0, 1000.0, 1000.0, 400.0}; }
-PandaVector PandaArm::damping() { return {120.0, 120.0, 100.0, 100.0, 20.0, 15.0, 6.0}; }
+PandaVector PandaArm::damping() { return panda_joint_damping(); }
 PandaVector PandaArm::rest_posture() {
   return {0.0, -0.7853981633974483, 0.0, -2.356194490192345, 0.0, 1.5707963267948966, 0.7853981633974483};
 }
 
 PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::make_unique<Impl>()) {
-  // the project's MJCF, loaded from memory through a virtual file system: 2 MB of names that
-  // mj_defaultVFS zeroes, so allocated uninitialised in whole huge pages (a page fault or two, not 500)
+  // the project's MJCF, or the model the build compiled from this very text with this MuJoCo
+  // (panda_compiled_model.hpp), loaded from memory through a virtual file system: 2 MB of names
+  // that mj_defaultVFS zeroes, so allocated uninitialised in whole huge pages (a page fault or two,
+  // not 500)
   const std::string xml = panda_mjcf(tool, timestep, damping());
+  const CompiledPandaModel& compiled = compiled_panda_model();
+  const bool precompiled = xml == compiled.mjcf && mj_version() == compiled.mujoco_version;
   constexpr std::size_t huge_page = kHugePageBytes;
   constexpr std::size_t vfs_bytes = (sizeof(mjVFS) + huge_page - 1) / huge_page * huge_page;
   const std::unique_ptr<mjVFS, decltype(&std::free)> vfs(static_cast<mjVFS*>(std::aligned_alloc(huge_page, vfs_bytes)),
@@ -110,14 +117,23 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   if (vfs == nullptr) throw std::bad_alloc();
   advise_huge_pages(vfs.get(), vfs_bytes);
   mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), "panda.xml", static_cast<int>(xml.size())) != 0)
+  const char* name = precompiled ? "panda.mjb" : "panda.xml";
+  const std::size_t size = precompiled ? compiled.mjb.size() : xml.size();
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(size)) != 0)
     throw std::runtime_error("MuJoCo: cannot create the in-memory model file");
-  const int file = mj_findFileVFS(vfs.get(), "panda.xml");
-  std::memcpy(vfs->filedata[file], xml.data(), xml.size());
+  void* data = vfs->filedata[mj_findFileVFS(vfs.get(), name)];
   char error[1000] = "";
-  impl_->m = mj_loadXML("panda.xml", vfs.get(), error, static_cast<int>(sizeof error));
+  if (precompiled) {
+    std::memcpy(data, compiled.mjb.data(), size);
+    impl_->m = mj_loadModel(name, vfs.get());
+    if (impl_->m == nullptr) std::snprintf(error, sizeof error, "the compiled model does not load");
+  } else {
+    std::memcpy(data, xml.data(), size);
+    impl_->m = mj_loadXML(name, vfs.get(), error, static_cast<int>(sizeof error));
+  }
   mj_deleteVFS(vfs.get());
   if (impl_->m == nullptr) throw std::runtime_error(std::string("MuJoCo: the Panda model does not load: ") + error);
+  impl_->precompiled = precompiled;
   // the state in the capacities the MJCF sizes for this arm
   impl_->d = mj_makeData(impl_->m);
   // the names the model defines, and the chain to the TCP for the IK
@@ -131,6 +147,8 @@ PandaArm::PandaArm(double timestep, const PandaToolParams& tool) : impl_(std::ma
   s.torque_adr = s.m->sensor_adr[mj_name2id(s.m, mjOBJ_SENSOR, "ft_torque")];
   set_configuration(rest_posture());
 }
+
+bool PandaArm::precompiled() const noexcept { return impl_->precompiled; }
 
 PandaArm::~PandaArm() {
   mj_deleteData(impl_->d);

@@ -60,6 +60,8 @@ std::array<LinkInertia, kPandaJoints> panda_gaz_inertia() {
   }};
 }
 
+PandaVector panda_joint_damping() { return {120.0, 120.0, 100.0, 100.0, 20.0, 15.0, 6.0}; }
+
 std::string panda_mjcf(const PandaToolParams& tool, double timestep, const PandaVector& damping) {
   const auto mdh = panda_mdh();
   const auto links = panda_gaz_inertia();

@@ -19,6 +19,7 @@
 #include "grindforce/io/output_batch.hpp"
 #include "grindforce/sim/chain_kinematics.hpp"
 #include "grindforce/sim/panda_arm.hpp"
+#include "grindforce/sim/panda_compiled_model.hpp"
 #include "grindforce/sim/panda_plant.hpp"
 #include "grindforce/sim/simulation.hpp"
 #include "grindforce/sim/trace_csv.hpp"
@@ -68,6 +69,34 @@ std::unique_ptr<mjModel, decltype(&mj_deleteModel)> compile(const std::string& x
   std::filesystem::remove(path);
   EXPECT_NE(m, nullptr) << error;
   return {m, &mj_deleteModel};
+}
+
+// the model the build compiled is what its MJCF compiles to here, byte for byte, and that MJCF is
+// the arm's at the physics step of every built-in arm scenario, which therefore loads it; at another
+// step, or with another tool, the arm compiles its own MJCF
+TEST(PandaModel, TheCompiledModelIsItsMjcfCompiledHere) {
+  const CompiledPandaModel& compiled = compiled_panda_model();
+  EXPECT_EQ(std::string(compiled.mjcf), panda_mjcf({}, kCompiledPandaTimestep, PandaArm::damping()));
+  EXPECT_EQ(compiled.mujoco_version, mj_version());
+  const auto m = compile(std::string(compiled.mjcf), "grindforce-test-compiled");
+  ASSERT_NE(m, nullptr);
+  std::vector<unsigned char> here(static_cast<std::size_t>(mj_sizeModel(m.get())));
+  mj_saveModel(m.get(), nullptr, here.data(), static_cast<int>(here.size()));
+  ASSERT_EQ(here.size(), compiled.mjb.size());
+  EXPECT_TRUE(std::equal(here.begin(), here.end(), compiled.mjb.begin())) << "the compiled model is not the MJCF's";
+  EXPECT_TRUE(PandaArm(kCompiledPandaTimestep).precompiled());
+  EXPECT_FALSE(PandaArm(0.001).precompiled());
+  PandaToolParams heavier;
+  heavier.weight = 10.0;
+  EXPECT_FALSE(PandaArm(kCompiledPandaTimestep, heavier).precompiled());
+  int arms = 0;
+  for (const auto& name : builtin_scenario_names()) {
+    const Scenario s = load_scenario(name);
+    if (s.plant.model != PlantKind::panda) continue;
+    ++arms;
+    EXPECT_EQ(s.sample_time / s.plant.panda.physics_substeps, kCompiledPandaTimestep) << name;
+  }
+  EXPECT_GT(arms, 0);
 }
 
 // the IK's kinematics are MuJoCo's own numbers: the TCP's frame and Jacobian from

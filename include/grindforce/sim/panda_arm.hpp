@@ -55,9 +55,12 @@ struct Workpiece {
 //! workpiece. configure-time code allocates and may throw; step() is allocation-free.
 class PandaArm {
  public:
-  //! Loads the project's MJCF (panda_mjcf) at physics timestep `timestep`; throws std::runtime_error.
+  //! Loads the project's MJCF (panda_mjcf) at physics timestep `timestep`, or the same model the
+  //! build compiled from it (panda_compiled_model.hpp); throws std::runtime_error.
   explicit PandaArm(double timestep, const PandaToolParams& tool = {});
   ~PandaArm();
+  //! Whether the model is the one the build compiled (else its MJCF was compiled here).
+  bool precompiled() const noexcept;
   PandaArm(const PandaArm&) = delete;
   PandaArm& operator=(const PandaArm&) = delete;
 

@@ -62,6 +62,9 @@ struct PandaToolParams {
   double gravity{9.81};                           //!< gravitational acceleration of the model [m/s^2]
 };
 
+//! The arm's joint damping, the joint PD's derivative gain per joint [N*m*s/rad] (PandaArm::damping()).
+PandaVector panda_joint_damping();
+
 //! The Panda with the tool as MJCF text, at timestep `timestep` [s] with joint damping `damping`
 //! [N*m*s/rad] (the joint PD's derivative gains, integrated implicitly by MuJoCo's Euler scheme).
 std::string panda_mjcf(const PandaToolParams& tool, double timestep, const PandaVector& damping);
