@@ -80,6 +80,21 @@ TEST_F(CliHelp, AppHelpPrintsUsage) {
   EXPECT_TRUE(has_all(r.out, {"Usage:", "simulate", "compare", "--help"}));
 }
 
+// the app's help lists every subcommand (all register when none is named), and each one's help
+// runs when it is named (it then registers alone: under its own name, or its arguments are refused)
+TEST_F(CliHelp, EverySubcommandIsListedAndHasItsHelp) {
+  const std::vector<std::string> names{"simulate", "compare", "stability",  "plot",        "calibrate", "tune",
+                                       "identify", "run",     "sim-server", "fault-proxy", "study",     "params"};
+  const Outcome app = run({"--help"});
+  EXPECT_EQ(app.code, 0) << app.err;
+  for (const auto& name : names) {
+    EXPECT_NE(app.out.find("  " + name + " "), std::string::npos) << name << " is not in the app's help";
+    const Outcome help = run({name, "--help"});
+    EXPECT_EQ(help.code, 0) << name << ": " << help.err;
+    EXPECT_NE(help.out.find(" " + name + " [OPTIONS]"), std::string::npos) << help.out;
+  }
+}
+
 // simulate's help names its positional and options
 TEST_F(CliHelp, SimulateHelpPrintsUsage) {
   const Outcome r = run({"simulate", "--help"});
