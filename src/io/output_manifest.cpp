@@ -77,25 +77,14 @@ void remove_inside(int root, const fs::path& dir, const fs::path& relative) {
     if (::unlinkat(chain[i], parts[i].c_str(), AT_REMOVEDIR) != 0) break;
 }
 
-// the manifest's text for a set of relative paths
-void write_manifest(const fs::path& dir, const std::set<fs::path>& files) {
-  std::string text;
-  for (const auto& f : files) text += f.generic_string() + "\n";
-  OutputBatch batch;
-  batch.add(dir / kManifestName, text);
-  batch.commit();
-}
-
-}  // namespace
-
-std::vector<fs::path> read_manifest(const fs::path& dir) {
-  // the manifest itself, never through a symbolic link, nor a device or FIFO, and bounded
-  std::vector<fs::path> out;
+// the manifest's bytes: empty without one, or when it is not a regular file (never read through a
+// symbolic link, nor a device or FIFO); throws when it holds more than kMaxManifestBytes
+std::string manifest_text(const fs::path& dir) {
   const fs::path path = dir / kManifestName;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return out;
-  struct stat st {};
   std::string text;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return text;
+  struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
     std::array<char, 65536> chunk{};
     for (ssize_t n = 0; text.size() <= kMaxManifestBytes && (n = ::read(fd, chunk.data(), chunk.size())) != 0;) {
@@ -108,7 +97,12 @@ std::vector<fs::path> read_manifest(const fs::path& dir) {
   if (text.size() > kMaxManifestBytes)
     throw std::runtime_error(fmt::format("{}: holds more than {} bytes, more than grindforce ever writes there",
                                          path.string(), kMaxManifestBytes));
-  // one relative path a line; those that would leave the directory are skipped
+  return text;
+}
+
+// one relative path a line; those that would leave the directory are skipped
+std::vector<fs::path> manifest_paths(const std::string& text) {
+  std::vector<fs::path> out;
   for (std::size_t at = 0; at < text.size();) {
     const auto end = std::min(text.find('\n', at), text.size());
     if (const fs::path p = safe(fs::path(text.substr(at, end - at))); !p.empty()) out.push_back(p);
@@ -117,25 +111,42 @@ std::vector<fs::path> read_manifest(const fs::path& dir) {
   return out;
 }
 
+// the manifest of a set of relative paths, written whole or not at all; left as it is when it
+// already says the same (`current`, its bytes as read), which a repeated run's usually does
+void write_manifest(const fs::path& dir, const std::set<fs::path>& files, const std::string& current) {
+  std::string text;
+  for (const auto& f : files) text += f.generic_string() + "\n";
+  if (!text.empty() && text == current) return;
+  OutputBatch batch;
+  batch.add(dir / kManifestName, text);
+  batch.commit();
+}
+
+}  // namespace
+
+std::vector<fs::path> read_manifest(const fs::path& dir) { return manifest_paths(manifest_text(dir)); }
+
 void replace_outputs(const fs::path& dir, const std::vector<fs::path>& files) {
   // the new set, relative to dir
   std::set<fs::path> keep;
   for (const auto& f : files)
     if (const fs::path p = inside(dir, f); !p.empty()) keep.insert(p);
   // the earlier run's files that this one did not write again, and the folders they leave empty
+  const std::string current = manifest_text(dir);
   const Fd root(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
   if (root.fd >= 0)
-    for (const auto& old : read_manifest(dir))
+    for (const auto& old : manifest_paths(current))
       if (!keep.contains(old)) remove_inside(root.fd, dir, old);
-  write_manifest(dir, keep);
+  write_manifest(dir, keep, current);
 }
 
 void add_outputs(const fs::path& dir, const std::vector<fs::path>& files) {
+  const std::string current = manifest_text(dir);
   std::set<fs::path> all;
-  for (const auto& f : read_manifest(dir)) all.insert(f);
+  for (const auto& f : manifest_paths(current)) all.insert(f);
   for (const auto& f : files)
     if (const fs::path p = inside(dir, f); !p.empty()) all.insert(p);
-  write_manifest(dir, all);
+  write_manifest(dir, all, current);
 }
 
 }  // namespace grindforce::io

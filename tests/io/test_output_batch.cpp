@@ -297,6 +297,37 @@ TEST(OutputManifest, CleanupDoesNotFollowASymlinkedFolder) {
   EXPECT_EQ(read_bytes(out / grindforce::io::kManifestName), "");
 }
 
+// a manifest that already lists exactly the run's files stays as it is (the same file, not
+// rewritten); one that lists others is replaced, and so is one a figure is added to
+TEST(OutputManifest, IsRewrittenOnlyWhenItsListChanges) {
+  const TempDir dir;
+  const fs::path out = dir.path() / "out";
+  fs::create_directories(out);
+  const fs::path manifest = out / grindforce::io::kManifestName;
+  const auto inode = [&] {
+    struct stat st {};
+    EXPECT_EQ(::stat(manifest.c_str(), &st), 0);
+    return st.st_ino;
+  };
+  for (const char* name : {"trace.csv", "metrics.json", "old.png"}) std::ofstream(out / name) << name;
+  grindforce::io::replace_outputs(out, {out / "trace.csv", out / "metrics.json", out / "old.png"});
+  const auto first = inode();
+  grindforce::io::replace_outputs(out, {out / "metrics.json", out / "trace.csv", out / "old.png"});
+  EXPECT_EQ(inode(), first) << "an unchanged manifest was rewritten";
+  grindforce::io::replace_outputs(out, {out / "trace.csv", out / "metrics.json"});
+  EXPECT_NE(inode(), first);
+  EXPECT_EQ(read_bytes(manifest), "metrics.json\ntrace.csv\n");
+  EXPECT_FALSE(fs::exists(out / "old.png"));
+  const auto second = inode();
+  std::ofstream(out / "force.png") << "png";
+  grindforce::io::add_outputs(out, {out / "force.png"});
+  EXPECT_NE(inode(), second);
+  EXPECT_EQ(read_bytes(manifest), "force.png\nmetrics.json\ntrace.csv\n");
+  const auto third = inode();
+  grindforce::io::add_outputs(out, {out / "force.png"});
+  EXPECT_EQ(inode(), third);
+}
+
 // a manifest that is itself a symbolic link is not read: what it points to lists nothing of ours
 TEST(OutputManifest, SymlinkedManifestIsNotRead) {
   const TempDir dir;

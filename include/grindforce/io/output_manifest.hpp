@@ -26,8 +26,8 @@ std::vector<std::filesystem::path> read_manifest(const std::filesystem::path& di
 
 //! After a run wrote `files` (their paths, each inside `dir`, e.g. `dir / "trace.csv"`) into `dir`: removes every file
 //! the manifest lists that is not among them, then the directories that removal left empty, and
-//! writes the manifest as `files` (whole or not at all). Throws std::runtime_error naming a file
-//! it cannot remove.
+//! writes the manifest as `files` (whole or not at all; left as it is when it lists exactly them
+//! already, as a repeated run's does). Throws std::runtime_error naming a file it cannot remove.
 void replace_outputs(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& files);
 
 //! Adds `files` (figures drawn after the data) to the manifest of `dir`.
