@@ -125,10 +125,18 @@ void TraceCsvStream::sync_pieces() noexcept {
   if (joints_file_ != nullptr) joints_file_->sync();
 }
 
+bool TraceCsvStream::unsynced() const noexcept {
+  // (a file whose write failed takes no more: close() reports it)
+  const auto behind = [](const io::StagedFile& f) { return !f.failed() && f.synced_bytes() < f.written_bytes(); };
+  return behind(trace_file_) || (joints_file_ != nullptr && behind(*joints_file_));
+}
+
 void TraceCsvStream::format() {
-  // the rows published so far, a pass at a time, written whenever a piece is full; a short sleep
-  // when caught up; at the last row, what is left, written and put on the disk (at a stop before
-  // it, written only)
+  // the rows published so far, a pass at a time, written whenever a piece is full; when caught up,
+  // the pieces written so far put on the disk (so that the last sync waits for the last piece
+  // alone: a disk's cache flush takes as long as the data it holds), or else a short sleep; never
+  // a sync while rows wait, so a slow disk does not hold the rows back; at the last row, what is
+  // left, written and put on the disk (at a stop before it, written only)
   while (formatted_ < trace_.size()) {
     if (abandoned_.load(std::memory_order_acquire)) return;
     const bool stopping = stop_.load(std::memory_order_acquire);
@@ -138,16 +146,13 @@ void TraceCsvStream::format() {
       append_trace_rows(trace_, formatted_, upto, trace_rows_);
       if (joints_file_ != nullptr) append_joints_rows(trace_, formatted_, upto, joints_rows_);
       formatted_ = upto;
-      // a full piece written and put on the disk at once, so that the last sync waits for the last
-      // piece alone (a disk's cache flush takes as long as the data it holds)
-      if (trace_rows_.size() >= kPieceBytes || joints_rows_.size() >= kPieceBytes) {
-        write_pieces();
-        sync_pieces();
-      }
+      if (trace_rows_.size() >= kPieceBytes || joints_rows_.size() >= kPieceBytes) write_pieces();
       continue;
     }
     if (stopping) break;
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+    if (unsynced()) sync_pieces();
+    else
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
   write_pieces();
   if (formatted_ < trace_.size()) return;  // an unfinished run's files are refused by finish()

@@ -95,6 +95,8 @@ class StagedFile {
   void close();
   //! Whether close() is still to come.
   bool is_open() const noexcept { return fd_ >= 0; }
+  //! The bytes appended so far [bytes].
+  off_t written_bytes() const noexcept { return written_; }
   //! The bytes a successful sync() has put on the disk so far [bytes].
   off_t synced_bytes() const noexcept { return synced_; }
   //! Whether an append, the sync or the close failed (the batch then refuses to commit).

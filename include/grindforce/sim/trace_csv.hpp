@@ -35,9 +35,9 @@ void append_joints_csv(const Trace& trace, std::string& out);
 
 //! trace.csv and joints.csv of a run written on a thread of their own while the run goes on: each
 //! row formatted as soon as the run has published its sample (Simulation::run's `progress`), and the
-//! rows written into the files (staged by an io::OutputBatch) in pieces of about kPieceBytes, each
-//! put on the disk as it is written (so the run's end waits for its last piece alone); the same
-//! bytes as append_trace_csv and append_joints_csv give after the run.
+//! rows written into the files (staged by an io::OutputBatch) in pieces of about kPieceBytes, put
+//! on the disk whenever the thread has caught up with the run (so the run's end waits for its last
+//! piece alone); the same bytes as append_trace_csv and append_joints_csv give after the run.
 class TraceCsvStream {
  public:
   //! Formatted rows kept before they are written [bytes].
@@ -66,6 +66,8 @@ class TraceCsvStream {
   void write_pieces();
   //! Puts the rows written so far on the disk (StagedFile::sync).
   void sync_pieces() noexcept;
+  //! Whether rows written are not on the disk yet (in a file whose writes have not failed).
+  bool unsynced() const noexcept;
 
   const Trace& trace_;
   io::StagedFile& trace_file_;
