@@ -290,9 +290,10 @@ TEST(OutputTraceCsvStream, GivesTheSameBytesAsAfterTheRun) {
   EXPECT_TRUE(csv == expected);
 }
 
-// each piece is put on the disk as it is written, so the last sync has only the last piece to wait
-// for: with half the run published, a piece is on the disk and the rest of the file is not yet
-TEST(OutputTraceCsvStream, PutsEachPieceOnTheDiskAsItGoes) {
+// the pieces written are put on the disk while the run goes on (once the thread has caught up), so
+// the last sync has only the last piece to wait for: with half the run published, a piece is on the
+// disk and the rest of the file is not yet
+TEST(OutputTraceCsvStream, PutsThePiecesOnTheDiskWhileTheRunGoesOn) {
   const grindforce::test::TempDir dir("grindforce-stream-");
   const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
   grindforce::sim::Simulation sim(s, *s.find_controller("dpavic"));
