@@ -4,6 +4,8 @@
 // the build; the file is written whole (a temporary renamed into place) or not at all.
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -262,7 +262,6 @@ TEST(OutputTraceCsv, AppendsAndEmptyTraceIsHeaderOnly) {
   EXPECT_EQ(out, "kept\n" + std::string(grindforce::sim::kTraceCsvHeader) + "\n");
 }
 
-// metrics.json is valid JSON with the required keys and the first step's figures
 // trace.csv written beside the run, row by row as the samples finish and piece by piece into its
 // staged file, is the file formatted after the run, byte for byte, once the batch is committed
 TEST(OutputTraceCsvStream, GivesTheSameBytesAsAfterTheRun) {
@@ -346,6 +345,7 @@ TEST(OutputTraceCsvStream, RefusesARunThatDidNotFinish) {
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
 }
 
+// metrics.json is valid JSON with the required keys and the first step's figures
 TEST(OutputMetricsJson, HasTheRequiredKeys) {
   const Scenario s = grindforce::sim::load_scenario("paper-6.1-flat");
   const ControllerSpec& c = *s.find_controller("dpavic");
