@@ -161,6 +161,36 @@ void solve_ld(mjtNum* x, const mjtNum* y, const mjtNum* LD, const mjtNum* diag_i
   return xfrc[0] == 0 && xfrc[1] == 0 && xfrc[2] == 0 && xfrc[3] == 0 && xfrc[4] == 0 && xfrc[5] == 0;
 }
 
+// whether one of n numbers is NaN or beyond mjMAXVAL in size (mju_isBad's test, as mj_checkPos,
+// mj_checkVel and mj_checkAcc apply it)
+[[gnu::always_inline]] inline bool any_bad(const mjtNum* x, int n) noexcept {
+  bool bad = false;
+  for (int i = 0; i < n; ++i) bad |= x[i] != x[i] || x[i] > mjMAXVAL || x[i] < -mjMAXVAL;
+  return bad;
+}
+
+// whether a joint limit is within its margin, tested as mj_instantiateLimit tests a hinge's two
+// sides (the distance (range - q) * side against the margin; a NaN distance is not within)
+bool limit_reached(const mjModel_* m, const mjData_* d) noexcept {
+  if (m->opt.disableflags & mjDSBL_LIMIT) return false;
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!m->jnt_limited[j]) continue;
+    const mjtNum value = d->qpos[m->jnt_qposadr[j]];
+    for (int side = -1; side <= 1; side += 2) {
+      const mjtNum dist = (m->jnt_range[2 * j + (side + 1) / 2] - value) * side;
+      if (dist < m->jnt_margin[j]) return true;
+    }
+  }
+  return false;
+}
+
+// whether no dof has friction loss (mj_instantiateFriction adds a row for each dof that has)
+bool no_friction_loss(const mjModel_* m) noexcept {
+  for (int j = 0; j < m->nv; ++j)
+    if (m->dof_frictionloss[j] != 0) return false;
+  return true;
+}
+
 // MuJoCo's array of 3 or 4 numbers as a fixed-size vector
 template <std::size_t N>
 std::array<double, N> copy_of(const mjtNum* p) {
@@ -241,6 +271,11 @@ SerialChainKinematics::SerialChainKinematics(const mjModel_* m, int site) {
     site_[static_cast<std::size_t>(k)] = attach(m->site_bodyid[k], m->site_pos + 3 * k, m->site_quat + 4 * k,
                                                 m->site_sameframe[k]);
   ik_site_ = site;
+  // whether mj_sensorPos and mj_sensorVel have nothing to do: every sensor is read at the
+  // acceleration stage (as force and torque sensors are)
+  acc_sensors_only_ = true;
+  for (int k = 0; k < m->nsensor; ++k)
+    if (m->sensor_needstage[k] != mjSTAGE_ACC) acc_sensors_only_ = false;
 }
 
 template <std::size_t N>
@@ -464,28 +499,60 @@ void SerialChainKinematics::write(const Frames& f, mjData_* d) const noexcept {
 
 void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVector* q,
                                   SiteKinematics* out) const noexcept {
-  // MuJoCo 2.2's mj_step1 call by call, its kinematics and centres of mass by the chain
-  mj_checkPos(m, d);
-  mj_checkVel(m, d);
+  // MuJoCo 2.2's mj_step1 call by call, its kinematics and centres of mass by the chain; a call
+  // is left out, or replaced by the few numbers it writes, only where this model and state give it
+  // nothing else to do (checked below, call by call, against MuJoCo 2.2.2's code)
+  // the checks: MuJoCo's own (a warning and a reset) when a position or velocity is bad
+  if (any_bad(d->qpos, m->nq)) mj_checkPos(m, d);
+  if (any_bad(d->qvel, m->nv)) mj_checkVel(m, d);
   // the position stage (mj_fwdPosition), another configuration's site alongside when asked
   if (q != nullptr && out != nullptr) forward(d, *q, *out);
   else
     forward(d);
-  mj_camlight(m, d);
-  mj_tendon(m, d);
+  // cameras and lights, tendons: none on the chain (the constructor refuses tendons)
+  if (m->ncam != 0 || m->nlight != 0) mj_camlight(m, d);
+  if (m->ntendon != 0) mj_tendon(m, d);
   inertia(m, d);
-  mj_collision(m, d);
-  mj_makeConstraint(m, d);
-  mj_transmission(m, d);
-  mj_projectConstraint(m, d);
-  // the position sensors and energy, the velocity stage, its sensors and energy
-  mj_sensorPos(m, d);
-  mj_energyPos(m, d);
+  constraints(m, d);
+  // actuators' transmission: none (refused by the constructor)
+  if (m->nu != 0) mj_transmission(m, d);
+  // the constraints' projection: nothing to project without constraints
+  if (d->nefc != 0) mj_projectConstraint(m, d);
+  // the position sensors (none: all are read at the acceleration stage, noise off) and energy
+  if (!acc_sensors_only_ || (m->opt.enableflags & mjENBL_SENSORNOISE)) mj_sensorPos(m, d);
+  if (m->opt.enableflags & mjENBL_ENERGY) {
+    mj_energyPos(m, d);
+  } else {
+    d->energy[0] = 0;
+    d->energy[1] = 0;
+  }
+  // the velocity stage, its sensors (none) and energy (only when enabled)
   velocity(m, d);
-  mj_sensorVel(m, d);
-  mj_energyVel(m, d);
+  if (!acc_sensors_only_ || (m->opt.enableflags & mjENBL_SENSORNOISE)) mj_sensorVel(m, d);
+  if (m->opt.enableflags & mjENBL_ENERGY) mj_energyVel(m, d);
   // the control callback, as mj_step1 ends (none is installed by the project)
   if (mjcb_control != nullptr) mjcb_control(m, d);
+}
+
+void SerialChainKinematics::constraints(const mjModel_* m, mjData_* d) noexcept {
+  // contacts (mj_collision): none found when contacts or constraints are disabled or there is no
+  // room for them, MuJoCo's search otherwise
+  if ((m->opt.disableflags & (mjDSBL_CONSTRAINT | mjDSBL_CONTACT)) || m->nconmax == 0 || m->nbody <= 1) {
+    d->ncon = 0;
+  } else {
+    mj_collision(m, d);
+  }
+  // the constraints (mj_makeConstraint): MuJoCo's own when a contact, an equality, a friction
+  // loss or a joint limit within its margin can make one
+  if (d->ncon != 0 || m->neq != 0 || !no_friction_loss(m) || limit_reached(m, d)) {
+    mj_makeConstraint(m, d);
+    return;
+  }
+  // none: the counts cleared, the high-water marks as mj_makeConstraint keeps them
+  d->ne = 0;
+  d->nf = 0;
+  d->nefc = 0;
+  if (!(m->opt.disableflags & mjDSBL_CONSTRAINT) && m->njmax != 0) d->maxuse_con = std::max(d->maxuse_con, d->ncon);
 }
 
 void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexcept {
@@ -502,9 +569,10 @@ void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexce
     cross_motion(d->cdof_dot + 6 * j, cvel, cdof);
     for (std::size_t k = 0; k < 6; ++k) cvel[k] += cdof[k] * d->qvel[j];
   }
-  // the passive forces and the constraints' reference accelerations, MuJoCo's own
+  // the passive forces, MuJoCo's own; the constraints' reference accelerations (none without
+  // constraints)
   mj_passive(m, d);
-  mj_referenceConstraint(m, d);
+  if (d->nefc != 0) mj_referenceConstraint(m, d);
   // the bias forces by the recursive Newton-Euler without accelerations (mj_rne with flg_acc 0):
   // the bodies' accelerations against gravity outwards, their forces inwards, then on the dofs
   std::array<std::array<mjtNum, 6>, kBodies + 1> cacc;
@@ -604,11 +672,28 @@ void SerialChainKinematics::sensors(const mjModel_* m, mjData_* d) const noexcep
 
 void SerialChainKinematics::step2(const mjModel_* m, mjData_* d) const noexcept {
   // MuJoCo 2.2's mj_step2 call by call, the force and torque sensors by the chain
-  mj_fwdActuation(m, d);
+  // the actuation (mj_fwdActuation): without actuators, no actuator force on the dofs
+  if (m->nu != 0) {
+    mj_fwdActuation(m, d);
+  } else {
+    for (int i = 0; i < m->nv; ++i) d->qfrc_actuator[i] = 0;
+  }
   acceleration(m, d);
-  mj_fwdConstraint(m, d);
+  // the constraint forces (mj_fwdConstraint): without constraints, none, and the acceleration and
+  // its warm start the smooth one
+  if (d->nefc != 0) {
+    mj_fwdConstraint(m, d);
+  } else {
+    for (int i = 0; i < m->nv; ++i) {
+      d->qacc[i] = d->qacc_smooth[i];
+      d->qacc_warmstart[i] = d->qacc_smooth[i];
+      d->qfrc_constraint[i] = 0;
+    }
+    d->solver_iter = 0;
+  }
   if (!(m->opt.disableflags & mjDSBL_SENSOR)) sensors(m, d);
-  mj_checkAcc(m, d);
+  // the check: MuJoCo's own (a warning, a reset and mj_forward) when an acceleration is bad
+  if (any_bad(d->qacc, m->nv)) mj_checkAcc(m, d);
   // the accelerations kept for the solver's warm start, then the semi-implicit Euler step
   for (int k = 0; k < m->nv; ++k) d->qacc_warmstart[k] = d->qacc[k];
   euler(m, d);

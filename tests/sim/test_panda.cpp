@@ -1,6 +1,7 @@
 // the Panda model in MuJoCo against the published kinematics and an independent inverse dynamics,
 // the simulated F/T sensor in free air, and the arm grinding the built-in Panda scenarios
 #include <gtest/gtest.h>
+#include <mujoco/mjxmacro.h>
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -8,7 +9,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +43,39 @@ PandaVector random_configuration(RandomEngine& rng) {
   for (std::size_t j = 0; j < kPandaJoints; ++j)
     q[j] = lim.q_min[j] + (lim.q_max[j] - lim.q_min[j]) * uniform_open01(rng);
   return q;
+}
+
+// the names of what differs between two states of one model: every array of mjData's buffer, bit
+// for bit, and the counts, time, energies, warnings and solver figures of its header (the timers
+// and the stack's high-water mark are statistics of the calls made, not of the state)
+std::vector<std::string> state_differences(const mjModel* m, const mjData* a, const mjData* b) {
+  std::vector<std::string> out;
+  const auto differ = [&](const void* x, const void* y, std::size_t bytes, const char* name) {
+    if (std::memcmp(x, y, bytes) != 0) out.emplace_back(name);
+  };
+  MJDATA_POINTERS_PREAMBLE(m)
+#define X(type, name, nr, nc) \
+  differ(a->name, b->name, sizeof(type) * static_cast<std::size_t>(m->nr) * static_cast<std::size_t>(nc), #name);
+  MJDATA_POINTERS
+#undef X
+  const auto scalar = [&](auto x, auto y, const char* name) {
+    if (std::memcmp(&x, &y, sizeof x) != 0) out.emplace_back(name);
+  };
+  scalar(a->ne, b->ne, "ne");
+  scalar(a->nf, b->nf, "nf");
+  scalar(a->nefc, b->nefc, "nefc");
+  scalar(a->ncon, b->ncon, "ncon");
+  scalar(a->time, b->time, "time");
+  scalar(a->pstack, b->pstack, "pstack");
+  scalar(a->maxuse_con, b->maxuse_con, "maxuse_con");
+  scalar(a->maxuse_efc, b->maxuse_efc, "maxuse_efc");
+  scalar(a->solver_iter, b->solver_iter, "solver_iter");
+  scalar(a->solver_nnz, b->solver_nnz, "solver_nnz");
+  differ(a->energy, b->energy, sizeof a->energy, "energy");
+  differ(a->solver_fwdinv, b->solver_fwdinv, sizeof a->solver_fwdinv, "solver_fwdinv");
+  differ(a->solver, b->solver, sizeof a->solver, "solver");
+  differ(a->warning, b->warning, sizeof a->warning, "warning");
+  return out;
 }
 
 // the flange of the MuJoCo model sits where the modified-DH forward kinematics puts it
@@ -206,6 +242,7 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
     mj_forward(m.get(), d);
   }
   int differ = 0, first = -1, constrained = 0;
+  std::set<std::string> whole;
   for (int k = 0; k < 4000; ++k) {
     // the targets: a slow sweep, in the second half joint 4 driven 0.3 rad past its upper limit
     PandaVector target = q0;
@@ -247,12 +284,81 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
                  same(a.qacc_smooth, b.qacc_smooth, nv) && same(a.qH, b.qH, m->nM) &&
                  same(a.qHDiagInv, b.qHDiagInv, nv) && same(a.qfrc_constraint, b.qfrc_constraint, nv) && a.time == b.time;
     if (equal && a.nefc > 0) equal = same(a.efc_J, b.efc_J, a.nefc * nv) && same(a.efc_pos, b.efc_pos, a.nefc);
+    for (const std::string& name : state_differences(m.get(), ours.get(), theirs.get()))
+      if (whole.insert(name).second) ADD_FAILURE() << name << " first differs at step " << k;
     if (!equal && first < 0) first = k;
     if (!equal) ++differ;
     if (a.nefc > 0) ++constrained;
   }
   EXPECT_EQ(differ, 0) << "steps differ, the first at step " << first;
   EXPECT_GT(constrained, 100) << "the joint limit was never active: the constraint path went untested";
+}
+
+// the checks and the constraints of a step by the chain are MuJoCo's where they decide: a joint a
+// few ulps either side of its limit (margin 0 and 0.01 rad), and a position or a velocity that is
+// NaN or beyond mjMAXVAL (MuJoCo's warning and reset); the whole state after mj_step1 against
+// SerialChainKinematics::step1 from the same state, then after a step2 and a step1 more
+TEST(PandaModel, ChainChecksAndLimitsAreMujocosAtTheirEdges) {
+  const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-edges");
+  ASSERT_NE(m, nullptr);
+  const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
+  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  const PandaVector q0 = PandaArm::rest_posture();
+  int cases = 0, constrained = 0, reset = 0;
+  std::vector<std::string> failures;
+  const auto run = [&](const std::string& what, int joint, double q, double qd) {
+    // the same start for both, then one step1, a step2 and a step1 each
+    for (mjData* d : {ours.get(), theirs.get()}) {
+      mj_resetData(m.get(), d);
+      for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
+      d->qpos[joint] = q;
+      d->qvel[joint] = qd;
+    }
+    mj_step1(m.get(), theirs.get());
+    chain.step1(m.get(), ours.get());
+    const auto after_step1 = state_differences(m.get(), ours.get(), theirs.get());
+    if (theirs->nefc > 0) ++constrained;
+    if (theirs->warning[mjWARN_BADQPOS].number + theirs->warning[mjWARN_BADQVEL].number > 0) ++reset;
+    mj_step2(m.get(), theirs.get());
+    chain.step2(m.get(), ours.get());
+    mj_step1(m.get(), theirs.get());
+    chain.step1(m.get(), ours.get());
+    const auto after_step = state_differences(m.get(), ours.get(), theirs.get());
+    for (const auto& name : after_step1) failures.push_back(what + ": " + name + " after step1");
+    for (const auto& name : after_step) failures.push_back(what + ": " + name + " after a step");
+    ++cases;
+  };
+  for (const double margin : {0.0, 0.01}) {
+    for (int j = 0; j < m->njnt; ++j) m->jnt_margin[j] = margin;
+    for (int j = 0; j < kPandaJoints; ++j) {
+      for (int side = 0; side < 2; ++side) {
+        // the distance to the limit at 0 and a few ulps either side of the margin
+        const double limit = m->jnt_range[2 * j + side];
+        const double edge = side == 0 ? limit + margin : limit - margin;
+        double q = edge;
+        for (int k = 0; k < 3; ++k) q = std::nextafter(q, -1e9);
+        for (int k = 0; k < 7; ++k, q = std::nextafter(q, 1e9))
+          run("joint " + std::to_string(j) + " at its limit " + std::to_string(side) + ", margin " +
+                  std::to_string(margin) + ", ulp " + std::to_string(k - 3),
+              j, q, 0.0);
+      }
+    }
+  }
+  for (int j = 0; j < m->njnt; ++j) m->jnt_margin[j] = 0.0;
+  // the bad values MuJoCo's checks reset (their warnings kept off the test's output)
+  void (*const warn)(const char*) = mju_user_warning;
+  mju_user_warning = [](const char*) {};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double bad : {nan, 2e10, -2e10, std::numeric_limits<double>::infinity()}) {
+    run("position " + std::to_string(bad), 2, bad, 0.0);
+    run("velocity " + std::to_string(bad), 2, q0[2], bad);
+  }
+  mju_user_warning = warn;
+  for (const std::string& f : failures) ADD_FAILURE() << f;
+  EXPECT_EQ(cases, 2 * kPandaJoints * 2 * 7 + 8);
+  EXPECT_GT(constrained, 2 * kPandaJoints * 2) << "no limit was ever met: the constraint path went untested";
+  EXPECT_EQ(reset, 8) << "MuJoCo did not reset every bad state";
 }
 
 // the arm given another controller runs as a new arm with that controller: the trace, the joints

@@ -8,10 +8,18 @@
 //! mass, the velocities, the bias forces, the mass matrix and its factorisation, the smooth
 //! acceleration, the F/T sensor and the Euler step. SerialChainKinematics computes those for this
 //! chain with MuJoCo 2.2's operations in MuJoCo's order, and calls MuJoCo for the rest of a step
-//! (the checks, collision, the constraints and their solver, passive forces, actuation, the position
-//! and velocity sensors): the results are the same doubles, so the arm's traces are MuJoCo's, bit
-//! for bit (tests compare configurations and whole steps with MuJoCo's own), and a run takes 0.65
-//! of the time. The order matters where it is not obvious:
+//! (passive forces; collision, the constraints and their solver, actuation, the position and
+//! velocity sensors, energy and the checks' resets whenever the model or the state gives them
+//! something to do). Where they have nothing to do (no contact, equality, friction loss or limit
+//! within its margin; no actuator, tendon, camera or light; all sensors at the acceleration stage;
+//! no bad value), the step writes the few numbers they would write (the counts, a zero actuator
+//! and constraint force, the acceleration and its warm start the smooth one, zero energy), as
+//! MuJoCo 2.2.2's code does; only the timers' call counts and the stack's high-water mark, which
+//! are statistics of the calls made, differ. The results are the same doubles, so the arm's traces
+//! are MuJoCo's, bit for bit (tests compare configurations, whole steps and every array and count
+//! of the state with MuJoCo's own, and the limits and checks at their edges). A run took 0.65 of
+//! MuJoCo's time, and 0.94 of that again once the idle calls were left out (BM_PandaFlat10s). The
+//! order matters where it is not obvious:
 //! floating-point addition is not associative, so every grouping is MuJoCo's: the translational
 //! Jacobian is `axis x (com - anchor) + axis x (site - com)` about the chain's centre of mass, not
 //! `axis x (site - anchor)`; a quaternion is renormalised (times 1/|q|) after every body; a
@@ -86,12 +94,14 @@ class SerialChainKinematics {
   void euler(const mjModel_* m, mjData_* d) const noexcept;
 
   //! MuJoCo 2.2's mj_step2 on `d` call by call (Euler integration), its acceleration, sensors and
-  //! integration by the chain.
+  //! integration by the chain, the actuation and constraint solver without actuators or constraints
+  //! too.
   void step2(const mjModel_* m, mjData_* d) const noexcept;
 
   //! MuJoCo 2.2's mj_step1 on `d` (of model `m`, the one this was built from), call by call, with
-  //! mj_kinematics and mj_comPos (a fifth of a physics step) by forward(): the same state, bit
-  //! for bit, constraints and sensors included. With q and out, also evaluate(*q, *out) alongside.
+  //! mj_kinematics and mj_comPos (a fifth of a physics step) by forward() and the calls with nothing
+  //! to do left out: the same state, bit for bit, constraints and sensors included. With q and out,
+  //! also evaluate(*q, *out) alongside.
   void step1(const mjModel_* m, mjData_* d, const PandaVector* q = nullptr, SiteKinematics* out = nullptr) const noexcept;
 
  private:
@@ -138,6 +148,9 @@ class SerialChainKinematics {
   void write(const Frames& f, mjData_* d) const noexcept;
   //! An attached frame's position and orientation in the base (mj_local2Global).
   static void place(const Attached& a, const Frames& f, Vec3& pos, Mat3& mat) noexcept;
+  //! What mj_collision and mj_makeConstraint write: the chain's counts when no contact or
+  //! constraint can arise, MuJoCo's calls otherwise.
+  static void constraints(const mjModel_* m, mjData_* d) noexcept;
 
   std::array<Body, kBodies> bodies_{};
   double world_mass_{0.0};                     //!< the world body's mass [kg]
@@ -146,6 +159,7 @@ class SerialChainKinematics {
   std::array<Attached, kMaxAttached> site_{};  //!< the sites
   int sites_{0};                               //!< how many sites
   int ik_site_{0};                             //!< the site evaluate() reports
+  bool acc_sensors_only_{true};                //!< every sensor is read at the acceleration stage
 };
 
 }  // namespace grindforce::sim
