@@ -49,6 +49,15 @@ void BM_PandaFlat10s(benchmark::State& state) {
 }
 BENCHMARK(BM_PandaFlat10s)->Unit(benchmark::kMillisecond);
 
+// the arm scenario read, its YAML parsed and every value checked (the first step of a `simulate`)
+void BM_LoadPandaScenario(benchmark::State& state) {
+  for (auto _ : state) {
+    const auto scenario = grindforce::sim::load_scenario("panda-6.1-flat");
+    benchmark::DoNotOptimize(&scenario);
+  }
+}
+BENCHMARK(BM_LoadPandaScenario)->Unit(benchmark::kMicrosecond);
+
 // what a run costs before its first sample: the model compiled, the start pose by IK and the
 // calibration's poses (a `simulate` process does this once, `tune` and `study` once per run)
 void BM_PandaFlatSetup(benchmark::State& state) {

@@ -582,9 +582,20 @@ void SerialChainKinematics::velocity(const mjModel_* m, mjData_* d) const noexce
     cross_motion(d->cdof_dot + 6 * j, cvel, cdof);
     for (std::size_t k = 0; k < 6; ++k) cvel[k] += cdof[k] * d->qvel[j];
   }
-  // the passive forces, MuJoCo's own; the constraints' reference accelerations (none without
-  // constraints)
-  mj_passive(m, d);
+  // the passive forces (mj_passive): the hinges' springs and the dofs' dampers by the chain, in
+  // MuJoCo's operations; MuJoCo's own with tendons, a fluid or a passive-force callback
+  if (m->ntendon == 0 && !(m->opt.viscosity > 0) && !(m->opt.density > 0) && mjcb_passive == nullptr) {
+    for (int i = 0; i < m->nv; ++i) d->qfrc_passive[i] = 0;
+    if (!(m->opt.disableflags & mjDSBL_PASSIVE)) {
+      for (const Body& b : bodies_)
+        if (b.joint >= 0)
+          d->qfrc_passive[b.joint] -= m->jnt_stiffness[b.joint] * (d->qpos[b.joint] - m->qpos_spring[b.joint]);
+      for (int i = 0; i < m->nv; ++i) d->qfrc_passive[i] -= d->qvel[i] * m->dof_damping[i];
+    }
+  } else {
+    mj_passive(m, d);
+  }
+  // the constraints' reference accelerations (none without constraints)
   if (d->nefc != 0) mj_referenceConstraint(m, d);
   // the bias forces by the recursive Newton-Euler without accelerations (mj_rne with flg_acc 0):
   // the bodies' accelerations against gravity outwards, their forces inwards, then on the dofs

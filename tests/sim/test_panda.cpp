@@ -224,9 +224,9 @@ TEST(PandaModel, ChainPositionStageIsMujocosBitForBit) {
 }
 
 // a physics step by the chain is MuJoCo's: two states stepped side by side, one by mj_step2 +
-// mj_step1, the other by SerialChainKinematics::step2 + step1, under a joint PD, a
+// mj_step1, the other by SerialChainKinematics::step2 + step1, under a joint PD, joint springs, a
 // force on the tool and, in the second half, a joint driven through its limit (the constraint
-// solver active); the whole state the next step reads is the same, bit for bit, every step
+// solver active); the whole state is the same, bit for bit, every step
 TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-step");
   ASSERT_NE(m, nullptr);
@@ -237,6 +237,11 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   const PandaVector q0 = PandaArm::rest_posture();
   const PandaVector kp = PandaArm::stiffness();
   const PandaLimits lim = panda_limits();
+  // joint springs too (the arm has none): the passive forces' every term
+  for (int j = 0; j < kPandaJoints; ++j) {
+    m->jnt_stiffness[j] = 0.5 + 0.25 * j;
+    m->qpos_spring[j] = q0[static_cast<std::size_t>(j)] + 0.1;
+  }
   for (mjData* d : {ours.get(), theirs.get()}) {
     for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
     mj_forward(m.get(), d);

@@ -8,14 +8,15 @@
 //! mass, the velocities, the bias forces, the mass matrix and its factorisation, the smooth
 //! acceleration, the F/T sensor and the Euler step. SerialChainKinematics computes those for this
 //! chain with MuJoCo 2.2's operations in MuJoCo's order, and calls MuJoCo for the rest of a step
-//! (passive forces; collision, the constraints and their solver, actuation, the position and
-//! velocity sensors, energy and the checks' resets whenever the model or the state gives them
-//! something to do). Where they have nothing to do (no contact, equality, friction loss or limit
-//! within its margin; no actuator, tendon, camera or light; all sensors at the acceleration stage;
-//! no bad value), the step writes the few numbers they would write (the counts, a zero actuator
-//! and constraint force, the acceleration and its warm start the smooth one, zero energy), as
-//! MuJoCo 2.2.2's code does; only the timers' call counts and the stack's high-water mark, which
-//! are statistics of the calls made, differ. The results are the same doubles, so the arm's traces
+//! (collision, the constraints and their solver, actuation, the passive forces of tendons and
+//! fluids, the position and velocity sensors, energy and the checks' resets) whenever the model or
+//! the state gives those something to do. Where they have nothing to do (no contact, equality,
+//! friction loss or limit within its margin; no actuator, tendon, fluid, camera or light; all
+//! sensors at the acceleration stage; no bad value), the step writes the few numbers they would
+//! write (the counts, the joints' spring and damper forces, a zero actuator and constraint force,
+//! the acceleration and its warm start the smooth one, zero energy), as MuJoCo 2.2.2's code does;
+//! only the timers' call counts and the stack's high-water mark, which are statistics of the calls
+//! made, differ. The results are the same doubles, so the arm's traces
 //! are MuJoCo's, bit for bit (tests compare configurations, whole steps and every array and count
 //! of the state with MuJoCo's own, and the limits and checks at their edges). A run took 0.65 of
 //! MuJoCo's time, and 0.94 of that again once the idle calls were left out (BM_PandaFlat10s). The
@@ -72,9 +73,10 @@ class SerialChainKinematics {
   void forward(mjData_* d, const PandaVector& q, SiteKinematics& out) const noexcept;
 
   //! What MuJoCo 2.2's mj_fwdVelocity writes into `d` (of model `m`, without tendons or
-  //! actuators): the bodies' velocities and the dofs' rates (mj_comVel) and the bias forces
-  //! (mj_rne without accelerations) by the chain, the passive forces and the constraints'
-  //! reference by MuJoCo; the same numbers, bit for bit.
+  //! actuators): the bodies' velocities and the dofs' rates (mj_comVel), the passive forces
+  //! (mj_passive's springs and dampers; MuJoCo's own with a fluid or a callback) and the bias
+  //! forces (mj_rne without accelerations) by the chain, the constraints' reference by MuJoCo;
+  //! the same numbers, bit for bit.
   void velocity(const mjModel_* m, mjData_* d) const noexcept;
 
   //! What MuJoCo 2.2's mj_sensorAcc writes into `d` for the model's force and torque sensors:
