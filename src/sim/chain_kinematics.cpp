@@ -726,7 +726,7 @@ void SerialChainKinematics::step2(const mjModel_* m, mjData_* d) const noexcept 
 void SerialChainKinematics::inertia(const mjModel_* m, mjData_* d) const noexcept {
   // the composite inertias, from the tip inwards, then the joint-space inertia over each dof's
   // ancestors (mj_crb), then its factorisation (mj_factorM); the loops unrolled as factor_ld's
-  // (0.98 of the step's time; unrolling the velocity's or the sensors' loops measured slower)
+  // (0.98 of the step's time; the velocity's loops unrolled measured slower, the sensors' no faster)
 #pragma GCC unroll 8
   for (int k = 0; k < 10 * (kBodies + 1); ++k) d->crb[k] = d->cinert[k];
 #pragma GCC unroll 8
