@@ -107,6 +107,10 @@ std::unique_ptr<mjModel, decltype(&mj_deleteModel)> compile(const std::string& x
   return {m, &mj_deleteModel};
 }
 
+// a state of model m, as mj_makeData makes it
+using DataPtr = std::unique_ptr<mjData, decltype(&mj_deleteData)>;
+DataPtr make_data(const mjModel* m) { return {mj_makeData(m), &mj_deleteData}; }
+
 // the model the build compiled is what its MJCF compiles to here, byte for byte, and that MJCF is
 // the arm's at the physics step of every built-in arm scenario, which therefore loads it; at another
 // step, or with another tool, the arm compiles its own MJCF
@@ -143,7 +147,7 @@ TEST(PandaModel, ChainKinematicsAreMujocosBitForBit) {
   ASSERT_NE(m, nullptr);
   const int tcp = mj_name2id(m.get(), mjOBJ_SITE, "tcp");
   const SerialChainKinematics chain(m.get(), tcp);
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> d(mj_makeData(m.get()), &mj_deleteData);
+  const DataPtr d = make_data(m.get());
   RandomEngine rng(11);
   int differ = 0;
   double worst = 0.0;
@@ -179,8 +183,7 @@ TEST(PandaModel, ChainPositionStageIsMujocosBitForBit) {
   const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-forward");
   ASSERT_NE(m, nullptr);
   const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  const DataPtr ours = make_data(m.get()), theirs = make_data(m.get());
   // what the two stages write, array by array (name, ours, theirs, length)
   const int nb = m->nbody, nj = m->njnt;
   const auto arrays = [&](mjData* d) {
@@ -231,8 +234,7 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
   const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-step");
   ASSERT_NE(m, nullptr);
   const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  const DataPtr ours = make_data(m.get()), theirs = make_data(m.get());
   const int tool = mj_name2id(m.get(), mjOBJ_BODY, "tool");
   const PandaVector q0 = PandaArm::rest_posture();
   const PandaVector kp = PandaArm::stiffness();
@@ -307,8 +309,7 @@ TEST(PandaModel, ChainChecksAndLimitsAreMujocosAtTheirEdges) {
   const auto m = compile(panda_mjcf({}, 0.0005, PandaArm::damping()), "grindforce-test-chain-edges");
   ASSERT_NE(m, nullptr);
   const SerialChainKinematics chain(m.get(), mj_name2id(m.get(), mjOBJ_SITE, "tcp"));
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> ours(mj_makeData(m.get()), &mj_deleteData);
-  const std::unique_ptr<mjData, decltype(&mj_deleteData)> theirs(mj_makeData(m.get()), &mj_deleteData);
+  const DataPtr ours = make_data(m.get()), theirs = make_data(m.get());
   const PandaVector q0 = PandaArm::rest_posture();
   int cases = 0, constrained = 0, reset = 0;
   std::vector<std::string> failures;
