@@ -248,8 +248,8 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
     for (int j = 0; j < kPandaJoints; ++j) d->qpos[j] = q0[static_cast<std::size_t>(j)];
     mj_forward(m.get(), d);
   }
-  int differ = 0, first = -1, constrained = 0;
-  std::set<std::string> whole;
+  int constrained = 0;
+  std::set<std::string> differing;
   for (int k = 0; k < 4000; ++k) {
     // the targets: a slow sweep, in the second half joint 4 driven 0.3 rad past its upper limit
     PandaVector target = q0;
@@ -272,32 +272,12 @@ TEST(PandaModel, ChainPhysicsStepIsMujocosBitForBit) {
     m->opt.disableflags &= ~mjDSBL_SENSOR;
     mj_step1(m.get(), theirs.get());
     chain.step1(m.get(), ours.get());
-    // the state and what the next step reads from the first half of the pipeline
-    const auto same = [&](const mjtNum* a, const mjtNum* b, int n) {
-      return std::memcmp(a, b, sizeof(mjtNum) * static_cast<std::size_t>(n)) == 0;
-    };
-    const mjData& a = *ours;
-    const mjData& b = *theirs;
-    const int nv = m->nv;
-    bool equal = a.nefc == b.nefc && same(a.qpos, b.qpos, m->nq) && same(a.qvel, b.qvel, nv) &&
-                 same(a.qacc, b.qacc, nv) && same(a.sensordata, b.sensordata, m->nsensordata) &&
-                 same(a.qfrc_bias, b.qfrc_bias, nv) && same(a.qfrc_passive, b.qfrc_passive, nv) &&
-                 same(a.qM, b.qM, m->nM) && same(a.qLD, b.qLD, m->nM) && same(a.cvel, b.cvel, 6 * m->nbody) &&
-                 same(a.cdof_dot, b.cdof_dot, 6 * nv) && same(a.site_xpos, b.site_xpos, 3 * m->nsite) &&
-                 same(a.cacc, b.cacc, 6 * m->nbody) && same(a.cfrc_int, b.cfrc_int, 6 * m->nbody) &&
-                 same(a.cfrc_ext, b.cfrc_ext, 6 * m->nbody) && same(a.qacc_warmstart, b.qacc_warmstart, nv) &&
-                 same(a.crb, b.crb, 10 * m->nbody) && same(a.qLDiagInv, b.qLDiagInv, nv) &&
-                 same(a.qLDiagSqrtInv, b.qLDiagSqrtInv, nv) && same(a.qfrc_smooth, b.qfrc_smooth, nv) &&
-                 same(a.qacc_smooth, b.qacc_smooth, nv) && same(a.qH, b.qH, m->nM) &&
-                 same(a.qHDiagInv, b.qHDiagInv, nv) && same(a.qfrc_constraint, b.qfrc_constraint, nv) && a.time == b.time;
-    if (equal && a.nefc > 0) equal = same(a.efc_J, b.efc_J, a.nefc * nv) && same(a.efc_pos, b.efc_pos, a.nefc);
+    // every array and count of the two states; each one that differs, with the first step it does
     for (const std::string& name : state_differences(m.get(), ours.get(), theirs.get()))
-      if (whole.insert(name).second) ADD_FAILURE() << name << " first differs at step " << k;
-    if (!equal && first < 0) first = k;
-    if (!equal) ++differ;
-    if (a.nefc > 0) ++constrained;
+      if (differing.insert(name).second) ADD_FAILURE() << name << " first differs at step " << k;
+    if (ours->nefc > 0) ++constrained;
   }
-  EXPECT_EQ(differ, 0) << "steps differ, the first at step " << first;
+  EXPECT_TRUE(differing.empty()) << differing.size() << " of the state's arrays and counts differ";
   EXPECT_GT(constrained, 100) << "the joint limit was never active: the constraint path went untested";
 }
 
