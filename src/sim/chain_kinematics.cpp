@@ -532,7 +532,8 @@ void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVect
   // the constraints' projection: nothing to project without constraints
   if (d->nefc != 0) mj_projectConstraint(m, d);
   // the position sensors (none: all are read at the acceleration stage, noise off) and energy
-  if (!acc_sensors_only_ || (m->opt.enableflags & mjENBL_SENSORNOISE)) mj_sensorPos(m, d);
+  const bool stage_sensors = !acc_sensors_only_ || (m->opt.enableflags & mjENBL_SENSORNOISE);
+  if (stage_sensors) mj_sensorPos(m, d);
   if (m->opt.enableflags & mjENBL_ENERGY) {
     mj_energyPos(m, d);
   } else {
@@ -541,7 +542,7 @@ void SerialChainKinematics::step1(const mjModel_* m, mjData_* d, const PandaVect
   }
   // the velocity stage, its sensors (none) and energy (only when enabled)
   velocity(m, d);
-  if (!acc_sensors_only_ || (m->opt.enableflags & mjENBL_SENSORNOISE)) mj_sensorVel(m, d);
+  if (stage_sensors) mj_sensorVel(m, d);
   if (m->opt.enableflags & mjENBL_ENERGY) mj_energyVel(m, d);
   // the control callback, as mj_step1 ends (none is installed by the project)
   if (mjcb_control != nullptr) mjcb_control(m, d);
